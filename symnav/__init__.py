@@ -1,0 +1,11 @@
+"""symnav: symmetry-aware Active Neural SLAM exploration (S-ANS, Liu & Okatani, CVPR 2022) on a CPU.
+
+Stages, in data-flow order (each sub-package imports only the ones before it):
+``world`` (scenes, splits) -> ``sim`` (motion, noise, depth camera, ground-truth area seen) ->
+``mapping`` (depth to global map, pose estimate, policy state) -> ``nn`` (p4 layers) ->
+``policy`` (global policies) -> ``planning`` (planner, local controller) -> ``env`` (episode loop,
+gymnasium) -> ``rl`` (PPO) -> ``eval`` (evaluation, figures, report) -> ``cli``.
+Conventions shared by every stage are in ``docs/architecture.md``.
+"""
+
+__version__ = "0.1.0"

@@ -1,0 +1,28 @@
+# Two front doors: `make explore` (set up, then one 1000-step episode) and `make test` (set up, then the tests).
+VENV ?= .venv
+PY := $(VENV)/bin/python
+# The CPU build of torch; on a machine with a CUDA GPU, `make TORCH=torch setup` takes the default build.
+TORCH ?= torch==2.13.0
+SCENE ?= procedural:small:0
+POLICY ?= fbe
+
+.PHONY: setup explore test lint
+
+setup: $(VENV)/.installed
+
+$(VENV)/.installed: pyproject.toml
+	python3 -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q "$(TORCH)"
+	$(PY) -m pip install -q -e ".[dev]"
+	touch $@
+
+explore: setup
+	$(VENV)/bin/symnav explore --scene $(SCENE) --policy $(POLICY) --steps 1000 --seed 0 --out runs/explore
+
+test: setup
+	$(VENV)/bin/ruff check symnav tests
+	$(VENV)/bin/pytest -q -n 2
+
+lint: setup
+	$(VENV)/bin/ruff check symnav tests

@@ -1,0 +1,75 @@
+"""``symnav bench``: speed figures measured on this machine (design doc, "Performance").
+
+The loop figure is the low-level step rate of the whole agent stack (simulate + map + plan + control) under the
+FBE policy with noise on, on one core (torch and numba limited to one thread), as the median of three
+1000-step episodes after a warm-up that compiles the numba kernels.
+"""
+
+from __future__ import annotations
+
+import json
+import statistics
+import time
+
+import numpy as np
+
+LOOP_SCENES = ("procedural:small:0", "procedural:small:1", "procedural:small:2")
+
+
+def _one_core() -> None:
+    import numba
+    import torch
+
+    torch.set_num_threads(1)
+    numba.set_num_threads(1)
+
+
+def bench_loop(steps: int = 1000, scenes: tuple[str, ...] = LOOP_SCENES) -> dict:
+    """Steps per second of the full low-level loop, and the share of each stage."""
+    from symnav.env import AgentConfig, Explorer, run_episode
+    from symnav.policy import make_policy
+    from symnav.world import episodes, load_scene
+
+    _one_core()
+    cfg = AgentConfig()
+    warm = episodes(scenes[0])[0]
+    run_episode(Explorer(load_scene(warm.scene), warm, cfg, 0), make_policy("fbe"), np.random.default_rng(0), 50)
+    rates, shares = [], []
+    for k, spec in enumerate(scenes):
+        episode = episodes(spec)[0]
+        explorer = Explorer(load_scene(episode.scene), episode, cfg, k)
+        t0 = time.perf_counter()
+        run_episode(explorer, make_policy("fbe"), np.random.default_rng(k), steps)
+        wall = time.perf_counter() - t0
+        rates.append(steps / wall)
+        shares.append({name: s / wall for name, s in explorer.seconds.items()})
+    return {
+        "loop_steps_per_s": statistics.median(rates),
+        "loop_steps_per_s_runs": rates,
+        "loop_share": {name: statistics.median(s[name] for s in shares) for name in shares[0]},
+        "loop_scenes": list(scenes),
+    }
+
+
+def run(nets: bool = False, train: bool = False, steps: int = 1000) -> dict:
+    """All requested figures as one JSON-ready dict."""
+    figures = bench_loop(steps)
+    if nets:
+        from symnav.policy.bench import bench_nets
+
+        figures["nets"] = bench_nets()
+    if train:
+        from symnav.rl.bench import benchmark_training
+
+        figures["training"] = {name: benchmark_training(name) for name in ("ans", "s-ans")}
+    return figures
+
+
+def format_table(figures: dict) -> str:
+    lines = [f"loop: {figures['loop_steps_per_s']:.0f} steps/s on one core (median of "
+             f"{len(figures['loop_steps_per_s_runs'])} episodes)"]
+    lines += [f"  {name}: {share:.0%} of the wall time" for name, share in figures["loop_share"].items()]
+    for key in ("nets", "training"):
+        if key in figures:
+            lines.append(f"{key}: " + json.dumps(figures[key], indent=1))
+    return "\n".join(lines)

@@ -1,0 +1,124 @@
+"""The ``symnav`` command line: explore, data, bench (more subcommands join as their stages land).
+
+Every bad input ends as one ``error: ...`` sentence on stderr and exit status 2, without a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from symnav.errors import SymnavError
+
+
+def _start(text: str) -> tuple[float, float, float]:
+    try:
+        x, y, theta = (float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not X,Y,THETA (metres, metres, radians)") from None
+    return x, y, theta
+
+
+def _agent_config(args: argparse.Namespace):
+    from symnav.config import load_config
+    from symnav.env import AgentConfig
+
+    cfg = load_config(AgentConfig, args.config, args.set)
+    if args.no_noise:
+        cfg.sim.noise = False
+    if args.pose_mode:
+        cfg.mapper.pose_mode = args.pose_mode
+    return cfg
+
+
+def cmd_explore(args: argparse.Namespace) -> int:
+    from symnav.eval.explore import ExploreRequest, explore
+
+    metrics = explore(
+        ExploreRequest(
+            scene=args.scene,
+            policy=args.policy,
+            steps=args.steps,
+            seed=args.seed,
+            out=Path(args.out),
+            agent=_agent_config(args),
+            checkpoint=args.checkpoint,
+            start=args.start,
+            episode=args.episode,
+            video=args.video,
+        )
+    )
+    print(f"{metrics['final_area_m2']:.2f} m2 seen by {args.policy} on {metrics['scene']} in {args.steps} steps "
+          f"(wrote {args.out}/metrics.json, map.png{', episode.gif' if args.video else ''})")
+    return 0
+
+
+def cmd_data(args: argparse.Namespace) -> int:
+    from symnav.world import gibson
+
+    if args.data_command == "fetch":
+        gibson.fetch()
+    else:
+        for line in gibson.list_floors():
+            print(line)
+    return 0
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    from symnav import bench
+
+    figures = bench.run(nets=args.nets, train=args.train, steps=args.steps)
+    print(json.dumps(figures, indent=1) if args.json else bench.format_table(figures))
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="symnav", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("explore", help="run one episode and write metrics.json and map.png")
+    p.add_argument("--scene", default="procedural:small:0", help="scene or split spec (see `symnav data list`)")
+    p.add_argument("--policy", default="fbe", help="fbe, frontier, random or a learned policy name")
+    p.add_argument("--checkpoint", help="folder with model.safetensors + config.json for a learned policy")
+    p.add_argument("--steps", type=int, default=1000)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--episode", type=int, default=0, help="index of the episode when --scene is a split")
+    p.add_argument("--start", type=_start, help="start pose X,Y,THETA in the scene frame (metres, radians)")
+    p.add_argument("--no-noise", action="store_true", help="turn actuation and odometry noise off")
+    p.add_argument("--pose-mode", choices=["oracle", "odometry", "scanmatch"])
+    p.add_argument("--config", help="YAML file of agent settings (sim, mapper, planner)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override one setting")
+    p.add_argument("--video", action="store_true", help="also write episode.gif")
+    p.add_argument("--out", default="runs/explore")
+    p.set_defaults(run=cmd_explore)
+
+    p = sub.add_parser("data", help="fetch or list the real floor maps (Matterport3D, S3DIS)")
+    p.add_argument("data_command", choices=["fetch", "list"])
+    p.set_defaults(run=cmd_data)
+
+    p = sub.add_parser("bench", help="measure the speed of the loop, the networks and training")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--nets", action="store_true", help="also time every network and preset")
+    p.add_argument("--train", action="store_true", help="also measure PPO training throughput")
+    p.add_argument("--steps", type=int, default=1000, help="low-level steps per loop measurement")
+    p.set_defaults(run=cmd_bench)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.run(args)
+    except SymnavError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("error: interrupted; nothing was written for the unfinished run.", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,106 @@
+"""Typed configuration: nested dataclasses filled from YAML files and ``key.sub=value`` overrides.
+
+Every stage owns one dataclass (``SimConfig``, ``MapperConfig``, ``PlannerConfig``, ...); an experiment config
+nests them. A key that does not exist or a value of the wrong type is a :class:`SymnavError` naming the key.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import types
+import typing
+from pathlib import Path
+from typing import Any, TypeVar
+
+import yaml
+
+from symnav.errors import SymnavError
+
+T = TypeVar("T")
+
+
+def to_dict(cfg: Any) -> dict:
+    """A JSON-ready dict of a (nested) dataclass; tuples become lists."""
+    return _plain(dataclasses.asdict(cfg))
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value
+
+
+def from_dict(cls: type[T], data: dict, where: str = "") -> T:
+    """Build dataclass ``cls`` from ``data``, recursing into nested dataclass fields."""
+    if not isinstance(data, dict):
+        raise SymnavError(f"config section '{where or cls.__name__}' must be a mapping, got {data!r}.")
+    hints = typing.get_type_hints(cls)
+    names = {f.name for f in dataclasses.fields(cls) if f.init}
+    kwargs = {}
+    for key, value in data.items():
+        path = f"{where}.{key}" if where else key
+        if key not in names:
+            raise SymnavError(f"config key '{path}' does not exist; valid keys here: {', '.join(sorted(names))}.")
+        kwargs[key] = _coerce(hints[key], value, path)
+    return cls(**kwargs)
+
+
+def _coerce(hint: Any, value: Any, path: str) -> Any:
+    origin = typing.get_origin(hint)
+    if dataclasses.is_dataclass(hint):
+        return from_dict(hint, value, path)
+    if origin in (typing.Union, types.UnionType):
+        options = [a for a in typing.get_args(hint) if a is not type(None)]
+        if value is None:
+            return None
+        return _coerce(options[0], value, path)
+    if origin is tuple:
+        return tuple(_coerce(typing.get_args(hint)[0], v, path) for v in value)
+    if origin is typing.Literal:
+        if value not in typing.get_args(hint):
+            raise SymnavError(f"config key '{path}' must be one of {list(typing.get_args(hint))}, got {value!r}.")
+        return value
+    if hint is float and isinstance(value, int) and not isinstance(value, bool):
+        return float(value)
+    if hint in (int, float, str, bool) and not isinstance(value, hint):
+        raise SymnavError(f"config key '{path}' must be a {hint.__name__}, got {value!r}.")
+    return value
+
+
+def apply_overrides(data: dict, overrides: list[str]) -> dict:
+    """Apply ``a.b=value`` strings (values parsed as YAML scalars) to a nested dict, in place."""
+    for item in overrides:
+        key, sep, raw = item.partition("=")
+        if not sep or not key:
+            raise SymnavError(f"override '{item}' is not of the form key.sub=value.")
+        node = data
+        *parents, leaf = key.split(".")
+        for part in parents:
+            node = node.setdefault(part, {})
+        node[leaf] = yaml.safe_load(raw)
+    return data
+
+
+def load_config(cls: type[T], path: str | Path | None = None, overrides: list[str] | None = None) -> T:
+    """``cls`` from defaults, then the YAML file at ``path``, then ``overrides``."""
+    data = to_dict(cls())
+    if path is not None:
+        try:
+            loaded = yaml.safe_load(Path(path).read_text()) or {}
+        except (OSError, yaml.YAMLError) as exc:
+            raise SymnavError(f"config file '{path}' cannot be read as YAML ({exc}); fix or remove it.") from None
+        _merge(data, loaded, str(path))
+    apply_overrides(data, overrides or [])
+    return from_dict(cls, data)
+
+
+def _merge(base: dict, update: dict, where: str) -> None:
+    if not isinstance(update, dict):
+        raise SymnavError(f"config file '{where}' must hold a mapping at its top level.")
+    for key, value in update.items():
+        if isinstance(value, dict) and isinstance(base.get(key), dict):
+            _merge(base[key], value, where)
+        else:
+            base[key] = value

@@ -1,0 +1,109 @@
+"""``symnav/Explore-v0``: the exploration task at the level of global decisions, for reinforcement learning.
+
+One ``step`` is one global decision of the paper (Sec. 3.2): the action ``a = 16 * row + col`` picks a cell of the
+16 x 16 goal grid over the agent's local window, whose centre pixel becomes the long-term goal, and the agent
+stack then runs ``decision_period`` (25) low-level steps toward it. The observation is the 8 x G x G state of the
+design doc; the reward is the newly seen area in m2 times ``reward_scale`` (0.25 by default, so a decision that
+sees 4 m2 earns 1; OccAnt's 1e-4 per cell is 0.04 per m2, Neural-SLAM's 0.02). An episode is ``episode_steps``
+(1000) low-level steps = 40 decisions, then it is truncated. ``info`` carries ``area_seen_m2`` and the local
+``frontier`` map (for FBE-RL).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from symnav.env.agent import AgentConfig, Explorer
+from symnav.errors import SymnavError
+from symnav.policy.base import GRID, goal_cell
+from symnav.world import episodes, load_scene
+
+
+@dataclass
+class EnvConfig:
+    """The RL task: which episodes, how long, how rewarded, and the agent stack under the policy."""
+
+    scenes: str = "procedural-small/train"
+    agent: AgentConfig = field(default_factory=AgentConfig)
+    episode_steps: int = 1000
+    decision_period: int = 25
+    reward_scale: float = 0.25
+
+    def __post_init__(self) -> None:
+        if self.episode_steps <= 0 or self.decision_period <= 0:
+            raise SymnavError(
+                f"episode_steps ({self.episode_steps}) and decision_period ({self.decision_period}) must be "
+                "positive; pass positive step counts."
+            )
+
+
+class ExploreEnv(gym.Env):
+    """Gymnasium environment over the episodes of ``cfg.scenes`` (one drawn at random at each reset)."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, cfg: EnvConfig | None = None):
+        self.cfg = cfg or EnvConfig()
+        self.episodes = episodes(self.cfg.scenes)
+        g = self.cfg.agent.local_size
+        self.observation_space = spaces.Box(0.0, 1.0, (8, g, g), np.float32)
+        self.action_space = spaces.Discrete(GRID * GRID)
+        self.explorer: Explorer | None = None
+        self._area = 0.0
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        index = (options or {}).get("episode")
+        if index is None:
+            index = int(self.np_random.integers(len(self.episodes)))
+        episode = self.episodes[index]
+        self.explorer = Explorer(
+            load_scene(episode.scene), episode, self.cfg.agent, int(self.np_random.integers(2**31))
+        )
+        self.explorer.reset()
+        self._area = self.explorer.area_seen_m2()
+        return self._observe()
+
+    def step(self, action):
+        if self.explorer is None:
+            raise RuntimeError("call reset() before step()")
+        ctx = self.explorer.context()
+        goal = goal_cell(int(action), ctx.window_origin)
+        for _ in range(self.cfg.decision_period):
+            self.explorer.step(goal)
+            if self.explorer.steps >= self.cfg.episode_steps:
+                break
+        area = self.explorer.area_seen_m2()
+        reward = (area - self._area) * self.cfg.reward_scale
+        self._area = area
+        truncated = self.explorer.steps >= self.cfg.episode_steps
+        obs, info = self._observe()
+        return obs, float(reward), False, truncated, info
+
+    def _observe(self) -> tuple[np.ndarray, dict]:
+        ctx = self.explorer.context()
+        info = {
+            "area_seen_m2": self._area,
+            "frontier": ctx.frontier.astype(np.uint8),
+            "steps": self.explorer.steps,
+        }
+        return ctx.state, info
+
+
+def make_vector_env(cfg: EnvConfig, num_envs: int) -> gym.vector.VectorEnv:
+    """``num_envs`` copies of :class:`ExploreEnv` in subprocesses, reset in the same step they truncate.
+
+    Every episode has the same length, so all copies truncate together and the observation returned with
+    ``truncated`` is already the first of the next episode (``info["final_obs"]`` holds the last one).
+    Seed it with ``vec.reset(seed=s)``: copy ``k`` gets seed ``s + k``.
+    """
+    if num_envs <= 0:
+        raise SymnavError(f"--envs {num_envs} is not a positive number of environments; pass --envs 1 or more.")
+    return gym.vector.AsyncVectorEnv(
+        [lambda: ExploreEnv(cfg) for _ in range(num_envs)],
+        autoreset_mode=gym.vector.AutoresetMode.SAME_STEP,
+    )

@@ -1,0 +1,147 @@
+"""``symnav evaluate``: every episode of a split once per seed, in parallel workers, resumable (design doc,
+"Evaluation").
+
+A run is one pass over the split's fixed episode list with one seed; the paper's "five runs" are seeds 0..4. Each
+finished episode is appended to ``DIR/episodes.jsonl`` at once, so a killed evaluation loses only the episodes in
+flight and the same command finishes the rest. ``DIR/results.json`` is written when all are done:
+``{"config", "episodes": [{"scene", "start", "seed", "area_seen_m2", "final_area_m2"}], "summary":
+{"per_seed_mean", "mean", "std", "ddof"}}``, where ``std`` is the sample standard deviation (ddof 1) over the
+seeds' mean final areas.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing as mp
+import os
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from symnav.config import from_dict, to_dict
+from symnav.env import AgentConfig, Explorer, run_episode
+from symnav.errors import SymnavError
+from symnav.io import atomic_write, atomic_write_json, ensure_writable_dir
+from symnav.policy import make_policy
+from symnav.world import episodes, load_scene
+
+DDOF = 1
+
+
+@dataclass
+class EvalConfig:
+    """What an evaluation run is; two runs with equal configs may share an output folder."""
+
+    policy: str
+    scenes: str
+    seeds: int = 5
+    steps: int = 1000
+    checkpoint: str | None = None
+    deterministic: bool = False
+    agent: AgentConfig = field(default_factory=AgentConfig)
+
+
+def episode_seed(seed: int, index: int) -> int:
+    """The simulator's seed for episode ``index`` of run ``seed`` (independent streams per pair)."""
+    return int(np.random.SeedSequence([seed, index]).generate_state(1)[0])
+
+
+def _run_one(cfg_dict: dict, seed: int, index: int) -> dict:
+    cfg = from_dict(EvalConfig, cfg_dict)
+    episode = episodes(cfg.scenes)[index]
+    policy = make_policy(cfg.policy, checkpoint=cfg.checkpoint, deterministic=cfg.deterministic)
+    explorer = Explorer(load_scene(episode.scene), episode, cfg.agent, episode_seed(seed, index))
+    record = run_episode(explorer, policy, np.random.default_rng([seed, index, 1]), cfg.steps)
+    return {
+        "scene": episode.scene,
+        "start": list(episode.start),
+        "seed": seed,
+        "index": index,
+        "area_seen_m2": [[s, round(a, 4)] for s, a in record.area_seen_m2],
+        "final_area_m2": record.final_area_m2,
+        "final_pose_error_m": record.pose_error_m,
+    }
+
+
+def _worker_init() -> None:
+    import torch
+
+    torch.set_num_threads(1)
+
+
+def _star(job: tuple[dict, int, int]) -> dict:
+    return _run_one(*job)
+
+
+def summarise(records: list[dict], seeds: int) -> dict:
+    per_seed = [float(np.mean([r["final_area_m2"] for r in records if r["seed"] == s])) for s in range(seeds)]
+    return {
+        "per_seed_mean": per_seed,
+        "mean": float(np.mean(per_seed)),
+        "std": float(np.std(per_seed, ddof=DDOF)) if seeds > DDOF else 0.0,
+        "ddof": DDOF,
+    }
+
+
+def evaluate(cfg: EvalConfig, out: str | Path, workers: int | None = None, progress: bool = True) -> dict:
+    """Run (or finish) the evaluation ``cfg`` into ``out`` and return the results."""
+    if cfg.seeds <= 0:
+        raise SymnavError(f"--seeds {cfg.seeds} is not a positive number of runs; pass --seeds 1 or more.")
+    split = episodes(cfg.scenes)
+    make_policy(cfg.policy, checkpoint=cfg.checkpoint, deterministic=cfg.deterministic)  # fail early
+    out = ensure_writable_dir(out)
+    cfg_dict = to_dict(cfg)
+    config_path, log_path = out / "config.json", out / "episodes.jsonl"
+    if config_path.exists():
+        if json.loads(config_path.read_text()) != cfg_dict:
+            raise SymnavError(
+                f"output folder '{out}' holds a different evaluation (its config.json differs); "
+                "pass another --out or delete that folder."
+            )
+    else:
+        atomic_write_json(config_path, cfg_dict)
+    done = _read_log(log_path)
+    jobs = [(cfg_dict, s, i) for s in range(cfg.seeds) for i in range(len(split)) if (s, i) not in done]
+    workers = max(1, min(workers or os.cpu_count() or 1, len(jobs) or 1))
+    bar = tqdm(total=cfg.seeds * len(split), initial=len(done), disable=not progress, unit="ep",
+               desc=f"{cfg.policy} on {cfg.scenes}")
+    with log_path.open("a") as log, _mapped(jobs, workers) as finished, bar:
+        for record in finished:
+            log.write(json.dumps(record) + "\n")
+            log.flush()
+            done[(record["seed"], record["index"])] = record
+            bar.update()
+            bar.set_postfix(area=f"{np.mean([r['final_area_m2'] for r in done.values()]):.1f}")
+    records = [done[(s, i)] for s in range(cfg.seeds) for i in range(len(split))]
+    results = {"config": cfg_dict, "episodes": records, "summary": summarise(records, cfg.seeds)}
+    atomic_write_json(out / "results.json", results)
+    return results
+
+
+@contextmanager
+def _mapped(jobs: list, workers: int) -> Iterator[Iterator[dict]]:
+    """Episode records as they finish, in this process or in ``workers`` spawned ones."""
+    if workers == 1:
+        yield map(_star, jobs)
+        return
+    with mp.get_context("spawn").Pool(workers, initializer=_worker_init) as pool:
+        yield pool.imap_unordered(_star, jobs, chunksize=1)
+
+
+def _read_log(path: Path) -> dict[tuple[int, int], dict]:
+    """Finished episodes of a previous (possibly killed) run; a torn last line is cut off the log."""
+    done: dict[tuple[int, int], dict] = {}
+    if not path.exists():
+        return done
+    text = path.read_text()
+    complete = text[: text.rfind("\n") + 1]
+    for line in complete.splitlines():
+        record = json.loads(line)
+        done[(record["seed"], record["index"])] = record
+    if complete != text:
+        atomic_write(path, lambda p: p.write_text(complete))
+    return done

@@ -1,0 +1,125 @@
+"""Depth image -> point cloud -> agent frame -> global-map cells (paper Sec. 3.1, design doc "Mapping").
+
+The ANS mapper turns each frame into an egocentric top-down grid ``p_t`` (obstacle, explored) and registers it
+into the global map ``h_t`` with the pose estimate. Here, as in Occupancy Anticipation's analytic mapper, the
+projection is geometric: a pixel's z-depth scales its ray into a camera-frame point, which gives the agent-frame
+point (x forward, y left, z up; the camera is 1.25 m above the floor with no tilt). Points within the vision range
+(horizontal distance <= 3.25 m) are explored; those 0.2-1.5 m above the floor are obstacles (one point marks a
+cell); rays with no return (depth >= max_depth) are ignored.
+
+The points are registered straight into the global map: each one is rotated and translated by the pose estimate
+and binned to its map cell. This is exact (one quantisation, at the map cell) where building the egocentric grid
+first and warping it onto the map quantises twice and resamples, and it is faster (one pass over the pixels, no
+image warp). The obstacle and explored channels are sticky, as in ANS: a cell once seen stays set.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from symnav.errors import SymnavError
+
+
+@dataclass(frozen=True)
+class Scan:
+    """One frame's valid points in the agent frame.
+
+    ``points`` (N, 2) float64 are (forward, left) metres; ``obstacle`` (N,) bool marks the points in the obstacle
+    height band. Both are views of the projector's buffers: the next :meth:`DepthProjector.project` overwrites them.
+    """
+
+    points: np.ndarray
+    obstacle: np.ndarray
+
+    def obstacle_points(self) -> np.ndarray:
+        return self.points[self.obstacle]
+
+
+class DepthProjector:
+    """Projects z-depth images of one camera (``symnav.sim.CameraConfig``) into agent-frame :class:`Scan` s."""
+
+    def __init__(self, camera, vision_range_m: float, obstacle_band_m: tuple[float, float]):
+        self.shape = (int(camera.height), int(camera.width))
+        focal = (camera.width / 2) / np.tan(np.radians(camera.hfov_deg) / 2)
+        # Pixel (v, u) looks along camera (right, down, forward) = (ray_right[u], ray_down[v], 1) (the contract).
+        self._ray_right = (np.arange(camera.width) + 0.5 - camera.width / 2) / focal
+        self._ray_down = (np.arange(camera.height) + 0.5 - camera.height / 2) / focal
+        self._camera_height = float(camera.camera_height_m)
+        self._max_depth = float(camera.max_depth_m)
+        self._range = float(vision_range_m)
+        self._band = (float(obstacle_band_m[0]), float(obstacle_band_m[1]))
+        n = camera.height * camera.width
+        self._points = np.empty((n, 2), dtype=np.float64)
+        self._obstacle = np.empty(n, dtype=np.bool_)
+
+    def project(self, depth: np.ndarray) -> Scan:
+        if depth.shape != self.shape:
+            raise SymnavError(
+                f"depth image has shape {depth.shape} but the camera is {self.shape}; pass the simulator's depth "
+                "with the mapper built from the same CameraConfig."
+            )
+        n = _project(
+            depth, self._ray_right, self._ray_down, self._camera_height, self._max_depth, self._range,
+            self._band[0], self._band[1], self._points, self._obstacle,
+        )
+        return Scan(self._points[:n], self._obstacle[:n])
+
+
+def register(
+    scan: Scan, pose: np.ndarray, res: float, obstacle_map: np.ndarray, explored_map: np.ndarray
+) -> np.ndarray:
+    """Mark ``scan`` seen from map-frame ``pose`` in the two channels; return the (K, 2) newly set obstacle cells.
+
+    Points that fall outside the map are dropped.
+    """
+    new_cells = np.empty((len(scan.points), 2), dtype=np.int64)
+    k = _register(
+        scan.points, scan.obstacle, float(pose[0]), float(pose[1]), float(pose[2]), res,
+        obstacle_map, explored_map, new_cells,
+    )
+    return new_cells[:k]
+
+
+@njit(cache=True, nogil=True)
+def _project(depth, ray_right, ray_down, camera_height, max_depth, vision_range, band_lo, band_hi, points, obstacle):
+    rows, cols = depth.shape
+    range_sq = vision_range * vision_range
+    n = 0
+    for v in range(rows):
+        height_slope = ray_down[v]
+        for u in range(cols):
+            d = depth[v, u]
+            if not d < max_depth:
+                continue
+            left = -ray_right[u] * d
+            if d * d + left * left > range_sq:
+                continue
+            height = camera_height - height_slope * d
+            points[n, 0] = d
+            points[n, 1] = left
+            obstacle[n] = band_lo <= height <= band_hi
+            n += 1
+    return n
+
+
+@njit(cache=True, nogil=True)
+def _register(points, obstacle, x, y, theta, res, obstacle_map, explored_map, new_cells):
+    rows, cols = obstacle_map.shape
+    c, s = np.cos(theta), np.sin(theta)
+    k = 0
+    for p in range(points.shape[0]):
+        fwd, left = points[p, 0], points[p, 1]
+        j = int(np.floor((x + fwd * c - left * s) / res))
+        i = int(np.floor((y + fwd * s + left * c) / res))
+        if i < 0 or i >= rows or j < 0 or j >= cols:
+            continue
+        explored_map[i, j] = 1.0
+        if obstacle[p] and obstacle_map[i, j] == 0.0:
+            obstacle_map[i, j] = 1.0
+            new_cells[k, 0] = i
+            new_cells[k, 1] = j
+            k += 1
+    return k

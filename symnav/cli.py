@@ -25,12 +25,12 @@ def _agent_config(args: argparse.Namespace):
     from symnav.config import load_config
     from symnav.env import AgentConfig
 
-    cfg = load_config(AgentConfig, args.config, args.set)
+    overrides = list(args.set)
     if args.no_noise:
-        cfg.sim.noise = False
+        overrides.append("sim.noise=false")
     if args.pose_mode:
-        cfg.mapper.pose_mode = args.pose_mode
-    return cfg
+        overrides.append(f"mapper.pose_mode={args.pose_mode}")
+    return load_config(AgentConfig, args.config, overrides)
 
 
 def cmd_explore(args: argparse.Namespace) -> int:

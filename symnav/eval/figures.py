@@ -69,7 +69,7 @@ def save_map_png(
 ) -> None:
     """Side-by-side panels ``(name, solid, seen, path_xy, crop_mask)``, e.g. the ground truth and the agent's map."""
     fig, axes = plt.subplots(1, len(panels), figsize=(6 * len(panels), 6), dpi=110, squeeze=False)
-    for ax, (name, solid, seen, path_xy, crop_mask) in zip(axes[0], panels):
+    for ax, (name, solid, seen, path_xy, crop_mask) in zip(axes[0], panels, strict=True):
         box = crop_box(crop_mask, margin=20)
         img = draw_map(solid, seen, path_xy, res)[box]
         extent = (box[1].start * res, box[1].stop * res, box[0].start * res, box[0].stop * res)

@@ -46,6 +46,7 @@ class ScanMatchConfig:
     sigma_cells: float = 1.0
     prior_weight: float = 0.05
     min_points: int = 40
+    inlier_field: float = 0.0
     min_gain: float = 0.01
     every: int = 1
 
@@ -93,15 +94,17 @@ class ScanMatcher:
 
     def keypoints(self, scan: Scan) -> np.ndarray:
         """The obstacle points of ``scan`` reduced to their centroid per egocentric cell, (K, 2) agent frame."""
-        pts = scan.obstacle_points()
-        out = np.empty((len(pts), 2), dtype=np.float64)
-        k = _cell_centroids(pts, self.res, self._ego_sums, self._ego_counts, out)
+        out = np.empty((self._ego_counts.size, 2), dtype=np.float64)
+        k = _cell_centroids(scan.points, scan.obstacle, self.res, self._ego_sums, self._ego_counts, out)
         return out[:k]
 
     def match(self, scan: Scan, predicted: np.ndarray) -> Match:
         """Correct the odometry prediction ``predicted`` (map-frame pose) with ``scan``."""
         cfg = self.cfg
         keypoints = self.keypoints(scan)
+        at_prediction = _field_values(self.field, keypoints, float(predicted[0]), float(predicted[1]),
+                                      float(predicted[2]), 1.0 / self.res)
+        keypoints = keypoints[at_prediction > cfg.inlier_field]
         if len(keypoints) < cfg.min_points:
             return Match(predicted, 0.0, False)
         step_xy, step_th = self.res, np.radians(1.0)
@@ -174,13 +177,15 @@ def _stamp(field, cells, kernel):
 
 
 @njit(cache=True, nogil=True)
-def _cell_centroids(points, res, sums, counts, out):
+def _cell_centroids(points, obstacle, res, sums, counts, out):
     depth_cells, width_cells = counts.shape
     half = width_cells // 2
     counts[:] = 0
     sums[:] = 0.0
     k = 0
     for p in range(points.shape[0]):
+        if not obstacle[p]:
+            continue
         a = int(points[p, 0] / res)
         b = int(np.floor(points[p, 1] / res)) + half
         if a < 0 or a >= depth_cells or b < 0 or b >= width_cells:
@@ -201,9 +206,15 @@ def _cell_centroids(points, res, sums, counts, out):
 @njit(cache=True, nogil=True)
 def _mean_field(field, points, x, y, theta, inv_res):
     """Mean of the bilinearly interpolated ``field`` at ``points`` (agent frame) placed at pose (x, y, theta)."""
+    return _field_values(field, points, x, y, theta, inv_res).mean()
+
+
+@njit(cache=True, nogil=True)
+def _field_values(field, points, x, y, theta, inv_res):
+    """The bilinearly interpolated ``field`` at each of ``points`` (agent frame) placed at pose (x, y, theta)."""
     rows, cols = field.shape
     c, s = np.cos(theta), np.sin(theta)
-    total = 0.0
+    values = np.zeros(points.shape[0])
     for p in range(points.shape[0]):
         fwd, left = points[p, 0], points[p, 1]
         gx = (x + fwd * c - left * s) * inv_res - 0.5
@@ -216,8 +227,8 @@ def _mean_field(field, points, x, y, theta, inv_res):
         fy = gy - i
         top = (1.0 - fx) * field[i, j] + fx * field[i, j + 1]
         bottom = (1.0 - fx) * field[i + 1, j] + fx * field[i + 1, j + 1]
-        total += (1.0 - fy) * top + fy * bottom
-    return total / points.shape[0]
+        values[p] = (1.0 - fy) * top + fy * bottom
+    return values
 
 
 @njit(cache=True, nogil=True)

@@ -21,6 +21,13 @@ import numpy as np
 from numba import njit
 
 from symnav.errors import SymnavError
+from symnav.sim.camera import CameraConfig
+
+
+#: A return lies on an obstacle's face, which is a cell boundary of the simulator's grid; pushing it this factor
+#: farther along its ray puts it in the solid cell behind the face rather than, by round-off, in the free cell in
+#: front of it (0.3 mm at 3 m: far below a cell, far above float32 round-off).
+SURFACE_NUDGE = 1.0 + 1e-4
 
 
 @dataclass(frozen=True)
@@ -34,20 +41,16 @@ class Scan:
     points: np.ndarray
     obstacle: np.ndarray
 
-    def obstacle_points(self) -> np.ndarray:
-        return self.points[self.obstacle]
-
 
 class DepthProjector:
-    """Projects z-depth images of one camera (``symnav.sim.CameraConfig``) into agent-frame :class:`Scan` s."""
+    """Projects z-depth images of one camera into agent-frame :class:`Scan` s."""
 
-    def __init__(self, camera, vision_range_m: float, obstacle_band_m: tuple[float, float]):
+    def __init__(self, camera: CameraConfig, vision_range_m: float, obstacle_band_m: tuple[float, float]):
         self.shape = (int(camera.height), int(camera.width))
-        focal = (camera.width / 2) / np.tan(np.radians(camera.hfov_deg) / 2)
         # Pixel (v, u) looks along camera (right, down, forward) = (ray_right[u], ray_down[v], 1) (the contract).
-        self._ray_right = (np.arange(camera.width) + 0.5 - camera.width / 2) / focal
-        self._ray_down = (np.arange(camera.height) + 0.5 - camera.height / 2) / focal
-        self._camera_height = float(camera.camera_height_m)
+        self._ray_right = camera.column_offsets()
+        self._ray_down = camera.row_slopes()
+        self._camera_height = float(camera.height_m)
         self._max_depth = float(camera.max_depth_m)
         self._range = float(vision_range_m)
         self._band = (float(obstacle_band_m[0]), float(obstacle_band_m[1]))
@@ -91,9 +94,9 @@ def _project(depth, ray_right, ray_down, camera_height, max_depth, vision_range,
     for v in range(rows):
         height_slope = ray_down[v]
         for u in range(cols):
-            d = depth[v, u]
-            if not d < max_depth:
+            if not depth[v, u] < max_depth:
                 continue
+            d = depth[v, u] * SURFACE_NUDGE
             left = -ray_right[u] * d
             if d * d + left * left > range_sq:
                 continue

@@ -107,14 +107,44 @@ class MotionNoise:
         return _to_body(self.sensor[action].sample(rng, n), 1.0)
 
 
-def measured_command(action: Action) -> np.ndarray:
+def measured_command(action: Action) -> tuple[float, float, float]:
     """The body-frame motion the mixtures of ``action`` were measured for (fwd, left, dtheta_rad)."""
     turn = math.radians(MEASURED_TURN_DEG)
     return {
-        Action.FORWARD: np.array([MEASURED_FORWARD_M, 0.0, 0.0]),
-        Action.TURN_LEFT: np.array([0.0, 0.0, turn]),
-        Action.TURN_RIGHT: np.array([0.0, 0.0, -turn]),
+        Action.FORWARD: (MEASURED_FORWARD_M, 0.0, 0.0),
+        Action.TURN_LEFT: (0.0, 0.0, turn),
+        Action.TURN_RIGHT: (0.0, 0.0, -turn),
     }[action]
+
+
+class NoiseStream:
+    """Body-frame samples of ``noise`` drawn ``block`` at a time from ``rng``, handed out one by one.
+
+    A single numpy draw costs tens of microseconds of call overhead, a block of hundreds about the same, and the
+    simulator needs two samples a step; the stream is as deterministic per seed as single draws.
+    """
+
+    def __init__(self, noise: MotionNoise, rng: np.random.Generator, block: int = 512):
+        self.noise = noise
+        self.rng = rng
+        self.block = block
+        self._buffers: dict[tuple[bool, Action], list[list[float]]] = {}
+
+    def actuation(self, action: Action) -> list[float]:
+        """The next real motion (fwd, left, dtheta_rad) for commanded ``action``."""
+        return self._next(True, action)
+
+    def sensor(self, action: Action) -> list[float]:
+        """The next odometry error (fwd, left, dtheta_rad) after ``action``."""
+        return self._next(False, action)
+
+    def _next(self, actuation: bool, action: Action) -> list[float]:
+        buffer = self._buffers.get((actuation, action))
+        if not buffer:
+            draw = self.noise.sample_actuation if actuation else self.noise.sample_sensor
+            buffer = draw(action, self.rng, self.block).tolist()[::-1]
+            self._buffers[(actuation, action)] = buffer
+        return buffer.pop()
 
 
 def _mixture(obj: dict) -> GaussianMixture:

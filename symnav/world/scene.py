@@ -21,9 +21,13 @@ WALL_HEIGHT_M = 2.5
 
 
 def navigable_mask(obstacle: np.ndarray, res: float = CELL_M, radius: float = AGENT_RADIUS_M) -> np.ndarray:
-    """Cells whose centre lies farther than ``radius`` from every obstacle cell, largest 4-connected region."""
-    clearance = ndimage.distance_transform_edt(~obstacle) * res
-    free = clearance > radius
+    """Cells where the agent's disk (centred on the cell centre) overlaps no obstacle square; largest 4-connected
+    region. The disk meets the square at cell offset (di, dj) when the square's nearest point is within ``radius``:
+    ``(max(|di| - 1/2, 0)^2 + max(|dj| - 1/2, 0)^2) res^2 <= radius^2`` (cells outside the grid are solid)."""
+    reach = int(np.ceil(radius / res + 0.5))
+    gap = np.maximum(np.abs(np.arange(-reach, reach + 1)) - 0.5, 0.0) * res
+    disk = gap[:, None] ** 2 + gap[None, :] ** 2 <= radius**2
+    free = ~ndimage.binary_dilation(obstacle, disk, border_value=1)
     labels, n = ndimage.label(free)
     if n == 0:
         return free

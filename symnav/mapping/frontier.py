@@ -1,0 +1,82 @@
+"""Frontiers: the boundary between explored free space and unexplored space (reference.md, "Frontier-based
+exploration"; Yamauchi 1997, the paper's FBE baseline, Sec. 4.2).
+
+A frontier cell is an explored, obstacle-free cell with an unexplored 4-neighbour; cells beyond the grid's border
+count as explored, so the border itself is no frontier. Frontier cells are grouped into 8-connected curves.
+Both functions work on the bounding box of what can matter (explored cells, frontier cells), so their cost grows
+with the explored area rather than with the map.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+
+from symnav.errors import SymnavError
+
+_FOUR = ndimage.generate_binary_structure(2, 1)
+_EIGHT = ndimage.generate_binary_structure(2, 2)
+
+
+def frontier_mask(obstacle: np.ndarray, explored: np.ndarray) -> np.ndarray:
+    """Bool grid of the frontier cells of ``obstacle`` and ``explored`` (same-shape grids, bool or {0, 1})."""
+    obstacle, explored = np.asarray(obstacle), np.asarray(explored)
+    if obstacle.ndim != 2 or obstacle.shape != explored.shape:
+        raise SymnavError(
+            f"obstacle {obstacle.shape} and explored {explored.shape} must be 2-D grids of the same shape; "
+            "pass two channels of one map."
+        )
+    mask = np.zeros(explored.shape, dtype=bool)
+    box = _bounding_box(explored > 0.5, pad=1)
+    if box is not None:
+        seen = explored[box] > 0.5
+        next_to_unexplored = ndimage.binary_dilation(~seen, _FOUR, border_value=0)
+        mask[box] = next_to_unexplored & seen & ~(obstacle[box] > 0.5)
+    return mask
+
+
+@dataclass(frozen=True, eq=False)
+class FrontierComponents:
+    """The 8-connected frontier curves of a mask: ``labels`` 0 off the frontier, ``k`` = 1..count on curve k."""
+
+    labels: np.ndarray  # int32 (H, W)
+    sizes: np.ndarray  # int64 (count,): sizes[k - 1] cells on curve k
+
+    @property
+    def count(self) -> int:
+        return len(self.sizes)
+
+    def largest(self, k: int) -> np.ndarray:
+        """Labels of the ``k`` longest curves, longest first (ties: lower label first)."""
+        order = np.argsort(-self.sizes, kind="stable")
+        return order[:k] + 1
+
+    def cells(self, label: int) -> np.ndarray:
+        """The (n, 2) int cells (i, j) of curve ``label``, in row-major order."""
+        return np.argwhere(self.labels == label)
+
+
+def frontier_components(mask: np.ndarray) -> FrontierComponents:
+    """Group the frontier cells of ``mask`` into 8-connected curves with their sizes."""
+    mask = np.asarray(mask, dtype=bool)
+    labels = np.zeros(mask.shape, dtype=np.int32)
+    box = _bounding_box(mask, pad=0)
+    if box is None:
+        return FrontierComponents(labels=labels, sizes=np.zeros(0, dtype=np.int64))
+    labels[box], count = ndimage.label(mask[box], _EIGHT)
+    sizes = np.bincount(labels[box].ravel(), minlength=count + 1)[1:]
+    return FrontierComponents(labels=labels, sizes=sizes)
+
+
+def _bounding_box(mask: np.ndarray, pad: int) -> tuple[slice, slice] | None:
+    """The smallest box holding every True cell of ``mask``, grown by ``pad`` cells within the grid."""
+    rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
+    if len(rows) == 0:
+        return None
+    h, w = mask.shape
+    return (
+        slice(max(rows[0] - pad, 0), min(rows[-1] + pad + 1, h)),
+        slice(max(cols[0] - pad, 0), min(cols[-1] + pad + 1, w)),
+    )

@@ -1,0 +1,128 @@
+"""The global map ``h_t`` (paper Sec. 3.1) and the mapper that builds it from depth frames and odometry.
+
+``Mapper.maps`` is float32 (4, M, M) with values in {0, 1}: obstacle, explored, current location, visited. The map
+frame is the episode's start frame with the agent starting at the centre cell, heading 0 (docs/architecture.md,
+"Mapping"). Each step the pose estimate advances (:mod:`symnav.mapping.pose`), the frame is registered with it
+(:mod:`symnav.mapping.projection`; obstacle and explored are sticky, as in ANS), the current-location channel is
+the 3 x 3 block of cells around the agent's cell (as ANS draws it) and the visited channel gains the line of cells
+from the previous estimated cell to the new one.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+from symnav.errors import SymnavError
+from symnav.mapping.pose import PoseEstimator, PoseMode, ScanMatchConfig
+from symnav.mapping.projection import DepthProjector, register
+
+OBSTACLE, EXPLORED, LOCATION, VISITED = range(4)
+
+
+@dataclass
+class MapperConfig:
+    """Global map size and resolution, the projection's range and obstacle band, and how the pose is estimated."""
+
+    map_size: int = 961
+    res: float = 0.05
+    vision_range_m: float = 3.25
+    obstacle_band_m: tuple[float, float] = (0.2, 1.5)
+    pose_mode: PoseMode = "scanmatch"
+    scanmatch: ScanMatchConfig = field(default_factory=ScanMatchConfig)
+
+    def __post_init__(self) -> None:
+        if self.map_size < 3 or self.res <= 0 or self.vision_range_m <= 0:
+            raise SymnavError(
+                f"mapper map_size must be >= 3 and res, vision_range_m positive; got {self.map_size}, {self.res}, "
+                f"{self.vision_range_m}."
+            )
+        low, high = self.obstacle_band_m
+        if not 0 <= low < high:
+            raise SymnavError(f"mapper obstacle_band_m must be (low, high) with 0 <= low < high, got {low, high}.")
+
+    def start_pose(self) -> np.ndarray:
+        """The map-frame pose of the episode's start: the centre of cell (M // 2, M // 2), heading 0."""
+        centre = (self.map_size // 2 + 0.5) * self.res
+        return np.array([centre, centre, 0.0])
+
+
+class Mapper:
+    """Builds the 4-channel global map and the pose estimate of one episode from depth and odometry."""
+
+    def __init__(self, cfg: MapperConfig, camera):
+        self.cfg = cfg
+        shape = (cfg.map_size, cfg.map_size)
+        self.maps = np.zeros((4, *shape), dtype=np.float32)
+        self._projector = DepthProjector(camera, cfg.vision_range_m, cfg.obstacle_band_m)
+        self._estimator = PoseEstimator(cfg.pose_mode, cfg.scanmatch, shape, cfg.res, cfg.vision_range_m)
+        self.agent_cell = (cfg.map_size // 2, cfg.map_size // 2)
+
+    @property
+    def pose(self) -> np.ndarray:
+        """The estimated map-frame pose (x, y, theta)."""
+        return self._estimator.pose.copy()
+
+    def reset(self, depth: np.ndarray) -> None:
+        """Start a new episode at the map centre and map its first frame."""
+        self.maps.fill(0.0)
+        self._estimator.reset(self.cfg.start_pose())
+        self._register(self._projector.project(depth))
+        self.agent_cell = self._cell_of(self._estimator.pose)
+        self._mark_location(self.agent_cell)
+        self.maps[VISITED][self.agent_cell] = 1.0
+
+    def update(self, depth: np.ndarray, odometry: np.ndarray, true_delta: np.ndarray | None = None) -> None:
+        """One step: move the pose estimate by this step's motion, then map the new frame."""
+        scan = self._projector.project(depth)
+        self._estimator.step(scan, odometry, true_delta)
+        self._register(scan)
+        previous = self.agent_cell
+        self.agent_cell = self._cell_of(self._estimator.pose)
+        self._clear_location(previous)
+        self._mark_location(self.agent_cell)
+        _draw_line(self.maps[VISITED], previous[0], previous[1], self.agent_cell[0], self.agent_cell[1])
+
+    def _register(self, scan) -> None:
+        new_obstacles = register(scan, self._estimator.pose, self.cfg.res, self.maps[OBSTACLE], self.maps[EXPLORED])
+        self._estimator.observe_obstacles(new_obstacles)
+
+    def _cell_of(self, pose: np.ndarray) -> tuple[int, int]:
+        """The map cell of a pose, clamped to the map so that the marks stay on it."""
+        last = self.cfg.map_size - 1
+        i = int(np.floor(pose[1] / self.cfg.res))
+        j = int(np.floor(pose[0] / self.cfg.res))
+        return min(max(i, 0), last), min(max(j, 0), last)
+
+    def _location_block(self, cell: tuple[int, int]) -> tuple[slice, slice]:
+        i, j = cell
+        return slice(max(i - 1, 0), i + 2), slice(max(j - 1, 0), j + 2)
+
+    def _mark_location(self, cell: tuple[int, int]) -> None:
+        self.maps[LOCATION][self._location_block(cell)] = 1.0
+
+    def _clear_location(self, cell: tuple[int, int]) -> None:
+        self.maps[LOCATION][self._location_block(cell)] = 0.0
+
+
+@njit(cache=True, nogil=True)
+def _draw_line(grid, i0, j0, i1, j1):
+    """Set the cells of the Bresenham line from (i0, j0) to (i1, j1), both ends included."""
+    di, dj = abs(i1 - i0), -abs(j1 - j0)
+    si = 1 if i0 < i1 else -1
+    sj = 1 if j0 < j1 else -1
+    err = di + dj
+    i, j = i0, j0
+    while True:
+        grid[i, j] = 1.0
+        if i == i1 and j == j1:
+            return
+        e2 = 2 * err
+        if e2 >= dj:
+            err += dj
+            i += si
+        if e2 <= di:
+            err += di
+            j += sj

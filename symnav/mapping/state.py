@@ -1,0 +1,65 @@
+"""The global policy's input: 8 x G x G from the 4 x M x M global map (paper Sec. 3.1; design doc, "Global policy").
+
+Channels 0-3 are a G x G window of the map around the agent (obstacle, explored, agent, visited), zero outside
+the map; the agent channel is the centred 2 x 2 block (window pixels G/2 - 1 and G/2), so the window channels are
+symmetric about the window centre. Channels 4-7 are the whole map (obstacle, explored, current location, visited)
+max-pooled to G x G by adaptive pooling: output pixel ``a`` pools map rows ``floor(a M / G)`` to
+``ceil((a + 1) M / G) - 1``. Those regions are mirror images about the map centre (``G - 1 - a`` pools the mirrored
+rows), so rotating the map by 90 degrees about its centre rotates the pooled channels exactly.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from symnav.errors import SymnavError
+
+LOCAL_SIZE = 240
+
+
+def window_origin(agent_cell: tuple[int, int], G: int = LOCAL_SIZE) -> tuple[int, int]:
+    """The map cell (i0, j0) at window pixel (0, 0); the agent's cell is window pixel (G/2 - 1, G/2 - 1)."""
+    return int(agent_cell[0]) - (G // 2 - 1), int(agent_cell[1]) - (G // 2 - 1)
+
+
+def policy_state(maps: np.ndarray, agent_cell: tuple[int, int], G: int = LOCAL_SIZE) -> np.ndarray:
+    """The float32 (8, G, G) state of the global map ``maps`` (4, M, M) with the agent at ``agent_cell``."""
+    if G < 2 or G % 2:
+        raise SymnavError(f"local window size G must be even and >= 2 (the agent marker is centred), got {G}.")
+    if maps.ndim != 3 or maps.shape[0] != 4 or maps.shape[1] != maps.shape[2] or maps.shape[1] < G:
+        raise SymnavError(f"maps must be a square (4, M, M) global map with M >= G = {G}, got shape {maps.shape}.")
+    state = np.zeros((8, G, G), dtype=np.float32)
+    size = maps.shape[1]
+    i0, j0 = window_origin(agent_cell, G)
+    rows = slice(max(i0, 0), min(i0 + G, size))
+    cols = slice(max(j0, 0), min(j0 + G, size))
+    if rows.start < rows.stop and cols.start < cols.stop:
+        into = (slice(rows.start - i0, rows.stop - i0), slice(cols.start - j0, cols.stop - j0))
+        for channel in (0, 1, 3):
+            state[channel][into] = maps[channel, rows, cols]
+    state[2, G // 2 - 1 : G // 2 + 1, G // 2 - 1 : G // 2 + 1] = 1.0
+    starts = (np.arange(G) * size) // G
+    ends = -((-(np.arange(G) + 1) * size) // G)
+    _adaptive_max_pool(np.ascontiguousarray(maps, dtype=np.float32), starts, ends, state[4:])
+    return state
+
+
+@njit(cache=True, nogil=True)
+def _adaptive_max_pool(maps, starts, ends, out):
+    """Max over the region rows starts[a]..ends[a]-1 x cols starts[b]..ends[b]-1, separably (rows, then columns)."""
+    channels, size, _ = maps.shape
+    pooled = out.shape[1]
+    row_max = np.empty((pooled, size), dtype=np.float32)
+    for c in range(channels):
+        for a in range(pooled):
+            row_max[a, :] = maps[c, starts[a], :]
+            for r in range(starts[a] + 1, ends[a]):
+                for j in range(size):
+                    row_max[a, j] = max(row_max[a, j], maps[c, r, j])
+        for a in range(pooled):
+            for b in range(pooled):
+                m = row_max[a, starts[b]]
+                for j in range(starts[b] + 1, ends[b]):
+                    m = max(m, row_max[a, j])
+                out[c, a, b] = m

@@ -1,0 +1,29 @@
+"""The deterministic local controller (design doc, "Planner and local controller"; it stands in for ANS's
+learned local policy, as the heuristic policies of Neural-SLAM and OccAnt do).
+
+Turn toward the short-term goal while the heading error exceeds half a turn, else step forward: with 10 degree
+turns the heading ends within 5 degrees of the goal's bearing before every forward step.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from symnav.sim.actions import Action
+from symnav.sim.motion import wrap_angle
+
+
+def heading_error(pose: np.ndarray, point: tuple[float, float]) -> float:
+    """The angle (radians, in [-pi, pi), positive = to the left) from the heading of ``pose`` to ``point`` (x, y)."""
+    x, y, theta = (float(v) for v in pose)
+    return wrap_angle(math.atan2(point[1] - y, point[0] - x) - theta)
+
+
+def steer(pose: np.ndarray, point: tuple[float, float], turn_rad: float) -> Action:
+    """The action that brings ``pose`` toward ``point`` (x, y): a left turn increases theta."""
+    error = heading_error(pose, point)
+    if abs(error) <= turn_rad / 2:
+        return Action.FORWARD
+    return Action.TURN_LEFT if error > 0 else Action.TURN_RIGHT

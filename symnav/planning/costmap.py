@@ -1,0 +1,170 @@
+"""The cost map the planner works on: a window of the obstacle map with its cells classed free, inflated or lethal
+(design doc, "Planner": the obstacle map dilated by the agent's radius, unknown space free).
+
+Lethal cells are obstacle cells (and the navigator's collision marks); a path never enters them. Inflated cells
+lie within ``PlannerConfig.inflation_radius_cells`` of a lethal cell (centre to centre), where the agent's disk
+would touch the obstacle: passable at ``inflation_cost`` per cell, so that a path crosses them only when there is
+no other way (a doorway the map draws too narrow, an agent the pose estimate puts next to a wall). Everything else,
+explored or not, is free.
+
+Planning runs on a :class:`Window` of the map around the agent and the goal, not on the whole 961 x 961 map; the
+inflation is computed on the window grown by the inflation radius, so that obstacles just outside still count.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+from scipy import ndimage
+
+from symnav.planning.config import PlannerConfig
+
+FREE, INFLATED, LETHAL = 0, 1, 2
+
+
+@dataclass(frozen=True)
+class Window:
+    """The map cells [i0, i1) x [j0, j1)."""
+
+    i0: int
+    j0: int
+    i1: int
+    j1: int
+
+    @staticmethod
+    def around(cells: Iterable[tuple[int, int]], margin: int, shape: tuple[int, int]) -> Window:
+        """The bounding box of ``cells`` grown by ``margin`` cells, clipped to a map of ``shape``."""
+        rows, cols = zip(*cells, strict=True)
+        return Window(
+            max(min(rows) - margin, 0), max(min(cols) - margin, 0),
+            min(max(rows) + margin + 1, shape[0]), min(max(cols) + margin + 1, shape[1]),
+        )  # fmt: skip
+
+    @staticmethod
+    def whole(shape: tuple[int, int]) -> Window:
+        return Window(0, 0, shape[0], shape[1])
+
+    @property
+    def slices(self) -> tuple[slice, slice]:
+        return slice(self.i0, self.i1), slice(self.j0, self.j1)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.i1 - self.i0, self.j1 - self.j0
+
+    def contains(self, cell: tuple[int, int]) -> bool:
+        return self.i0 <= cell[0] < self.i1 and self.j0 <= cell[1] < self.j1
+
+    def local(self, cell: tuple[int, int]) -> tuple[int, int]:
+        """``cell`` (map frame) as an index into window arrays."""
+        return cell[0] - self.i0, cell[1] - self.j0
+
+    def grown(self, margin: int, shape: tuple[int, int]) -> Window:
+        return Window(
+            max(self.i0 - margin, 0), max(self.j0 - margin, 0),
+            min(self.i1 + margin, shape[0]), min(self.j1 + margin, shape[1]),
+        )  # fmt: skip
+
+
+@dataclass(frozen=True, eq=False)
+class CostMap:
+    """``classes[i, j]`` (int8: FREE, INFLATED, LETHAL) of the map cell ``(window.i0 + i, window.j0 + j)``."""
+
+    window: Window
+    classes: np.ndarray
+    inflation_cost: float
+    res: float
+
+    @property
+    def lethal(self) -> np.ndarray:
+        return self.classes == LETHAL
+
+    @property
+    def speed(self) -> np.ndarray:
+        """Travel speed per cell (free 1, inflated 1 / inflation_cost) for the fast-marching solver."""
+        return np.where(self.classes == INFLATED, 1.0 / self.inflation_cost, 1.0)
+
+    def class_of(self, cell: tuple[int, int]) -> int:
+        return int(self.classes[self.window.local(cell)])
+
+
+def inflation_disk(radius_cells: float) -> np.ndarray:
+    """The (K, 2) int64 offsets (di, dj) with di^2 + dj^2 <= radius^2: the cells one obstacle cell inflates."""
+    r = int(math.floor(radius_cells))
+    di, dj = np.mgrid[-r : r + 1, -r : r + 1]
+    inside = di**2 + dj**2 <= radius_cells**2
+    return np.stack([di[inside], dj[inside]], axis=1).astype(np.int64)
+
+
+def build_costmap(
+    obstacle: np.ndarray,
+    window: Window,
+    cfg: PlannerConfig,
+    extra: np.ndarray | None = None,
+    clear_around: tuple[float, float] | None = None,
+) -> CostMap:
+    """The cost map of ``window``: lethal = ``obstacle`` (bool or {0, 1}) or ``extra`` (e.g. collision marks).
+
+    ``clear_around`` is a position (row, column) in cells, fractional: the cells whose centres lie within the
+    agent's radius of it are never lethal, because the agent standing there proves them free; a pose error or a
+    mapping error that puts obstacles under the agent then cannot wall it in.
+    """
+    radius = cfg.inflation_radius_cells
+    padded = window.grown(int(math.ceil(radius)), obstacle.shape)
+    lethal = obstacle[padded.slices] != 0
+    if extra is not None:
+        lethal |= extra[padded.slices] != 0
+    if clear_around is not None:
+        rows = np.arange(padded.i0, padded.i1)[:, None] + 0.5 - clear_around[0]
+        cols = np.arange(padded.j0, padded.j1)[None, :] + 0.5 - clear_around[1]
+        lethal &= rows**2 + cols**2 >= (cfg.agent_radius_m / cfg.res) ** 2
+    if lethal.any():
+        inflated = ndimage.distance_transform_edt(~lethal) <= radius
+    else:
+        inflated = np.zeros_like(lethal)
+    classes = np.where(lethal, LETHAL, np.where(inflated, INFLATED, FREE)).astype(np.int8)
+    inner = (slice(window.i0 - padded.i0, window.i1 - padded.i0), slice(window.j0 - padded.j0, window.j1 - padded.j0))
+    return CostMap(window=window, classes=classes[inner], inflation_cost=cfg.inflation_cost, res=cfg.res)
+
+
+@njit(cache=True, nogil=True)
+def _lethal(obstacle, extra, i, j, ci, cj, clear_r2):
+    """Whether map cell (i, j) is an obstacle or a mark and lies outside the cleared disk around (ci, cj)."""
+    solid = obstacle[i, j] != 0 or extra[i, j] != 0
+    return solid and (i + 0.5 - ci) ** 2 + (j + 0.5 - cj) ** 2 >= clear_r2
+
+
+@njit(cache=True, nogil=True)
+def class_at(obstacle, extra, i, j, disk, ci, cj, clear_r2):
+    """The class of map cell (i, j) in the current maps ``obstacle`` and ``extra``, inflated over ``disk``, with
+    the cells whose centres lie within sqrt(clear_r2) of (ci, cj) cleared as :func:`build_costmap` clears them."""
+    if _lethal(obstacle, extra, i, j, ci, cj, clear_r2):
+        return LETHAL
+    h, w = obstacle.shape
+    for k in range(disk.shape[0]):
+        a, b = i + disk[k, 0], j + disk[k, 1]
+        if 0 <= a < h and 0 <= b < w and _lethal(obstacle, extra, a, b, ci, cj, clear_r2):
+            return INFLATED
+    return FREE
+
+
+@njit(cache=True, nogil=True)
+def segment_clear(classes, i0, j0, y0, x0, y1, x1, allowed):
+    """Whether every window cell the segment from (y0, x0) to (y1, x1) (map positions in cells) passes through,
+    after the one it starts in, has a class <= ``allowed``. Sampled every quarter cell."""
+    h, w = classes.shape
+    start_i, start_j = int(math.floor(y0)), int(math.floor(x0))
+    n = int(math.ceil(4.0 * max(abs(y1 - y0), abs(x1 - x0)))) + 1
+    for k in range(n + 1):
+        t = k / n
+        i, j = int(math.floor(y0 + t * (y1 - y0))), int(math.floor(x0 + t * (x1 - x0)))
+        if i == start_i and j == start_j:
+            continue
+        a, b = i - i0, j - j0
+        if a < 0 or a >= h or b < 0 or b >= w or classes[a, b] > allowed:
+            return False
+    return True

@@ -1,0 +1,252 @@
+"""The navigator: from the mapper's obstacle map, the pose estimate and a long-term goal to one action (paper
+Sec. 3.1, ANS's planner and local policy; design doc, "Planner and local controller").
+
+Each :meth:`Navigator.act`:
+
+1. infers from the odometry whether the last forward step collided, and if so marks the patch ahead
+   (:mod:`symnav.planning.collision`);
+2. re-plans only when it must: the goal changed, there is no plan yet, the last step collided, the agent left the
+   plan's window or its reachable cells, or a cell of the path ahead is now worse (inflated or lethal) than when
+   planned, i.e. newly seen obstacles block it. Obstacles are only ever added, so a path that no new obstacle
+   touches stays the shortest one; re-planning when the short-term goal is reached (OccAnt's rule) would find the
+   same path, because the field from the goal already holds the shortest path from every cell;
+3. a plan snaps the goal to the nearest passable cell, checks that the agent can reach it on a window around
+   both, widening the window (4x margin, then the whole map) before it calls the goal unreachable and heads for
+   the reachable cell nearest to it instead, then solves one distance field from that target
+   (:mod:`symnav.planning.geodesic`);
+4. walks down the field from the agent's cell, takes as short-term goal the farthest path cell within
+   ``short_term_goal_m`` that the agent sees in a straight line without crossing worse cells (no corner
+   cutting), and steers toward it (:mod:`symnav.planning.controller`). Within ``goal_radius_m`` of the target it
+   turns left on the spot, looking around, until it gets another goal.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+from scipy import ndimage
+
+from symnav.errors import SymnavError
+from symnav.planning.collision import CollisionMarks
+from symnav.planning.config import PlannerConfig
+from symnav.planning.controller import steer
+from symnav.planning.costmap import (
+    INFLATED,
+    LETHAL,
+    CostMap,
+    Window,
+    build_costmap,
+    class_at,
+    inflation_disk,
+    segment_clear,
+)
+from symnav.planning.geodesic import DistanceField, distance_field
+from symnav.sim.actions import Action
+
+Cell = tuple[int, int]
+
+
+@dataclass(frozen=True)
+class NavStatus:
+    """What the navigator tells the global policy after each step (its ``retarget`` reads it).
+
+    ``goal_reached``: the agent stands within ``goal_radius_m`` of the target (the goal, or the reachable cell
+    nearest to it when ``goal_unreachable``). ``goal_unreachable``: no path reaches the goal on the current map
+    (unknown space counted free). ``goal_blocked``: the goal cell itself is an obstacle (mapped or a collision
+    mark). ``plan_failures``: how many plans for the current goal found it unreachable.
+    """
+
+    goal_reached: bool = False
+    goal_unreachable: bool = False
+    goal_blocked: bool = False
+    plan_failures: int = 0
+    collided: bool = False  # the last forward step fell short (inferred from the odometry)
+    replanned: bool = False
+    target: Cell | None = None
+    short_term_goal: Cell | None = None
+    distance_m: float = math.inf  # travel cost left to the target, in metres of free path
+
+
+@dataclass(frozen=True, eq=False)
+class _Plan:
+    goal: Cell
+    target: Cell
+    unreachable: bool
+    field: DistanceField
+
+
+class Navigator:
+    """Planner + local controller of one agent; call :meth:`reset` at each episode start."""
+
+    def __init__(self, cfg: PlannerConfig | None = None):
+        self.cfg = cfg or PlannerConfig()
+        self.collisions = CollisionMarks(self.cfg)
+        self._disk = inflation_disk(self.cfg.inflation_radius_cells)
+        self._clear_r2 = (self.cfg.agent_radius_m / self.cfg.res) ** 2
+        self.reset()
+
+    def reset(self) -> None:
+        self.collisions.reset((0, 0))
+        self._plan: _Plan | None = None
+        self._goal: Cell | None = None
+        self._failures = 0
+        self._last_action: Action | None = None
+
+    @property
+    def plan_window(self) -> Window | None:
+        """The window the current plan was solved on (for figures and tests)."""
+        return None if self._plan is None else self._plan.field.costmap.window
+
+    def act(
+        self, obstacle: np.ndarray, pose: np.ndarray, goal_cell: Cell, last_odometry: np.ndarray
+    ) -> tuple[Action, NavStatus]:
+        """One action toward ``goal_cell`` (map cell; clamped onto the map) from ``pose`` (map frame, metres).
+
+        ``obstacle`` is the mapper's (M, M) obstacle channel (bool or {0, 1}); ``last_odometry`` the sensed
+        (fwd, left, dtheta) of the previous step (zeros after a reset).
+        """
+        pose, goal, last_odometry = self._check(obstacle, pose, goal_cell, last_odometry)
+        cfg = self.cfg
+        if self.collisions.grid.shape != obstacle.shape:
+            self.collisions.reset(obstacle.shape)
+        if goal != self._goal:
+            self._goal, self._failures, self._plan = goal, 0, None
+        collided = self.collisions.update(self._last_action, last_odometry, pose)
+        position = (pose[1] / cfg.res, pose[0] / cfg.res)
+        agent = self._clamp((int(math.floor(position[0])), int(math.floor(position[1]))), obstacle.shape)
+        path = None if self._plan is None or collided else self._follow(obstacle, agent, position)
+        replanned = path is None
+        if path is None:
+            self._plan = self._make_plan(obstacle, agent, position, goal)
+            path = self._plan.field.path_from(agent)
+        plan = self._plan
+        target_xy = ((plan.target[1] + 0.5) * cfg.res, (plan.target[0] + 0.5) * cfg.res)
+        reached = math.hypot(target_xy[0] - pose[0], target_xy[1] - pose[1]) <= cfg.goal_radius_m
+        if reached:
+            action, short_term_goal = Action.TURN_LEFT, plan.target
+        else:
+            short_term_goal = self._short_term_goal(plan.field.costmap, path, position)
+            aim = ((short_term_goal[1] + 0.5) * cfg.res, (short_term_goal[0] + 0.5) * cfg.res)
+            action = steer(pose, aim, cfg.turn_rad)
+        self._last_action = action
+        return action, NavStatus(
+            goal_reached=reached,
+            goal_unreachable=plan.unreachable,
+            goal_blocked=bool(obstacle[goal] != 0 or self.collisions.grid[goal]),
+            plan_failures=self._failures,
+            collided=collided,
+            replanned=replanned,
+            target=plan.target,
+            short_term_goal=short_term_goal,
+            distance_m=plan.field.metres(agent),
+        )
+
+    def _follow(self, obstacle: np.ndarray, agent: Cell, position: tuple[float, float]) -> np.ndarray | None:
+        """The current plan's path from ``agent``, or None when the plan no longer holds."""
+        field = self._plan.field
+        if not math.isfinite(field.at(agent)):
+            return None
+        path = field.path_from(agent)
+        window = field.costmap.window
+        if _path_worsened(
+            path, field.costmap.classes, window.i0, window.j0, obstacle, self.collisions.grid, self._disk,
+            position[0], position[1], self._clear_r2,
+        ):  # fmt: skip
+            return None
+        return path
+
+    def _make_plan(self, obstacle: np.ndarray, agent: Cell, position: tuple[float, float], goal: Cell) -> _Plan:
+        costmap, target = self._connect(obstacle, agent, position, goal)
+        unreachable = target is None
+        if unreachable:
+            self._failures += 1
+            target = _nearest_reachable(costmap, agent, goal)
+            costmap, target = self._connect(obstacle, agent, position, target)
+        return _Plan(goal=goal, target=target, unreachable=unreachable, field=distance_field(costmap, target))
+
+    def _connect(
+        self, obstacle: np.ndarray, agent: Cell, position: tuple[float, float], goal: Cell
+    ) -> tuple[CostMap, Cell | None]:
+        """The smallest of the growing windows on which the agent reaches ``goal`` (snapped to the nearest passable
+        cell), with the snapped goal; the whole map's cost map and None if it reaches it on none."""
+        margin = int(round(self.cfg.crop_margin_m / self.cfg.res))
+        windows = [Window.around([agent, goal], m, obstacle.shape) for m in (margin, 4 * margin)]
+        windows.append(Window.whole(obstacle.shape))
+        for window in dict.fromkeys(windows):  # the growing windows, duplicates dropped
+            costmap = build_costmap(obstacle, window, self.cfg, self.collisions.grid, clear_around=position)
+            passable = costmap.classes != LETHAL
+            labels, _ = ndimage.label(passable)
+            target = goal
+            if not passable[window.local(goal)]:
+                _, nearest = ndimage.distance_transform_edt(~passable, return_indices=True)
+                a, b = window.local(goal)
+                target = (int(nearest[0, a, b]) + window.i0, int(nearest[1, a, b]) + window.j0)
+            if labels[window.local(target)] == labels[window.local(agent)]:
+                return costmap, target
+        return costmap, None
+
+    def _short_term_goal(self, costmap: CostMap, path: np.ndarray, position: tuple[float, float]) -> Cell:
+        """The farthest cell of ``path`` within ``short_term_goal_m`` of path length that the agent sees in a
+        straight line without crossing cells worse than both ends (inflated ones allowed if it stands on one)."""
+        if len(path) == 1:
+            return int(path[0, 0]), int(path[0, 1])
+        steps = np.hypot(*np.diff(path, axis=0).T)
+        along = np.concatenate([[0.0], np.cumsum(steps)])
+        last = max(int(np.searchsorted(along, self.cfg.short_term_goal_m / self.cfg.res, side="right")) - 1, 1)
+        window = costmap.window
+        here = min(costmap.class_of((int(path[0, 0]), int(path[0, 1]))), INFLATED)
+        for k in range(last, 1, -1):
+            allowed = max(costmap.class_of((int(path[k, 0]), int(path[k, 1]))), here)
+            if segment_clear(
+                costmap.classes, window.i0, window.j0, position[0], position[1], path[k, 0] + 0.5,
+                path[k, 1] + 0.5, allowed,
+            ):  # fmt: skip
+                return int(path[k, 0]), int(path[k, 1])
+        return int(path[1, 0]), int(path[1, 1])
+
+    @staticmethod
+    def _clamp(cell: Cell, shape: tuple[int, int]) -> Cell:
+        return min(max(cell[0], 0), shape[0] - 1), min(max(cell[1], 0), shape[1] - 1)
+
+    def _check(
+        self, obstacle: np.ndarray, pose: np.ndarray, goal_cell: Cell, last_odometry: np.ndarray
+    ) -> tuple[np.ndarray, Cell, np.ndarray]:
+        if not isinstance(obstacle, np.ndarray) or obstacle.ndim != 2 or 0 in obstacle.shape:
+            raise SymnavError(
+                f"obstacle must be the mapper's 2-D (M, M) obstacle grid, got {getattr(obstacle, 'shape', obstacle)}."
+            )
+        pose = np.asarray(pose, dtype=np.float64).reshape(-1)
+        if pose.shape != (3,) or not np.isfinite(pose).all():
+            raise SymnavError(f"pose must be a finite (x, y, theta) in the map frame, got {pose.tolist()}.")
+        odometry = np.asarray(last_odometry, dtype=np.float64).reshape(-1)
+        if odometry.shape != (3,) or not np.isfinite(odometry).all():
+            raise SymnavError(f"last_odometry must be a finite (fwd, left, dtheta), got {odometry.tolist()}.")
+        try:
+            i, j = (int(v) for v in goal_cell)
+        except (TypeError, ValueError):
+            raise SymnavError(f"goal_cell must be a map cell (i, j) of two integers, got {goal_cell!r}.") from None
+        return pose, self._clamp((i, j), obstacle.shape), odometry
+
+
+def _nearest_reachable(costmap: CostMap, agent: Cell, goal: Cell) -> Cell:
+    """The cell of the agent's connected passable region nearest (Euclidean) to ``goal``."""
+    labels, _ = ndimage.label(costmap.classes != LETHAL)
+    window = costmap.window
+    region = labels == labels[window.local(agent)]
+    _, nearest = ndimage.distance_transform_edt(~region, return_indices=True)
+    a, b = window.local(goal)
+    return int(nearest[0, a, b]) + window.i0, int(nearest[1, a, b]) + window.j0
+
+
+@njit(cache=True, nogil=True)
+def _path_worsened(path, classes, i0, j0, obstacle, extra, disk, ci, cj, clear_r2):
+    """Whether a cell of ``path`` (map cells) is now of a worse class than in the plan's ``classes`` (window at
+    (i0, j0)), with the agent's disk around (ci, cj) cleared as when planning."""
+    for k in range(path.shape[0]):
+        i, j = path[k, 0], path[k, 1]
+        if class_at(obstacle, extra, i, j, disk, ci, cj, clear_r2) > classes[i - i0, j - j0]:
+            return True
+    return False

@@ -1,0 +1,352 @@
+"""The global-policy networks: ANS, the paper's S-ANS with its ablations E-ANS and G-ANS, FBE-RL, and S-ANS-FC.
+
+Every network maps the state ``(B, 8, G, G)`` (local obstacle, explored, agent, visited, then the same four
+channels of the whole map pooled to ``G``; docs/architecture.md) to ``(logits[B, 256], value[B, 1])``: logits of
+the goal cell ``16 row + col`` on the 16 x 16 grid of the window, and the critic's value. ``forward(state,
+frontier=None)`` is the same call for all of them; only ``fbe-rl`` reads ``frontier``.
+
+=========  ==================================  ===========================  ===================================
+name       trunk (shared by actor and critic)  actor                        critic after the trunk
+=========  ==================================  ===========================  ===================================
+ans        conv + max pooling (Sec. 3.2)       flatten, FC                  flatten, FC
+s-ans      p4 conv + blur pooling (Sec. 3.4)   flatten, FC                  group pool, SGPP (Sec. 3.5), FC
+e-ans      as s-ans                            flatten, FC                  flatten, FC (Sec. 4.5)
+g-ans      as s-ans                            flatten, FC                  group pool, global average, FC
+fbe-rl     as ans                              as ans, masked to frontiers  as ans (the paper's appendix)
+s-ans-fc   as s-ans                            p4 convs, group pool (ours)  as s-ans
+=========  ==================================  ===========================  ===================================
+
+``s-ans-fc`` is our variant: its actor has no fully connected layer, so its 16 x 16 logit map rotates exactly
+with the input (the ideal actor of the paper's Table 1), where S-ANS leaves that equivariance to training.
+The heads never share fully connected layers between actor and critic, so that ``critic_features`` (the vector
+entering the critic's first fully connected layer, for the paper's similarity analysis) is defined alike for all.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import types
+from dataclasses import dataclass
+
+import torch
+from torch import nn
+
+from symnav.errors import SymnavError
+from symnav.nn import ORIENTATIONS, BlurPool, GroupPool, P4ConvP4, P4ConvZ2, SemiGlobalPolarPool, exact_output_size
+
+GOAL_GRID = 16
+"""The actions are the cells of a GOAL_GRID x GOAL_GRID grid over the local window (docs/architecture.md)."""
+
+PRESETS = ("default", "paper", "tiny")
+
+
+@dataclass(frozen=True)
+class _Architecture:
+    trunk: str  # "plain" | "p4"
+    actor: str  # "fc" | "p4conv"
+    critic: str  # "flatten" | "sgpp" | "gap"
+    masks_frontiers: bool = False
+
+
+ARCHITECTURES = types.MappingProxyType({
+    "ans": _Architecture("plain", "fc", "flatten"),
+    "s-ans": _Architecture("p4", "fc", "sgpp"),
+    "e-ans": _Architecture("p4", "fc", "flatten"),
+    "g-ans": _Architecture("p4", "fc", "gap"),
+    "fbe-rl": _Architecture("plain", "fc", "flatten", masks_frontiers=True),
+    "s-ans-fc": _Architecture("p4", "p4conv", "sgpp"),
+})
+POLICY_NAMES = tuple(ARCHITECTURES)
+
+
+@dataclass(frozen=True)
+class NetConfig:
+    """Sizes of a global-policy network; saved with every checkpoint.
+
+    ``widths`` are channels for the plain trunks (ans, fbe-rl) and fields (4 channels each) for the p4 trunks;
+    ``pools[i]`` puts a 2x downsample (max pooling, or blur pooling in the p4 trunks) after conv layer ``i``;
+    ``leading_downsample`` puts one before the first layer (Neural-SLAM's ANS has it, the paper's code does
+    not). ``padding_mode='circular'`` makes the trunks exactly shift-equivariant for shifts by the total stride
+    (for the translation analysis); 90-degree rotation exactness holds with ``'zeros'``. ``head_widths`` are the
+    p4 fields of the s-ans-fc actor's 3 x 3 layers. ``sgpp_radii`` / ``sgpp_angles``: None picks the SGPP
+    defaults. Build one with ``net_config(name, preset)``.
+    """
+
+    preset: str = "default"
+    input_size: int = 240
+    in_channels: int = 8
+    leading_downsample: bool = True
+    widths: tuple[int, ...] = (32, 64, 128, 64, 32)
+    pools: tuple[bool, ...] = (True, True, True, False, False)
+    kernel_size: int = 3
+    padding_mode: str = "zeros"
+    blur_size: int = 3
+    group_pool: str = "max"
+    actor_hidden: int = 128
+    critic_hidden: tuple[int, ...] = (128, 128)
+    head_widths: tuple[int, ...] = (16, 16)
+    sgpp_radii: int | None = None
+    sgpp_angles: int | None = None
+
+    def __post_init__(self) -> None:
+        positive = [self.input_size, self.in_channels, self.kernel_size, self.blur_size, self.actor_hidden,
+                    *self.widths, *self.critic_hidden, *self.head_widths]
+        if not self.widths or min(positive) < 1:
+            raise SymnavError(f"network config {self}: sizes and widths must be positive integers; fix the config.")
+        if len(self.pools) != len(self.widths):
+            raise SymnavError(f"network config: pools has {len(self.pools)} entries for {len(self.widths)} "
+                              f"widths; give one true/false per conv layer.")
+        if self.input_size % GOAL_GRID:
+            raise SymnavError(f"network config: input_size {self.input_size} is not a multiple of {GOAL_GRID}, "
+                              f"the goal grid; use e.g. 240.")
+        if self.kernel_size % 2 == 0:
+            raise SymnavError(f"network config: kernel_size {self.kernel_size} is even; use an odd kernel (3).")
+        if self.padding_mode not in ("zeros", "circular"):
+            raise SymnavError(f"network config: padding_mode '{self.padding_mode}' is unknown; use 'zeros' or "
+                              f"'circular'.")
+        if self.group_pool not in ("max", "mean"):
+            raise SymnavError(f"network config: group_pool '{self.group_pool}' is unknown; use 'max' or 'mean'.")
+
+    def to_dict(self) -> dict:
+        """Plain JSON types (tuples become lists)."""
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict) -> NetConfig:
+        """Inverse of ``to_dict``; SymnavError on unknown keys or values of the wrong type."""
+        names = [f.name for f in dataclasses.fields(cls)]
+        if not isinstance(data, dict) or set(data) - set(names):
+            unknown = sorted(set(data) - set(names)) if isinstance(data, dict) else data
+            raise SymnavError(f"network config has unknown keys {unknown}; use only {names}.")
+        return cls(**{key: _config_value(key, value, getattr(cls, key)) for key, value in data.items()})
+
+
+def _config_value(key: str, value: object, default: object) -> object:
+    """``value`` as the type of ``default`` (JSON lists become tuples); SymnavError if it is another type."""
+    if isinstance(default, tuple):
+        ok = isinstance(value, (list, tuple)) and all(type(v) is type(default[0]) for v in value)
+        value = tuple(value) if ok else value
+    elif default is None:
+        ok = value is None or type(value) is int
+    else:
+        ok = type(value) is type(default)
+    if not ok:
+        raise SymnavError(f"network config '{key}' = {value!r} has the wrong type; give a value like {default!r}.")
+    return value
+
+
+def net_config(name: str, preset: str = "default") -> NetConfig:
+    """The preset sizes of network ``name``.
+
+    - ``default`` (trains on two CPU cores): Neural-SLAM's ANS trunk with its leading 2x max pooling
+      (240 -> 120 -> 60 -> 30 -> 15), and for the p4 trunks a leading exact 2x blur pooling with fields
+      (16, 32, 64, 32, 8): the middle layers match ANS's parameter count (a p4 field pair holds 4 x 9 weights),
+      the last one matches ANS's 32 output channels, so every actor sees 15 x 15 x 32 = 7,200 features and the
+      heads are the same size for all networks. FC widths 128 keep every network's weights under 10 MB and
+      forward+backward near 0.1 s a state (``symnav bench --nets``).
+    - ``paper``: the widths of the paper's code (reference.md, "The trunks"): no leading downsample, 30 x 30
+      trunk output, ANS 28,800 -> 512 features, S-ANS fields (32, 64, 128, 64, 32) and 115,200 -> 512, critic
+      512 -> 256. Days to train on a CPU; kept for reference and timing.
+    - ``tiny``: a 64 x 64 input and a few channels, for tests.
+    """
+    arch = _architecture(name)
+    p4 = arch.trunk == "p4"
+    if preset == "default":
+        return NetConfig(preset=preset, widths=(16, 32, 64, 32, 8) if p4 else (32, 64, 128, 64, 32))
+    if preset == "paper":
+        return NetConfig(preset=preset, leading_downsample=False, widths=(32, 64, 128, 64, 32), actor_hidden=512,
+                         critic_hidden=(512, 256), head_widths=(32, 32))
+    if preset == "tiny":
+        return NetConfig(preset=preset, input_size=64, widths=(4, 8, 2) if p4 else (8, 16, 8),
+                         pools=(True, False, False), actor_hidden=16, critic_hidden=(16, 16), head_widths=(4,))
+    raise SymnavError(f"network preset '{preset}' is unknown; use one of {PRESETS}.")
+
+
+def _architecture(name: str) -> _Architecture:
+    if name not in ARCHITECTURES:
+        raise SymnavError(f"policy network '{name}' is unknown; use one of {POLICY_NAMES}.")
+    return ARCHITECTURES[name]
+
+
+class PlainTrunk(nn.Module):
+    """The ANS convolutional block: 3 x 3 conv + ReLU layers with 2 x 2 max pooling (reference.md)."""
+
+    def __init__(self, cfg: NetConfig):
+        super().__init__()
+        circular = cfg.padding_mode == "circular"
+        size, channels = cfg.input_size, cfg.in_channels
+        layers: list[nn.Module] = []
+        if cfg.leading_downsample:
+            size = exact_output_size(size, 2, 2, 0, circular, "leading max pooling")
+            layers.append(nn.MaxPool2d(2))
+        for width, pool in zip(cfg.widths, cfg.pools, strict=True):
+            layers += [nn.Conv2d(channels, width, cfg.kernel_size, padding=cfg.kernel_size // 2,
+                                 padding_mode=cfg.padding_mode), nn.ReLU()]
+            channels = width
+            if pool:
+                size = exact_output_size(size, 2, 2, 0, circular, "max pooling")
+                layers.append(nn.MaxPool2d(2))
+        self.layers = nn.Sequential(*layers)
+        self.out_channels, self.out_size = channels, size
+
+    def forward(self, state: torch.Tensor) -> torch.Tensor:
+        return self.layers(state)
+
+
+def _append_blur_pool(layers: list[nn.Module], cfg: NetConfig, size: int) -> int:
+    """Append a 2x blur pooling for ``size x size`` maps to ``layers``; return the new size."""
+    layers.append(BlurPool(2, cfg.blur_size, padding_mode=cfg.padding_mode, in_size=size))
+    return layers[-1].out_size(size)
+
+
+class P4Trunk(nn.Module):
+    """The S-ANS convolutional block: a lifting p4 conv, p4 convs, ReLU, blur pooling; output a p4 map."""
+
+    def __init__(self, cfg: NetConfig):
+        super().__init__()
+        size, fields = cfg.input_size, None
+        layers: list[nn.Module] = []
+        if cfg.leading_downsample:
+            size = _append_blur_pool(layers, cfg, size)
+        for width, pool in zip(cfg.widths, cfg.pools, strict=True):
+            conv_args = dict(kernel_size=cfg.kernel_size, padding_mode=cfg.padding_mode, in_size=size)
+            if fields is None:
+                layers.append(P4ConvZ2(cfg.in_channels, width, **conv_args))
+            else:
+                layers.append(P4ConvP4(fields, width, **conv_args))
+            layers.append(nn.ReLU())
+            fields = width
+            if pool:
+                size = _append_blur_pool(layers, cfg, size)
+        self.layers = nn.Sequential(*layers)
+        self.out_fields, self.out_size = fields, size
+        self.out_channels = fields * ORIENTATIONS
+
+    def forward(self, state: torch.Tensor) -> torch.Tensor:
+        return self.layers(state)
+
+
+def mlp(in_features: int, hidden: tuple[int, ...], out_features: int) -> nn.Sequential:
+    """Fully connected layers with ReLU between them."""
+    layers: list[nn.Module] = []
+    for width in hidden:
+        layers += [nn.Linear(in_features, width), nn.ReLU()]
+        in_features = width
+    layers.append(nn.Linear(in_features, out_features))
+    return nn.Sequential(*layers)
+
+
+def goal_head_geometry(size: int, grid: int = GOAL_GRID) -> tuple[int, int, int]:
+    """``(kernel, stride, padding)`` of a window op that maps ``size`` cells exactly onto ``grid`` cells.
+
+    Stride ``ceil(size / grid)``, the smallest kernel that covers a stride (2 with padding 1 for 15 -> 16 and
+    30 -> 16), and a padding that obeys the exactness rule of ``symnav.nn.exact``.
+    """
+    stride = math.ceil(size / grid)
+    deficit = (grid - 1) * stride - size  # = 2 padding - kernel
+    kernel = stride if (stride - deficit) % 2 == 0 else stride + 1
+    while kernel + deficit < 0:
+        kernel += 2
+    return kernel, stride, (kernel + deficit) // 2
+
+
+class P4GoalHead(nn.Module):
+    """The s-ans-fc actor: p4 3 x 3 conv layers, a p4 conv onto the 16 x 16 goal grid, group pooling.
+
+    Fully convolutional, so the 16 x 16 logit map rotates exactly with the input. The last layer always pads
+    with zeros (circular padding would not map the trunk's grid onto 16 x 16).
+    """
+
+    def __init__(self, cfg: NetConfig, in_fields: int, size: int):
+        super().__init__()
+        layers: list[nn.Module] = []
+        for width in cfg.head_widths:
+            layers += [P4ConvP4(in_fields, width, cfg.kernel_size, padding_mode=cfg.padding_mode, in_size=size),
+                       nn.ReLU()]
+            in_fields = width
+        kernel, stride, padding = goal_head_geometry(size)
+        layers += [P4ConvP4(in_fields, 1, kernel, stride, padding, in_size=size), GroupPool(cfg.group_pool),
+                   nn.Flatten()]
+        self.layers = nn.Sequential(*layers)
+
+    def forward(self, features: torch.Tensor) -> torch.Tensor:
+        return self.layers(features)
+
+
+class GlobalMean(nn.Module):
+    """Global average pooling over the map: ``(B, C, H, W)`` -> ``(B, C)``."""
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return x.mean(dim=(-2, -1))
+
+
+def frontier_cells(frontier: torch.Tensor, size: int) -> torch.Tensor:
+    """Reduce the local frontier map ``(B, G, G)`` to ``(B, 256)``: a goal cell is a frontier cell if any of its
+    ``G/16 x G/16`` pixels is one (row-major over the 16 x 16 grid)."""
+    if frontier.dim() != 3 or frontier.shape[-2:] != (size, size):
+        raise SymnavError(f"fbe-rl needs the local frontier map as (B, {size}, {size}), got "
+                          f"{tuple(frontier.shape)}; pass ctx.frontier of the decision.")
+    cell = size // GOAL_GRID
+    pooled = torch.nn.functional.max_pool2d((frontier != 0).to(torch.float32)[:, None], cell)
+    return pooled.flatten(1) > 0
+
+
+class GlobalPolicyNet(nn.Module):
+    """An actor-critic global policy: ``forward(state, frontier=None) -> (logits[B, 256], value[B, 1])``."""
+
+    def __init__(self, name: str, cfg: NetConfig):
+        super().__init__()
+        arch = _architecture(name)
+        self.name, self.cfg, self.masks_frontiers = name, cfg, arch.masks_frontiers
+        self.trunk = P4Trunk(cfg) if arch.trunk == "p4" else PlainTrunk(cfg)
+        size, channels = self.trunk.out_size, self.trunk.out_channels
+        features = channels * size * size
+        if arch.actor == "p4conv":
+            self.actor = P4GoalHead(cfg, self.trunk.out_fields, size)
+        else:
+            self.actor = nn.Sequential(nn.Flatten(), mlp(features, (cfg.actor_hidden,), GOAL_GRID * GOAL_GRID))
+        if arch.critic == "flatten":
+            self.critic_pool = nn.Flatten()
+        elif arch.critic == "sgpp":
+            sgpp = SemiGlobalPolarPool(size, cfg.sgpp_radii, cfg.sgpp_angles)
+            self.critic_pool = nn.Sequential(GroupPool(cfg.group_pool), sgpp, nn.Flatten())
+            features = channels // ORIENTATIONS * sgpp.n_radii
+        else:
+            self.critic_pool = nn.Sequential(GroupPool(cfg.group_pool), GlobalMean())
+            features = channels // ORIENTATIONS
+        self.critic_head = mlp(features, cfg.critic_hidden, 1)
+
+    def _check_state(self, state: torch.Tensor) -> None:
+        expected = (self.cfg.in_channels, self.cfg.input_size, self.cfg.input_size)
+        if state.dim() != 4 or tuple(state.shape[1:]) != expected:
+            raise SymnavError(f"policy '{self.name}' takes states of shape (B, {', '.join(map(str, expected))}), "
+                              f"got {tuple(state.shape)}; build the state with the network's input_size.")
+
+    def forward(self, state: torch.Tensor, frontier: torch.Tensor | None = None) -> tuple[torch.Tensor, torch.Tensor]:
+        self._check_state(state)
+        features = self.trunk(state)
+        logits = self.actor(features)
+        value = self.critic_head(self.critic_pool(features))
+        if self.masks_frontiers:
+            if frontier is None:
+                raise SymnavError("policy 'fbe-rl' needs the local frontier map; call forward(state, frontier).")
+            cells = frontier_cells(frontier, self.cfg.input_size).to(logits.device)
+            cells = cells | ~cells.any(dim=1, keepdim=True)  # no frontier at all: fall back to all cells
+            logits = logits.masked_fill(~cells, float("-inf"))
+        return logits, value
+
+    def critic_features(self, state: torch.Tensor) -> torch.Tensor:
+        """The critic's features before its fully connected layers, ``(B, F)`` (the paper's appendix, Eq. 6)."""
+        self._check_state(state)
+        return self.critic_pool(self.trunk(state)).flatten(1)
+
+
+def build_global_policy(name: str, cfg: NetConfig | None = None) -> GlobalPolicyNet:
+    """The network ``name`` (one of ``POLICY_NAMES``) with ``cfg`` (default: ``net_config(name)``)."""
+    _architecture(name)
+    return GlobalPolicyNet(name, net_config(name) if cfg is None else cfg)
+
+
+def parameter_count(model: nn.Module) -> int:
+    return sum(p.numel() for p in model.parameters())

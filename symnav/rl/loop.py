@@ -1,0 +1,300 @@
+"""The PPO training loop: episode rounds of rollouts and updates, checkpoints, logs (design doc, "Training").
+
+Every episode has the same ``episode_steps / decision_period`` decisions (40), so all environments of all ranks
+end together and the run proceeds in *episode rounds*: reset every environment, then ``40 / rollout`` (2)
+rollouts each followed by one PPO update, then a checkpoint. At the start of round ``e`` the environments, the
+torch generator (action sampling) and the numpy generator (minibatch plans) of rank ``r`` are re-seeded from
+``SeedSequence([seed, r, e])``. A run killed at any moment therefore resumes from its last checkpoint and
+repeats, bit for bit, what the run left alone does (same machine, same thread count: the loop fixes the torch
+threads and asks for deterministic algorithms), and a checkpoint needs only the round counter to restore every
+random state; it records the derived seeds, and resuming checks that they derive again.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import gymnasium as gym
+import numpy as np
+import torch
+from torch import nn
+from torch.utils.tensorboard import SummaryWriter
+from tqdm import tqdm
+
+from symnav.config import to_dict
+from symnav.errors import SymnavError
+from symnav.io import atomic_write_bytes
+from symnav.rl.checkpoint import (
+    Checkpoint,
+    TrainingState,
+    check_run_folder,
+    latest_checkpoint,
+    load_checkpoint,
+    save_checkpoint,
+)
+from symnav.rl.distributed import Ranks, close_ranks, init_ranks
+from symnav.rl.ppo import Batch, PPOConfig, minibatch_plan, ppo_update
+from symnav.rl.sampler import RolloutSampler
+
+if TYPE_CHECKING:
+    from symnav.env import EnvConfig
+
+
+@dataclass(frozen=True)
+class TrainRun:
+    """What defines a training run besides its length: recorded in ``run.json`` and checked on resume."""
+
+    policy: str
+    env: EnvConfig
+    envs: int = 4  # environments per rank
+    seed: int = 0
+    ppo: PPOConfig = field(default_factory=PPOConfig)
+
+    @property
+    def decisions_per_episode(self) -> int:
+        return self.env.episode_steps // self.env.decision_period
+
+
+@dataclass(frozen=True)
+class EpisodeSeeds:
+    """The seeds of one rank's episode round: action sampling, minibatch plans, and each environment."""
+
+    torch: int
+    numpy: int
+    envs: list[int]
+
+
+def episode_seeds(seed: int, rank: int, episode: int, num_envs: int) -> EpisodeSeeds:
+    """Seeds of round ``episode`` on ``rank``, from ``numpy.random.SeedSequence([seed, rank, episode])``."""
+    words = np.random.SeedSequence([seed, rank, episode]).generate_state(num_envs + 2, dtype=np.uint32)
+    return EpisodeSeeds(torch=int(words[0]), numpy=int(words[1]), envs=[int(w) for w in words[2:]])
+
+
+@dataclass
+class TrainResult:
+    """The trained model and the run's final counters and curve."""
+
+    model: nn.Module
+    state: TrainingState
+    out: Path
+
+
+def run_training(
+    out: str | Path,
+    run: TrainRun,
+    steps: int,
+    make_envs: Callable[[int], gym.vector.VectorEnv],
+    make_policy: Callable[[], nn.Module],
+    export: Callable[[Path, nn.Module], None],
+    *,
+    progress: bool = True,
+    threads: int = 1,
+    device: str = "auto",
+) -> TrainResult:
+    """Train ``make_policy()`` with PPO on ``make_envs(run.envs)`` until ``steps`` low-level steps (all ranks).
+
+    ``steps`` is rounded up to whole episode rounds (ranks x envs x episode_steps). Under ``torchrun`` each
+    rank joins the process group (see :mod:`symnav.rl.distributed`). Rank 0 writes ``out``: ``run.json``,
+    ``checkpoints/``, TensorBoard logs in ``tb/``, and at the end ``curve.csv`` and ``export(out / "policy",
+    model)``. Calling it again with the same arguments resumes from the last checkpoint.
+    """
+    _validate(run, steps)
+    saved_threads, saved_deterministic = torch.get_num_threads(), torch.are_deterministic_algorithms_enabled()
+    torch.set_num_threads(threads)
+    ranks = init_ranks(device)
+    torch.use_deterministic_algorithms(True, warn_only=ranks.device.type == "cuda")
+    try:
+        return _Trainer(Path(out), run, steps, ranks, make_envs, make_policy, export, progress).run()
+    finally:
+        close_ranks(ranks)
+        torch.use_deterministic_algorithms(saved_deterministic)
+        torch.set_num_threads(saved_threads)
+
+
+def _validate(run: TrainRun, steps: int) -> None:
+    if steps < 1:
+        raise SymnavError(f"--steps {steps} is not a positive number of environment steps; pass 1 or more.")
+    if run.envs < 1:
+        raise SymnavError(f"--envs {run.envs} is not a positive number of environments; pass 1 or more.")
+    if run.seed < 0:
+        raise SymnavError(f"--seed {run.seed} is negative; pass a seed of 0 or more.")
+    if run.env.episode_steps % run.env.decision_period:
+        raise SymnavError(
+            f"episode_steps {run.env.episode_steps} is not a whole number of decisions of "
+            f"{run.env.decision_period} steps; pass a multiple of decision_period."
+        )
+    if run.decisions_per_episode % run.ppo.rollout:
+        raise SymnavError(
+            f"an episode of {run.decisions_per_episode} decisions does not split into rollouts of "
+            f"ppo.rollout={run.ppo.rollout}; pass a rollout that divides it (20 for 1000-step episodes)."
+        )
+    if (run.ppo.rollout * run.envs) % run.ppo.minibatches:
+        raise SymnavError(
+            f"a rollout of {run.ppo.rollout} decisions x {run.envs} environments does not split into "
+            f"ppo.minibatches={run.ppo.minibatches} equal parts; pass --envs or minibatches that divide it."
+        )
+
+
+class _Trainer:
+    """One rank's side of :func:`run_training`."""
+
+    def __init__(
+        self,
+        out: Path,
+        run: TrainRun,
+        steps: int,
+        ranks: Ranks,
+        make_envs: Callable[[int], gym.vector.VectorEnv],
+        make_policy: Callable[[], nn.Module],
+        export: Callable[[Path, nn.Module], None],
+        progress: bool,
+    ):
+        self.out, self.run_spec, self.ranks, self.export, self.progress = out, run, ranks, export, progress
+        self.make_envs = make_envs
+        self.round_steps = ranks.world_size * run.envs * run.env.episode_steps
+        self.rollout_steps = ranks.world_size * run.envs * run.ppo.rollout * run.env.decision_period
+        self.rounds = math.ceil(steps / self.round_steps)
+        torch.manual_seed(run.seed)
+        self.model = make_policy().to(ranks.device)
+        self.optimizer = torch.optim.Adam(self.model.parameters(), lr=run.ppo.lr, eps=run.ppo.adam_eps)
+        self.state = TrainingState()
+        identity = {
+            "policy": run.policy,
+            "policy_cfg": to_dict(self.model.cfg),
+            "env": to_dict(run.env),
+            "ppo": to_dict(run.ppo),
+            "envs": run.envs,
+            "seed": run.seed,
+            "ranks": ranks.world_size,
+        }
+        ckpt = self._open_folder(identity)
+        if ckpt is not None:
+            self._resume(ckpt)
+
+    def _open_folder(self, identity: dict) -> Checkpoint | None:
+        """Rank 0 checks ``out`` and reads its last checkpoint; every rank gets the outcome."""
+        outcome: Checkpoint | SymnavError | None = None
+        if self.ranks.is_main:
+            try:
+                check_run_folder(self.out, identity)
+                path = latest_checkpoint(self.out)
+                outcome = load_checkpoint(path) if path else None
+            except SymnavError as err:
+                outcome = err
+        outcome = self.ranks.broadcast(outcome)
+        if isinstance(outcome, SymnavError):
+            raise outcome
+        return outcome
+
+    def _resume(self, ckpt: Checkpoint) -> None:
+        self.model.load_state_dict(ckpt.model)
+        self.optimizer.load_state_dict(ckpt.optimizer)
+        self.state = ckpt.state
+        if ckpt.seeds != self._seeds_of_all_ranks(self.state.episode):
+            raise SymnavError(
+                f"checkpoint in '{self.out}' was written by a symnav that seeds episodes differently; resume "
+                "it with that version or pass a new --out."
+            )
+
+    def _seeds_of_all_ranks(self, episode: int) -> list[dict]:
+        spec = self.run_spec
+        return [asdict(episode_seeds(spec.seed, r, episode, spec.envs)) for r in range(self.ranks.world_size)]
+
+    def run(self) -> TrainResult:
+        spec, ranks = self.run_spec, self.ranks
+        envs = self.make_envs(spec.envs)
+        writer = SummaryWriter(self.out / "tb", purge_step=self.state.steps or None) if ranks.is_main else None
+        bar = tqdm(
+            total=self.rounds * self.round_steps,
+            initial=self.state.steps,
+            unit="step",
+            unit_scale=True,
+            dynamic_ncols=True,
+            disable=not (self.progress and ranks.is_main),
+        )
+        decision_steps = ranks.world_size * spec.envs * spec.env.decision_period
+        sampler = RolloutSampler(envs, self.model, spec.ppo.rollout, ranks.device)
+
+        def on_decision() -> None:
+            bar.set_postfix(area=f"{sampler.area_m2.mean():.1f} m2", refresh=False)
+            bar.update(decision_steps)
+
+        started, wall_before = time.perf_counter(), self.state.wall_s
+        try:
+            while self.state.episode < self.rounds:
+                area = self._episode_round(sampler, on_decision, writer)
+                self.state.episode += 1
+                self.state.wall_s = wall_before + time.perf_counter() - started
+                self.state.curve.append([self.state.steps, area, self.state.wall_s])
+                if ranks.is_main:
+                    writer.add_scalar("episode/area_m2", area, self.state.steps)
+                    save_checkpoint(self.out, spec.policy, self.model, self._checkpoint())
+        finally:
+            bar.close()
+            envs.close()
+            if writer is not None:
+                writer.close()
+        if ranks.is_main:
+            self._write_curve()
+            self.export(self.out / "policy", self.model)
+        return TrainResult(self.model, self.state, self.out)
+
+    def _episode_round(
+        self, sampler: RolloutSampler, on_decision: Callable[[], None], writer: SummaryWriter | None
+    ) -> float:
+        """One episode in every environment (re-seed, reset, rollouts each followed by an update); returns
+        the mean area seen at its end over all environments of all ranks."""
+        spec, state = self.run_spec, self.state
+        seeds = episode_seeds(spec.seed, self.ranks.rank, state.episode, spec.envs)
+        torch.manual_seed(seeds.torch)
+        rng = np.random.default_rng(seeds.numpy)
+        sampler.reset(seeds.envs)
+        rollouts = spec.decisions_per_episode // spec.ppo.rollout
+        for k in range(rollouts):
+            rollout, last_value = sampler.collect(on_decision)
+            _check_episode_end(rollout.dones, ends=k == rollouts - 1, decisions=spec.decisions_per_episode)
+            batch = Batch.from_rollout(rollout, last_value, spec.ppo)
+            stats = ppo_update(
+                self.model, self.optimizer, batch, minibatch_plan(len(batch), spec.ppo, rng), spec.ppo, self.ranks
+            )
+            stats["reward"] = self.ranks.all_reduce_mean(rollout.rewards.mean()).item()
+            state.updates += 1
+            state.steps += self.rollout_steps
+            if writer is not None:
+                for name, value in stats.items():
+                    writer.add_scalar(f"ppo/{name}", value, state.steps)
+        area = torch.tensor(sampler.area_m2.mean(), dtype=torch.float64, device=self.ranks.device)
+        return self.ranks.all_reduce_mean(area).item()
+
+    def _checkpoint(self) -> Checkpoint:
+        return Checkpoint(
+            model=self.model.state_dict(),
+            optimizer=self.optimizer.state_dict(),
+            state=self.state,
+            seeds=self._seeds_of_all_ranks(self.state.episode),
+        )
+
+    def _write_curve(self) -> None:
+        text = io.StringIO()
+        rows = csv.writer(text, lineterminator="\n")
+        rows.writerow(["steps", "mean_episode_area_m2", "wall_s"])
+        rows.writerows([int(s), f"{a:.4f}", f"{w:.2f}"] for s, a, w in self.state.curve)
+        atomic_write_bytes(self.out / "curve.csv", text.getvalue().encode())
+
+
+def _check_episode_end(dones: torch.Tensor, ends: bool, decisions: int) -> None:
+    """Every environment must end its episode exactly at the round's last decision (the loop relies on it)."""
+    expected = torch.zeros_like(dones)
+    expected[-1] = ends
+    if not torch.equal(dones, expected):
+        raise RuntimeError(
+            f"the environments must all end their episodes after exactly {decisions} decisions "
+            "(episode_steps / decision_period), and not before"
+        )

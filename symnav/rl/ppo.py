@@ -1,0 +1,204 @@
+"""PPO with generalised advantage estimation for the global policy (paper Sec. 3.2; design doc, "Training").
+
+One PPO update consumes one rollout of ``rollout`` global decisions in every environment of every rank: GAE
+(Schulman et al. 2016) gives advantages and returns, the advantages are normalised over the whole rollout of all
+ranks, and ``epochs`` passes over ``minibatches`` minibatches each take one Adam step on the clipped surrogate
+plus the value loss minus the entropy bonus, with the gradient averaged over the ranks and its norm clipped.
+
+The minibatch plan is an explicit list of index sets into the rank's own samples. Under ``torch.distributed`` the
+k-th minibatch of the update is the union of every rank's k-th index set: each rank averages its loss over its
+own equal share, and averaging the gradients over ranks then gives exactly the gradient of the loss averaged
+over the union, so R ranks take the same steps as one process on the union of their batches.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+from torch import nn
+from torch.distributions import Categorical
+
+from symnav.errors import SymnavError
+from symnav.rl.distributed import Ranks
+
+STAT_NAMES = ("policy_loss", "value_loss", "entropy", "approx_kl", "clip_fraction", "grad_norm")
+
+
+@dataclass(frozen=True)
+class PPOConfig:
+    """PPO settings (reference.md, "RL" row), adapted to training on a CPU.
+
+    From OccAnt's ANS: ``lr`` 2.5e-4, ``gae_lambda`` 0.95 and ``rollout`` 20 decisions. From Neural-SLAM:
+    ``clip`` 0.2, ``epochs`` 4, ``entropy_coef`` 1e-3, ``value_coef`` 0.5, ``max_grad_norm`` 0.5, ``gamma``
+    0.99. Those systems run 36-72 environments; a CPU runs a handful, so a rollout of 20 decisions in 4
+    environments is 80 samples and ``minibatches`` 2 gives minibatches of 40 (the size of reference.md's CPU
+    estimate) instead of habitat's 2-4 minibatches of several hundred. The value loss is
+    ``0.5 (return - value)^2`` (unclipped), ``adam_eps`` 1e-5 as habitat-baselines, the learning rate constant.
+    """
+
+    lr: float = 2.5e-4
+    clip: float = 0.2
+    epochs: int = 4
+    minibatches: int = 2
+    entropy_coef: float = 1e-3
+    value_coef: float = 0.5
+    max_grad_norm: float = 0.5
+    gamma: float = 0.99
+    gae_lambda: float = 0.95
+    rollout: int = 20
+    adam_eps: float = 1e-5
+
+    def __post_init__(self) -> None:
+        for name in ("epochs", "minibatches", "rollout"):
+            if getattr(self, name) < 1:
+                raise SymnavError(f"ppo.{name} is {getattr(self, name)}; pass a positive whole number.")
+        for name in ("lr", "max_grad_norm", "adam_eps"):
+            if not getattr(self, name) > 0:
+                raise SymnavError(f"ppo.{name} is {getattr(self, name)}; pass a positive number.")
+        for name in ("clip", "gamma", "gae_lambda"):
+            if not 0 <= getattr(self, name) <= 1:
+                raise SymnavError(f"ppo.{name} is {getattr(self, name)}; pass a number between 0 and 1.")
+
+
+@dataclass
+class Rollout:
+    """One rollout, time-major: ``T`` decisions x ``E`` environments (the policy's inputs and outputs)."""
+
+    states: torch.Tensor  # (T, E, 8, G, G) float32
+    frontiers: torch.Tensor | None  # (T, E, G, G) uint8, for FBE-RL
+    actions: torch.Tensor  # (T, E) int64
+    log_probs: torch.Tensor  # (T, E)
+    values: torch.Tensor  # (T, E)
+    rewards: torch.Tensor  # (T, E)
+    dones: torch.Tensor  # (T, E) bool: the episode ended with this decision
+
+    @classmethod
+    def empty(
+        cls, horizon: int, num_envs: int, state_shape: tuple[int, ...], with_frontier: bool, device: torch.device
+    ) -> Rollout:
+        te = (horizon, num_envs)
+        frontier_shape = te + tuple(state_shape[1:])
+        return cls(
+            states=torch.zeros(te + tuple(state_shape), dtype=torch.float32, device=device),
+            frontiers=torch.zeros(frontier_shape, dtype=torch.uint8, device=device) if with_frontier else None,
+            actions=torch.zeros(te, dtype=torch.int64, device=device),
+            log_probs=torch.zeros(te, device=device),
+            values=torch.zeros(te, device=device),
+            rewards=torch.zeros(te, device=device),
+            dones=torch.zeros(te, dtype=torch.bool, device=device),
+        )
+
+
+@dataclass
+class Batch:
+    """A rollout flattened to ``N = T x E`` samples, with its advantages and returns (the update's input)."""
+
+    states: torch.Tensor
+    frontiers: torch.Tensor | None
+    actions: torch.Tensor
+    log_probs: torch.Tensor
+    advantages: torch.Tensor
+    returns: torch.Tensor
+
+    def __len__(self) -> int:
+        return len(self.actions)
+
+    @classmethod
+    def from_rollout(cls, rollout: Rollout, last_value: torch.Tensor, cfg: PPOConfig) -> Batch:
+        advantages, returns = compute_gae(
+            rollout.rewards, rollout.values, rollout.dones, last_value, cfg.gamma, cfg.gae_lambda
+        )
+        return cls(
+            states=rollout.states.flatten(0, 1),
+            frontiers=None if rollout.frontiers is None else rollout.frontiers.flatten(0, 1),
+            actions=rollout.actions.flatten(),
+            log_probs=rollout.log_probs.flatten(),
+            advantages=advantages.flatten(),
+            returns=returns.flatten(),
+        )
+
+
+def compute_gae(
+    rewards: torch.Tensor,
+    values: torch.Tensor,
+    dones: torch.Tensor,
+    last_value: torch.Tensor,
+    gamma: float,
+    lam: float,
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """GAE(gamma, lambda) advantages and returns ``advantages + values`` of a (T, E) rollout.
+
+    ``last_value`` (E,) is the value of the state after the last decision. An episode's end is terminal (no
+    bootstrap): the task is the area seen within its fixed 1000 steps, as in ANS and OccAnt.
+    """
+    advantages = torch.zeros_like(rewards)
+    gae = torch.zeros_like(last_value)
+    next_value = last_value
+    for t in reversed(range(rewards.shape[0])):
+        live = 1.0 - dones[t].to(rewards.dtype)
+        delta = rewards[t] + gamma * live * next_value - values[t]
+        gae = delta + gamma * lam * live * gae
+        advantages[t] = gae
+        next_value = values[t]
+    return advantages, advantages + values
+
+
+def minibatch_plan(num_samples: int, cfg: PPOConfig, rng: np.random.Generator) -> list[torch.Tensor]:
+    """Index sets of the update's minibatches: per epoch, a fresh permutation cut into equal parts."""
+    return [
+        torch.from_numpy(part)
+        for _ in range(cfg.epochs)
+        for part in np.split(rng.permutation(num_samples), cfg.minibatches)
+    ]
+
+
+def normalise_advantages(advantages: torch.Tensor, ranks: Ranks) -> torch.Tensor:
+    """Advantages minus their mean over all ranks' samples, over that population's standard deviation."""
+    adv = advantages.to(torch.float64)
+    moments = torch.stack([adv.sum(), adv.square().sum(), adv.new_tensor(adv.numel())])
+    total, squares, count = ranks.all_reduce_sum(moments).tolist()
+    mean = total / count
+    std = max(squares / count - mean * mean, 0.0) ** 0.5
+    return (advantages - mean) / (std + 1e-8)
+
+
+def ppo_update(
+    model: nn.Module,
+    optimizer: torch.optim.Optimizer,
+    batch: Batch,
+    plan: list[torch.Tensor],
+    cfg: PPOConfig,
+    ranks: Ranks,
+) -> dict[str, float]:
+    """One PPO update over the minibatches of ``plan``; returns the mean of :data:`STAT_NAMES` over them."""
+    advantages = normalise_advantages(batch.advantages, ranks)
+    params = [p for p in model.parameters() if p.requires_grad]
+    totals = torch.zeros(len(STAT_NAMES), dtype=torch.float64)
+    for idx in plan:
+        idx = idx.to(batch.actions.device)
+        frontier = None if batch.frontiers is None else batch.frontiers[idx]
+        logits, values = model(batch.states[idx], frontier=frontier)
+        dist = Categorical(logits=logits)
+        log_ratio = dist.log_prob(batch.actions[idx]) - batch.log_probs[idx]
+        ratio = log_ratio.exp()
+        adv = advantages[idx]
+        policy_loss = -torch.min(ratio * adv, ratio.clamp(1 - cfg.clip, 1 + cfg.clip) * adv).mean()
+        value_loss = 0.5 * (batch.returns[idx] - values.squeeze(-1)).square().mean()
+        entropy = dist.entropy().mean()
+        loss = policy_loss + cfg.value_coef * value_loss - cfg.entropy_coef * entropy
+
+        optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        ranks.average_gradients(params)
+        grad_norm = nn.utils.clip_grad_norm_(params, cfg.max_grad_norm)
+        optimizer.step()
+
+        with torch.no_grad():
+            approx_kl = ((ratio - 1) - log_ratio).mean()
+            clip_fraction = ((ratio - 1).abs() > cfg.clip).float().mean()
+            step = torch.stack([policy_loss, value_loss, entropy, approx_kl, clip_fraction, grad_norm])
+            totals += step.detach().cpu().to(torch.float64)
+    means = ranks.all_reduce_mean((totals / len(plan)).to(ranks.device)).tolist()
+    return dict(zip(STAT_NAMES, means, strict=True))

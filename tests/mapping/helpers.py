@@ -1,0 +1,28 @@
+"""Test scenes built from numpy arrays: walled rooms with a door and furniture boxes."""
+
+import numpy as np
+
+from symnav.sim.motion import compose, relative
+from symnav.world.scene import Scene
+
+
+def room_scene(seed: int = 0, width_m: float = 12.0, depth_m: float = 9.0) -> Scene:
+    """Two rooms split by a wall with a 1.2 m door, 3-4 boxes placed from ``seed``; walls 0.1 m thick."""
+    rng = np.random.default_rng(seed)
+    rows, cols = int(depth_m / 0.05), int(width_m / 0.05)
+    obstacle = np.zeros((rows, cols), bool)
+    obstacle[:2], obstacle[-2:], obstacle[:, :2], obstacle[:, -2:] = True, True, True, True
+    split = cols // 2 + int(rng.integers(-20, 21))
+    door = int(rng.integers(20, rows - 44))
+    obstacle[:, split : split + 2] = True
+    obstacle[door : door + 24, split : split + 2] = False
+    for _ in range(int(rng.integers(3, 5))):
+        h, w = (int(v) for v in rng.integers(8, 24, size=2))
+        i, j = int(rng.integers(10, rows - h - 10)), int(rng.integers(10, cols - w - 10))
+        obstacle[i : i + h, j : j + w] = True
+    return Scene(name=f"rooms-{seed}", source="test", obstacle=obstacle)
+
+
+def to_map_frame(scene_pose: np.ndarray, start: np.ndarray, map_start: np.ndarray) -> np.ndarray:
+    """Scene-frame pose -> map-frame pose, the map frame being the start frame with the start at ``map_start``."""
+    return compose(map_start, relative(start, scene_pose))

@@ -56,13 +56,18 @@ def cmd_explore(args: argparse.Namespace) -> int:
 
 
 def cmd_data(args: argparse.Namespace) -> int:
-    from symnav.world import gibson
+    from symnav.world import SPLITS, gibson
 
     if args.data_command == "fetch":
         gibson.fetch()
     else:
-        for line in gibson.list_floors():
-            print(line)
+        status = gibson.data_status()
+        print(f"cache {status.cache}: {status.cached} of {len(status.floors)} real floors converted"
+              + ("" if status.cached else " (run `symnav data fetch`)"))
+        for floor in status.floors:
+            print(floor)
+        print("procedural:small:SEED, procedural:large:SEED and rosmap:PATH.yaml need no download; splits: "
+              + ", ".join(SPLITS))
     return 0
 
 
@@ -115,6 +120,8 @@ def main(argv: list[str] | None = None) -> int:
     except SymnavError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # output piped into a reader that stopped (e.g. `| head`)
+        return 0
     except KeyboardInterrupt:
         print("error: interrupted; nothing was written for the unfinished run.", file=sys.stderr)
         return 130

@@ -50,8 +50,11 @@ class ReactiveDriver:
         return self._last
 
 
-def drive(sim: Simulator, start: np.ndarray, steps: int, seed: int) -> Iterator[tuple[np.ndarray, np.ndarray, np.ndarray]]:
-    """Reset ``sim`` at ``start`` and yield ``(depth, odometry, true_delta)``: the reset frame, then ``steps`` steps."""
+Frame = tuple[np.ndarray, np.ndarray, np.ndarray]
+
+
+def drive(sim: Simulator, start: np.ndarray, steps: int, seed: int) -> Iterator[Frame]:
+    """Reset ``sim`` at ``start``; yield ``(depth, odometry, true_delta)`` of the reset, then of ``steps`` steps."""
     driver = ReactiveDriver(np.random.default_rng(seed), forward_m=sim.cfg.forward_m)
     obs = sim.reset(start)
     yield obs.depth, obs.odometry, np.zeros(3)

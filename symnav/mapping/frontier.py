@@ -20,8 +20,12 @@ _FOUR = ndimage.generate_binary_structure(2, 1)
 _EIGHT = ndimage.generate_binary_structure(2, 2)
 
 
-def frontier_mask(obstacle: np.ndarray, explored: np.ndarray) -> np.ndarray:
-    """Bool grid of the frontier cells of ``obstacle`` and ``explored`` (same-shape grids, bool or {0, 1})."""
+def frontier_mask(obstacle: np.ndarray, explored: np.ndarray, min_unknown_cells: int = 1) -> np.ndarray:
+    """Bool grid of the frontier cells of ``obstacle`` and ``explored`` (same-shape grids, bool or {0, 1}).
+
+    Unexplored pockets of fewer than ``min_unknown_cells`` 4-connected cells inside the explored area count as
+    explored (gaps between the depth points of far floor are holes in the map, not unknown space); the default 1
+    counts every unexplored cell."""
     obstacle, explored = np.asarray(obstacle), np.asarray(explored)
     if obstacle.ndim != 2 or obstacle.shape != explored.shape:
         raise SymnavError(
@@ -30,10 +34,16 @@ def frontier_mask(obstacle: np.ndarray, explored: np.ndarray) -> np.ndarray:
         )
     mask = np.zeros(explored.shape, dtype=bool)
     box = _bounding_box(explored > 0.5, pad=1)
-    if box is not None:
-        seen = explored[box] > 0.5
-        next_to_unexplored = ndimage.binary_dilation(~seen, _FOUR, border_value=0)
-        mask[box] = next_to_unexplored & seen & ~(obstacle[box] > 0.5)
+    if box is None:
+        return mask
+    unknown = ~(explored[box] > 0.5)
+    if min_unknown_cells > 1:
+        labels, count = ndimage.label(unknown, _FOUR)
+        small = np.bincount(labels.ravel(), minlength=count + 1) < min_unknown_cells
+        small[0] = False
+        unknown &= ~small[labels]
+    next_to_unknown = ndimage.binary_dilation(unknown, _FOUR, border_value=0)
+    mask[box] = next_to_unknown & ~unknown & ~(obstacle[box] > 0.5)
     return mask
 
 

@@ -56,7 +56,8 @@ class Mapper:
         self.cfg = cfg
         shape = (cfg.map_size, cfg.map_size)
         self.maps = np.zeros((4, *shape), dtype=np.float32)
-        self._projector = DepthProjector(camera, cfg.vision_range_m, cfg.obstacle_band_m)
+        match_range = cfg.scanmatch.match_range_m if cfg.pose_mode == "scanmatch" else 0.0
+        self._projector = DepthProjector(camera, cfg.vision_range_m, cfg.obstacle_band_m, match_range)
         self._estimator = PoseEstimator(cfg.pose_mode, cfg.scanmatch, shape, cfg.res, cfg.vision_range_m)
         self.agent_cell = (cfg.map_size // 2, cfg.map_size // 2)
 

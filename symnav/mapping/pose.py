@@ -4,20 +4,25 @@ ANS corrects the noisy odometry with a learned pose estimator (paper Sec. 3.1); 
 correction instead (design doc, "Mapping"): correlative scan matching (Olson, ICRA 2009) of the current frame's
 obstacle points against the map built so far, over a small window around the odometry prediction.
 
-- The map side is a likelihood field ``exp(-d^2 / 2 sigma^2)`` of the distance ``d`` (cells) to the nearest
-  mapped obstacle cell, truncated at ``3 sigma``. Obstacle cells are sticky, so the field is kept up to date
+- Map side: a likelihood field ``exp(-d^2 / 2 sigma^2)`` of the distance ``d`` (cells) to the nearest mapped
+  obstacle cell centre, truncated at ``3 sigma``. Obstacle cells are sticky, so the field is kept up to date
   incrementally: each newly mapped obstacle cell stamps its kernel with a max, which equals the field computed
   from a distance transform, at a cost proportional to the new cells only.
-- The scan side is the frame's obstacle points reduced to one point (their centroid) per egocentric cell, so near
-  walls, which cover many pixels, do not outweigh far ones.
-- The search maximises the mean bilinearly interpolated field over the keypoints minus a quadratic prior on the
-  distance from the prediction, on a lattice of +-``window_cells`` x +-``window_deg`` in steps of one cell and one
-  degree, then ``refinements`` times on the 3 x 3 x 3 lattice of half the step around the best pose.
-- The prior pulls the directions a scan does not constrain (along a corridor, a lone wall) back to the
-  prediction, and the correction is accepted only when the scan has ``min_points`` keypoints and beats the
-  prediction's score by ``min_gain``; otherwise the odometry prediction stands.
+- Scan side: the frame's obstacle-band points up to ``match_range_m`` (5 m: beyond the 3.25 m that is mapped, walls
+  mapped earlier from closer still constrain the pose), reduced to one keypoint (their centroid) per egocentric
+  cell so that near walls, which cover many pixels, do not outweigh far ones.
+- Each keypoint is weighted by its field value at the prediction. Keypoints on geometry the map does not hold yet
+  weigh nothing (they would otherwise pull the pose toward the nearest old wall, along the directions the old
+  walls leave free), and the count of supported keypoints decides whether the view can be matched at all.
+- Objective: the weighted mean of the bilinearly interpolated field minus a quadratic prior on the offset from the
+  prediction (``prior_weight`` at the window's edge), which holds the directions a scan leaves unconstrained
+  (along a corridor, a lone wall) at the prediction. Search: every pose of the lattice +-``window_cells`` x
+  +-``window_deg`` in steps of one cell and one degree, then ``refinements`` times the 3 x 3 x 3 lattice of half
+  the step around the best.
+- Guard: the correction is taken only when ``min_points`` keypoints are supported and the objective beats the
+  prediction's by ``min_gain``; otherwise (empty or novel views, degenerate scans) the odometry prediction stands.
 
-One match costs about 0.1 ms, so it runs at every step by default (``every = 1``).
+A match costs about 0.1-0.3 ms, so it runs at every step by default (``every = 1``).
 """
 
 from __future__ import annotations
@@ -30,7 +35,7 @@ from numba import njit
 
 from symnav.errors import SymnavError
 from symnav.mapping.projection import Scan
-from symnav.sim.motion import compose
+from symnav.sim.motion import compose, wrap_angle
 
 PoseMode = Literal["oracle", "odometry", "scanmatch"]
 POSE_MODES: tuple[str, ...] = ("oracle", "odometry", "scanmatch")
@@ -44,25 +49,28 @@ class ScanMatchConfig:
     window_deg: int = 2
     refinements: int = 2
     sigma_cells: float = 1.0
-    prior_weight: float = 0.05
-    min_points: int = 40
-    inlier_field: float = 0.0
-    min_gain: float = 0.01
+    prior_weight: float = 1.0
+    min_points: int = 20
+    min_gain: float = 0.5
+    match_range_m: float = 5.0
     every: int = 1
 
     def __post_init__(self) -> None:
-        if self.window_cells < 0 or self.window_deg < 0 or self.refinements < 0 or self.every < 1:
+        if min(self.window_cells, self.window_deg, self.refinements, self.min_points) < 0 or self.every < 1:
             raise SymnavError(
-                "scan-matching settings window_cells, window_deg and refinements must be >= 0 and every >= 1; "
-                f"got {self.window_cells}, {self.window_deg}, {self.refinements}, {self.every}."
+                "scanmatch window_cells, window_deg, refinements and min_points must be >= 0 and every >= 1; got "
+                f"{self.window_cells}, {self.window_deg}, {self.refinements}, {self.min_points}, {self.every}."
             )
-        if self.sigma_cells <= 0:
-            raise SymnavError(f"scanmatch.sigma_cells must be positive, got {self.sigma_cells}.")
+        if self.sigma_cells <= 0 or self.prior_weight < 0 or self.match_range_m < 0:
+            raise SymnavError(
+                "scanmatch sigma_cells must be positive and prior_weight, match_range_m >= 0; got "
+                f"{self.sigma_cells}, {self.prior_weight}, {self.match_range_m}."
+            )
 
 
 @dataclass(frozen=True)
 class Match:
-    """The outcome of one scan match: the pose to use, the score gain over the prediction, whether it was taken."""
+    """One scan match: the pose to use, the objective's gain over the prediction, whether the match was taken."""
 
     pose: np.ndarray
     gain: float
@@ -81,7 +89,7 @@ class ScanMatcher:
         dist_sq = offsets[:, None] ** 2 + offsets[None, :] ** 2
         kernel = np.exp(-dist_sq / (2 * cfg.sigma_cells**2))
         self._kernel = np.where(dist_sq <= radius**2, kernel, 0.0).astype(np.float32)
-        ego = int(np.ceil(vision_range_m / res)) + 1
+        ego = int(np.ceil(max(vision_range_m, cfg.match_range_m) / res)) + 1
         self._ego_sums = np.zeros((ego, 2 * ego, 2), dtype=np.float64)
         self._ego_counts = np.zeros((ego, 2 * ego), dtype=np.int32)
 
@@ -101,31 +109,33 @@ class ScanMatcher:
     def match(self, scan: Scan, predicted: np.ndarray) -> Match:
         """Correct the odometry prediction ``predicted`` (map-frame pose) with ``scan``."""
         cfg = self.cfg
+        x, y, theta = (float(v) for v in predicted)
         keypoints = self.keypoints(scan)
-        at_prediction = _field_values(self.field, keypoints, float(predicted[0]), float(predicted[1]),
-                                      float(predicted[2]), 1.0 / self.res)
-        keypoints = keypoints[at_prediction > cfg.inlier_field]
-        if len(keypoints) < cfg.min_points:
+        weights = _field_values(self.field, keypoints, x, y, theta, 1.0 / self.res)
+        supported = weights > 0
+        if np.count_nonzero(supported) < max(cfg.min_points, 1):
             return Match(predicted, 0.0, False)
+        keypoints, weights = keypoints[supported], weights[supported]
         step_xy, step_th = self.res, np.radians(1.0)
-        window_xy = max(cfg.window_cells, 1) * step_xy
-        window_th = max(cfg.window_deg, 1) * step_th
+        edge_xy = max(cfg.window_cells, 1) * step_xy
+        edge_th = max(cfg.window_deg, 1) * step_th
         dx, dy, dth, best, at_prediction = _search(
-            self.field, keypoints, float(predicted[0]), float(predicted[1]), float(predicted[2]), self.res,
-            step_xy, step_th, cfg.window_cells, cfg.window_deg, cfg.refinements,
-            cfg.prior_weight / window_xy**2, cfg.prior_weight / window_th**2,
+            self.field, keypoints, weights, x, y, theta, self.res, step_xy, step_th,
+            cfg.window_cells, cfg.window_deg, cfg.refinements,
+            cfg.prior_weight / edge_xy**2, cfg.prior_weight / edge_th**2,
         )
         gain = best - at_prediction
         if gain < cfg.min_gain:
             return Match(predicted, gain, False)
-        return Match(predicted + np.array([dx, dy, dth]), gain, True)
+        return Match(np.array([x + dx, y + dy, wrap_angle(theta + dth)]), gain, True)
 
 
 class PoseEstimator:
     """The agent's map-frame pose over one episode, in one of the :data:`POSE_MODES`."""
 
-    def __init__(self, mode: str, cfg: ScanMatchConfig, map_shape: tuple[int, int], res: float,
-                 vision_range_m: float):
+    def __init__(
+        self, mode: str, cfg: ScanMatchConfig, map_shape: tuple[int, int], res: float, vision_range_m: float
+    ):
         if mode not in POSE_MODES:
             raise SymnavError(f"pose_mode '{mode}' is unknown; use one of {', '.join(POSE_MODES)}.")
         self.mode = mode
@@ -140,20 +150,20 @@ class PoseEstimator:
             self.matcher.reset()
 
     def step(self, scan: Scan, odometry: np.ndarray, true_delta: np.ndarray | None) -> np.ndarray:
-        """Advance the estimate by one step's motion (body-frame ``(fwd, left, dtheta)``) and return it."""
+        """Advance the estimate by one step's body-frame motion ``(fwd, left, dtheta)`` and return it."""
         self.steps += 1
         if self.mode == "oracle":
             if true_delta is None:
                 raise SymnavError("pose_mode 'oracle' needs the true body-frame motion; pass true_delta to update.")
-            self.pose = compose(self.pose, np.asarray(true_delta, dtype=np.float64))
+            self.pose = compose(self.pose, true_delta)
             return self.pose
-        self.pose = compose(self.pose, np.asarray(odometry, dtype=np.float64))
+        self.pose = compose(self.pose, odometry)
         if self.matcher is not None and self.steps % self.matcher.cfg.every == 0:
             self.pose = self.matcher.match(scan, self.pose).pose
         return self.pose
 
     def observe_obstacles(self, cells: np.ndarray) -> None:
-        """Tell the estimator which obstacle cells the last registration added to the map."""
+        """Take the obstacle cells (K, 2) that the last registration added to the map."""
         if self.matcher is not None:
             self.matcher.add_obstacles(cells)
 
@@ -182,7 +192,6 @@ def _cell_centroids(points, obstacle, res, sums, counts, out):
     half = width_cells // 2
     counts[:] = 0
     sums[:] = 0.0
-    k = 0
     for p in range(points.shape[0]):
         if not obstacle[p]:
             continue
@@ -193,6 +202,7 @@ def _cell_centroids(points, obstacle, res, sums, counts, out):
         counts[a, b] += 1
         sums[a, b, 0] += points[p, 0]
         sums[a, b, 1] += points[p, 1]
+    k = 0
     for a in range(depth_cells):
         for b in range(width_cells):
             n = counts[a, b]
@@ -203,39 +213,50 @@ def _cell_centroids(points, obstacle, res, sums, counts, out):
     return k
 
 
-@njit(cache=True, nogil=True)
-def _mean_field(field, points, x, y, theta, inv_res):
-    """Mean of the bilinearly interpolated ``field`` at ``points`` (agent frame) placed at pose (x, y, theta)."""
-    return _field_values(field, points, x, y, theta, inv_res).mean()
+@njit(cache=True, nogil=True, inline="always")
+def _field_at(field, gx, gy):
+    """Bilinear interpolation of ``field`` at grid coordinates (gx, gy); 0 off the grid."""
+    j = int(np.floor(gx))
+    i = int(np.floor(gy))
+    if i < 0 or i >= field.shape[0] - 1 or j < 0 or j >= field.shape[1] - 1:
+        return 0.0
+    fx = gx - j
+    fy = gy - i
+    top = (1.0 - fx) * field[i, j] + fx * field[i, j + 1]
+    bottom = (1.0 - fx) * field[i + 1, j] + fx * field[i + 1, j + 1]
+    return (1.0 - fy) * top + fy * bottom
 
 
 @njit(cache=True, nogil=True)
 def _field_values(field, points, x, y, theta, inv_res):
-    """The bilinearly interpolated ``field`` at each of ``points`` (agent frame) placed at pose (x, y, theta)."""
-    rows, cols = field.shape
+    """The field at each of ``points`` (agent frame) placed at pose (x, y, theta); field[i, j] is at the centre
+    of cell (i, j), hence the half-cell shift of the grid coordinates."""
     c, s = np.cos(theta), np.sin(theta)
-    values = np.zeros(points.shape[0])
+    values = np.empty(points.shape[0])
     for p in range(points.shape[0]):
         fwd, left = points[p, 0], points[p, 1]
-        gx = (x + fwd * c - left * s) * inv_res - 0.5
-        gy = (y + fwd * s + left * c) * inv_res - 0.5
-        j = int(np.floor(gx))
-        i = int(np.floor(gy))
-        if i < 0 or i >= rows - 1 or j < 0 or j >= cols - 1:
-            continue
-        fx = gx - j
-        fy = gy - i
-        top = (1.0 - fx) * field[i, j] + fx * field[i, j + 1]
-        bottom = (1.0 - fx) * field[i + 1, j] + fx * field[i + 1, j + 1]
-        values[p] = (1.0 - fy) * top + fy * bottom
+        values[p] = _field_at(field, (x + fwd * c - left * s) * inv_res - 0.5, (y + fwd * s + left * c) * inv_res - 0.5)
     return values
 
 
 @njit(cache=True, nogil=True)
-def _search(field, points, x, y, theta, res, step_xy, step_th, half_xy, half_th, refinements, prior_xy, prior_th):
+def _weighted_score(field, points, weights, x, y, theta, inv_res):
+    """The ``weights``-weighted sum of the field at ``points`` placed at pose (x, y, theta)."""
+    c, s = np.cos(theta), np.sin(theta)
+    total = 0.0
+    for p in range(points.shape[0]):
+        fwd, left = points[p, 0], points[p, 1]
+        value = _field_at(field, (x + fwd * c - left * s) * inv_res - 0.5, (y + fwd * s + left * c) * inv_res - 0.5)
+        total += weights[p] * value
+    return total
+
+
+@njit(cache=True, nogil=True)
+def _search(field, points, weights, x, y, theta, res, step_xy, step_th, half_xy, half_th, refinements,
+            prior_xy, prior_th):
     """Coarse-to-fine lattice search; returns the best offset (dx, dy, dtheta), its objective and the prediction's."""
     inv_res = 1.0 / res
-    at_prediction = _mean_field(field, points, x, y, theta, inv_res)
+    at_prediction = _weighted_score(field, points, weights, x, y, theta, inv_res)
     best = at_prediction
     best_dx, best_dy, best_dth = 0.0, 0.0, 0.0
     for level in range(refinements + 1):
@@ -250,9 +271,7 @@ def _search(field, points, x, y, theta, res, step_xy, step_th, half_xy, half_th,
                 dy = cy + a * step_xy
                 for b in range(-half_xy, half_xy + 1):
                     dx = cx + b * step_xy
-                    if a == 0 and b == 0 and t == 0 and level > 0:
-                        continue
-                    score = _mean_field(field, points, x + dx, y + dy, theta + dth, inv_res)
+                    score = _weighted_score(field, points, weights, x + dx, y + dy, theta + dth, inv_res)
                     score -= prior_xy * (dx * dx + dy * dy) + prior_th * dth * dth
                     if score > best:
                         best = score

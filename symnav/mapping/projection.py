@@ -24,28 +24,28 @@ from symnav.errors import SymnavError
 from symnav.sim.camera import CameraConfig
 
 
-#: A return lies on an obstacle's face, which is a cell boundary of the simulator's grid; pushing it this factor
-#: farther along its ray puts it in the solid cell behind the face rather than, by round-off, in the free cell in
-#: front of it (0.3 mm at 3 m: far below a cell, far above float32 round-off).
-SURFACE_NUDGE = 1.0 + 1e-4
-
-
 @dataclass(frozen=True)
 class Scan:
     """One frame's valid points in the agent frame.
 
     ``points`` (N, 2) float64 are (forward, left) metres; ``obstacle`` (N,) bool marks the points in the obstacle
-    height band. Both are views of the projector's buffers: the next :meth:`DepthProjector.project` overwrites them.
+    height band and ``in_range`` (N,) bool those within the vision range, the ones that are mapped (the others,
+    up to the projector's ``match_range_m``, serve the scan matcher only). All are views of the projector's
+    buffers: the next :meth:`DepthProjector.project` overwrites them.
     """
 
     points: np.ndarray
     obstacle: np.ndarray
+    in_range: np.ndarray
 
 
 class DepthProjector:
     """Projects z-depth images of one camera into agent-frame :class:`Scan` s."""
 
-    def __init__(self, camera: CameraConfig, vision_range_m: float, obstacle_band_m: tuple[float, float]):
+    def __init__(
+        self, camera: CameraConfig, vision_range_m: float, obstacle_band_m: tuple[float, float],
+        match_range_m: float = 0.0,
+    ):
         self.shape = (int(camera.height), int(camera.width))
         # Pixel (v, u) looks along camera (right, down, forward) = (ray_right[u], ray_down[v], 1) (the contract).
         self._ray_right = camera.column_offsets()
@@ -53,10 +53,12 @@ class DepthProjector:
         self._camera_height = float(camera.height_m)
         self._max_depth = float(camera.max_depth_m)
         self._range = float(vision_range_m)
+        self._keep_range = max(float(match_range_m), self._range)
         self._band = (float(obstacle_band_m[0]), float(obstacle_band_m[1]))
         n = camera.height * camera.width
         self._points = np.empty((n, 2), dtype=np.float64)
         self._obstacle = np.empty(n, dtype=np.bool_)
+        self._in_range = np.empty(n, dtype=np.bool_)
 
     def project(self, depth: np.ndarray) -> Scan:
         if depth.shape != self.shape:
@@ -66,9 +68,9 @@ class DepthProjector:
             )
         n = _project(
             depth, self._ray_right, self._ray_down, self._camera_height, self._max_depth, self._range,
-            self._band[0], self._band[1], self._points, self._obstacle,
+            self._keep_range, self._band[0], self._band[1], self._points, self._obstacle, self._in_range,
         )
-        return Scan(self._points[:n], self._obstacle[:n])
+        return Scan(self._points[:n], self._obstacle[:n], self._in_range[:n])
 
 
 def register(
@@ -80,40 +82,46 @@ def register(
     """
     new_cells = np.empty((len(scan.points), 2), dtype=np.int64)
     k = _register(
-        scan.points, scan.obstacle, float(pose[0]), float(pose[1]), float(pose[2]), res,
+        scan.points, scan.obstacle, scan.in_range, float(pose[0]), float(pose[1]), float(pose[2]), res,
         obstacle_map, explored_map, new_cells,
     )
     return new_cells[:k]
 
 
 @njit(cache=True, nogil=True)
-def _project(depth, ray_right, ray_down, camera_height, max_depth, vision_range, band_lo, band_hi, points, obstacle):
+def _project(depth, ray_right, ray_down, camera_height, max_depth, vision_range, keep_range, band_lo, band_hi,
+             points, obstacle, in_range):
     rows, cols = depth.shape
     range_sq = vision_range * vision_range
+    keep_sq = keep_range * keep_range
     n = 0
     for v in range(rows):
         height_slope = ray_down[v]
         for u in range(cols):
-            if not depth[v, u] < max_depth:
+            d = depth[v, u]
+            if not d < max_depth:
                 continue
-            d = depth[v, u] * SURFACE_NUDGE
             left = -ray_right[u] * d
-            if d * d + left * left > range_sq:
+            dist_sq = d * d + left * left
+            if dist_sq > keep_sq:
                 continue
             height = camera_height - height_slope * d
             points[n, 0] = d
             points[n, 1] = left
             obstacle[n] = band_lo <= height <= band_hi
+            in_range[n] = dist_sq <= range_sq
             n += 1
     return n
 
 
 @njit(cache=True, nogil=True)
-def _register(points, obstacle, x, y, theta, res, obstacle_map, explored_map, new_cells):
+def _register(points, obstacle, in_range, x, y, theta, res, obstacle_map, explored_map, new_cells):
     rows, cols = obstacle_map.shape
     c, s = np.cos(theta), np.sin(theta)
     k = 0
     for p in range(points.shape[0]):
+        if not in_range[p]:
+            continue
         fwd, left = points[p, 0], points[p, 1]
         j = int(np.floor((x + fwd * c - left * s) / res))
         i = int(np.floor((y + fwd * s + left * c) / res))

@@ -47,19 +47,26 @@ def policy_state(maps: np.ndarray, agent_cell: tuple[int, int], G: int = LOCAL_S
 
 @njit(cache=True, nogil=True)
 def _adaptive_max_pool(maps, starts, ends, out):
-    """Max over the region rows starts[a]..ends[a]-1 x cols starts[b]..ends[b]-1, separably (rows, then columns)."""
+    """``out[c, a, b]`` = max of ``maps[c]`` over rows ``starts[a]:ends[a]`` and columns ``starts[b]:ends[b]``.
+
+    Separable: a max over each region's rows, then over its columns. The columns' max takes the larger of two
+    sliding-window maxima of width ``w = ceil(longest region / 2)``, one at each end of the region: they cover it
+    and stay inside it because adaptive regions differ in length by at most one cell (so ``w`` <= the shortest).
+    """
     channels, size, _ = maps.shape
     pooled = out.shape[1]
-    row_max = np.empty((pooled, size), dtype=np.float32)
+    width = (np.max(ends - starts) + 1) // 2
+    row_max = np.empty(size, dtype=np.float32)
+    window = np.empty(size - width + 1, dtype=np.float32)
     for c in range(channels):
         for a in range(pooled):
-            row_max[a, :] = maps[c, starts[a], :]
+            row_max[:] = maps[c, starts[a]]
             for r in range(starts[a] + 1, ends[a]):
                 for j in range(size):
-                    row_max[a, j] = max(row_max[a, j], maps[c, r, j])
-        for a in range(pooled):
+                    row_max[j] = max(row_max[j], maps[c, r, j])
+            window[:] = row_max[: window.size]
+            for k in range(1, width):
+                for j in range(window.size):
+                    window[j] = max(window[j], row_max[j + k])
             for b in range(pooled):
-                m = row_max[a, starts[b]]
-                for j in range(starts[b] + 1, ends[b]):
-                    m = max(m, row_max[a, j])
-                out[c, a, b] = m
+                out[c, a, b] = max(window[starts[b]], window[ends[b] - width])

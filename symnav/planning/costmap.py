@@ -63,6 +63,10 @@ class Window:
         """``cell`` (map frame) as an index into window arrays."""
         return cell[0] - self.i0, cell[1] - self.j0
 
+    def within(self, outer: Window) -> tuple[slice, slice]:
+        """This window's cells as slices into the arrays of ``outer``, which holds it."""
+        return slice(self.i0 - outer.i0, self.i1 - outer.i0), slice(self.j0 - outer.j0, self.j1 - outer.j0)
+
     def grown(self, margin: int, shape: tuple[int, int]) -> Window:
         return Window(
             max(self.i0 - margin, 0), max(self.j0 - margin, 0),
@@ -127,8 +131,7 @@ def build_costmap(
     else:
         inflated = np.zeros_like(lethal)
     classes = np.where(lethal, LETHAL, np.where(inflated, INFLATED, FREE)).astype(np.int8)
-    inner = (slice(window.i0 - padded.i0, window.i1 - padded.i0), slice(window.j0 - padded.j0, window.j1 - padded.j0))
-    return CostMap(window=window, classes=classes[inner], inflation_cost=cfg.inflation_cost, res=cfg.res)
+    return CostMap(window=window, classes=classes[window.within(padded)], inflation_cost=cfg.inflation_cost, res=cfg.res)
 
 
 @njit(cache=True, nogil=True)

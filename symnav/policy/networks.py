@@ -34,9 +34,7 @@ from torch import nn
 
 from symnav.errors import SymnavError
 from symnav.nn import ORIENTATIONS, BlurPool, GroupPool, P4ConvP4, P4ConvZ2, SemiGlobalPolarPool, exact_output_size
-
-GOAL_GRID = 16
-"""The actions are the cells of a GOAL_GRID x GOAL_GRID grid over the local window (docs/architecture.md)."""
+from symnav.policy.base import GRID as GOAL_GRID
 
 PRESETS = ("default", "paper", "tiny")
 
@@ -62,15 +60,15 @@ POLICY_NAMES = tuple(ARCHITECTURES)
 
 @dataclass(frozen=True)
 class NetConfig:
-    """Sizes of a global-policy network; saved with every checkpoint.
+    """Sizes of a global-policy network; saved with every checkpoint. Build one with ``net_config(name, preset)``.
 
     ``widths`` are channels for the plain trunks (ans, fbe-rl) and fields (4 channels each) for the p4 trunks;
     ``pools[i]`` puts a 2x downsample (max pooling, or blur pooling in the p4 trunks) after conv layer ``i``;
-    ``leading_downsample`` puts one before the first layer (Neural-SLAM's ANS has it, the paper's code does
-    not). ``padding_mode='circular'`` makes the trunks exactly shift-equivariant for shifts by the total stride
-    (for the translation analysis); 90-degree rotation exactness holds with ``'zeros'``. ``head_widths`` are the
-    p4 fields of the s-ans-fc actor's 3 x 3 layers. ``sgpp_radii`` / ``sgpp_angles``: None picks the SGPP
-    defaults. Build one with ``net_config(name, preset)``.
+    ``leading_downsample`` puts a 2 x 2 max pooling before the first layer, for every network alike
+    (Neural-SLAM's ANS has it, the paper's code does not). ``padding_mode='circular'`` makes the trunks exactly
+    shift-equivariant for shifts by the total stride (for the translation analysis); 90-degree rotation
+    exactness holds with ``'zeros'``. ``head_widths`` are the p4 fields of the s-ans-fc actor's 3 x 3 layers.
+    ``sgpp_radii`` / ``sgpp_angles``: None picks the SGPP defaults.
     """
 
     preset: str = "default"
@@ -93,7 +91,7 @@ class NetConfig:
         positive = [self.input_size, self.in_channels, self.kernel_size, self.blur_size, self.actor_hidden,
                     *self.widths, *self.critic_hidden, *self.head_widths]
         if not self.widths or min(positive) < 1:
-            raise SymnavError(f"network config {self}: sizes and widths must be positive integers; fix the config.")
+            raise SymnavError(f"network config: sizes and widths must be positive, got {positive}; fix the config.")
         if len(self.pools) != len(self.widths):
             raise SymnavError(f"network config: pools has {len(self.pools)} entries for {len(self.widths)} "
                               f"widths; give one true/false per conv layer.")
@@ -116,8 +114,10 @@ class NetConfig:
     def from_dict(cls, data: dict) -> NetConfig:
         """Inverse of ``to_dict``; SymnavError on unknown keys or values of the wrong type."""
         names = [f.name for f in dataclasses.fields(cls)]
-        if not isinstance(data, dict) or set(data) - set(names):
-            unknown = sorted(set(data) - set(names)) if isinstance(data, dict) else data
+        if not isinstance(data, dict):
+            raise SymnavError(f"network config must be a mapping of settings, got {data!r}.")
+        unknown = sorted(set(data) - set(names))
+        if unknown:
             raise SymnavError(f"network config has unknown keys {unknown}; use only {names}.")
         return cls(**{key: _config_value(key, value, getattr(cls, key)) for key, value in data.items()})
 
@@ -139,15 +139,20 @@ def _config_value(key: str, value: object, default: object) -> object:
 def net_config(name: str, preset: str = "default") -> NetConfig:
     """The preset sizes of network ``name``.
 
-    - ``default`` (trains on two CPU cores): Neural-SLAM's ANS trunk with its leading 2x max pooling
-      (240 -> 120 -> 60 -> 30 -> 15), and for the p4 trunks a leading exact 2x blur pooling with fields
-      (16, 32, 64, 32, 8): the middle layers match ANS's parameter count (a p4 field pair holds 4 x 9 weights),
-      the last one matches ANS's 32 output channels, so every actor sees 15 x 15 x 32 = 7,200 features and the
-      heads are the same size for all networks. FC widths 128 keep every network's weights under 10 MB and
-      forward+backward near 0.1 s a state (``symnav bench --nets``).
+    - ``default`` (trains on two CPU cores): Neural-SLAM's ANS trunk with its leading 2 x 2 max pooling
+      (240 -> 120 -> 60 -> 30 -> 15); the p4 trunks get the same leading pooling (so every network sees the
+      same 120 x 120 input) and fields (16, 32, 64, 32, 8): the middle layers match ANS's parameter count (a
+      p4 field pair holds 4 x 9 weights), the last one matches ANS's 32 output channels, so every actor sees
+      15 x 15 x 32 = 7,200 features and the heads have the same size for all networks. Fully connected widths
+      of 128 keep every network's weights under 10 MB; forward+backward costs about 20 ms (ans) to 70 ms
+      (p4 trunks) a state on one core (``symnav bench --nets``); the paper's widths cost 0.5 s a state.
     - ``paper``: the widths of the paper's code (reference.md, "The trunks"): no leading downsample, 30 x 30
       trunk output, ANS 28,800 -> 512 features, S-ANS fields (32, 64, 128, 64, 32) and 115,200 -> 512, critic
-      512 -> 256. Days to train on a CPU; kept for reference and timing.
+      512 -> 256, SGPP with 30 rings (the paper's 3,840 = 128 raw channels x 30 becomes 32 pooled fields x 30,
+      as exact invariance needs). Days to train on a CPU; kept for reference and timing. Where the paper's
+      code is not exact we depart from it in every preset: a 3-tap blur (its 4-tap blur on odd maps is not
+      rotation-exact), group pooling before SGPP, and a ReLU between the actor's two fully connected layers
+      (its S-ANS actor has none, its ANS actor has one; we give every network the same head).
     - ``tiny``: a 64 x 64 input and a few channels, for tests.
     """
     arch = _architecture(name)
@@ -156,7 +161,7 @@ def net_config(name: str, preset: str = "default") -> NetConfig:
         return NetConfig(preset=preset, widths=(16, 32, 64, 32, 8) if p4 else (32, 64, 128, 64, 32))
     if preset == "paper":
         return NetConfig(preset=preset, leading_downsample=False, widths=(32, 64, 128, 64, 32), actor_hidden=512,
-                         critic_hidden=(512, 256), head_widths=(32, 32))
+                         critic_hidden=(512, 256), head_widths=(32, 32), sgpp_radii=30)
     if preset == "tiny":
         return NetConfig(preset=preset, input_size=64, widths=(4, 8, 2) if p4 else (8, 16, 8),
                          pools=(True, False, False), actor_hidden=16, critic_hidden=(16, 16), head_widths=(4,))
@@ -169,17 +174,29 @@ def _architecture(name: str) -> _Architecture:
     return ARCHITECTURES[name]
 
 
+def _leading_downsample(cfg: NetConfig) -> tuple[list[nn.Module], int]:
+    """The optional 2 x 2 max pooling of the state, the same for every network so that all see the same input
+    (Neural-SLAM's ANS has it; exact for rotations of an even map and for shifts by multiples of 2)."""
+    if not cfg.leading_downsample:
+        return [], cfg.input_size
+    size = exact_output_size(cfg.input_size, 2, 2, 0, cfg.padding_mode == "circular", "leading max pooling")
+    return [nn.MaxPool2d(2)], size
+
+
+def _append_blur_pool(layers: list[nn.Module], cfg: NetConfig, size: int) -> int:
+    """Append a 2x blur pooling for ``size x size`` maps to ``layers``; return the new size."""
+    layers.append(BlurPool(2, cfg.blur_size, padding_mode=cfg.padding_mode, in_size=size))
+    return layers[-1].out_size(size)
+
+
 class PlainTrunk(nn.Module):
     """The ANS convolutional block: 3 x 3 conv + ReLU layers with 2 x 2 max pooling (reference.md)."""
 
     def __init__(self, cfg: NetConfig):
         super().__init__()
         circular = cfg.padding_mode == "circular"
-        size, channels = cfg.input_size, cfg.in_channels
-        layers: list[nn.Module] = []
-        if cfg.leading_downsample:
-            size = exact_output_size(size, 2, 2, 0, circular, "leading max pooling")
-            layers.append(nn.MaxPool2d(2))
+        layers, size = _leading_downsample(cfg)
+        channels = cfg.in_channels
         for width, pool in zip(cfg.widths, cfg.pools, strict=True):
             layers += [nn.Conv2d(channels, width, cfg.kernel_size, padding=cfg.kernel_size // 2,
                                  padding_mode=cfg.padding_mode), nn.ReLU()]
@@ -194,21 +211,13 @@ class PlainTrunk(nn.Module):
         return self.layers(state)
 
 
-def _append_blur_pool(layers: list[nn.Module], cfg: NetConfig, size: int) -> int:
-    """Append a 2x blur pooling for ``size x size`` maps to ``layers``; return the new size."""
-    layers.append(BlurPool(2, cfg.blur_size, padding_mode=cfg.padding_mode, in_size=size))
-    return layers[-1].out_size(size)
-
-
 class P4Trunk(nn.Module):
     """The S-ANS convolutional block: a lifting p4 conv, p4 convs, ReLU, blur pooling; output a p4 map."""
 
     def __init__(self, cfg: NetConfig):
         super().__init__()
-        size, fields = cfg.input_size, None
-        layers: list[nn.Module] = []
-        if cfg.leading_downsample:
-            size = _append_blur_pool(layers, cfg, size)
+        layers, size = _leading_downsample(cfg)
+        fields = None
         for width, pool in zip(cfg.widths, cfg.pools, strict=True):
             conv_args = dict(kernel_size=cfg.kernel_size, padding_mode=cfg.padding_mode, in_size=size)
             if fields is None:
@@ -317,15 +326,16 @@ class GlobalPolicyNet(nn.Module):
             features = channels // ORIENTATIONS
         self.critic_head = mlp(features, cfg.critic_hidden, 1)
 
-    def _check_state(self, state: torch.Tensor) -> None:
+    def _trunk_features(self, state: torch.Tensor) -> torch.Tensor:
         expected = (self.cfg.in_channels, self.cfg.input_size, self.cfg.input_size)
         if state.dim() != 4 or tuple(state.shape[1:]) != expected:
             raise SymnavError(f"policy '{self.name}' takes states of shape (B, {', '.join(map(str, expected))}), "
                               f"got {tuple(state.shape)}; build the state with the network's input_size.")
+        # channels-last runs the CPU convolutions and poolings 2-4x faster (symnav.policy.bench)
+        return self.trunk(state.contiguous(memory_format=torch.channels_last))
 
     def forward(self, state: torch.Tensor, frontier: torch.Tensor | None = None) -> tuple[torch.Tensor, torch.Tensor]:
-        self._check_state(state)
-        features = self.trunk(state)
+        features = self._trunk_features(state)
         logits = self.actor(features)
         value = self.critic_head(self.critic_pool(features))
         if self.masks_frontiers:
@@ -336,10 +346,14 @@ class GlobalPolicyNet(nn.Module):
             logits = logits.masked_fill(~cells, float("-inf"))
         return logits, value
 
+    def critic(self, state: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """``(value[B, 1], critic features[B, F])`` from one trunk pass."""
+        features = self.critic_pool(self._trunk_features(state)).flatten(1)
+        return self.critic_head(features), features
+
     def critic_features(self, state: torch.Tensor) -> torch.Tensor:
         """The critic's features before its fully connected layers, ``(B, F)`` (the paper's appendix, Eq. 6)."""
-        self._check_state(state)
-        return self.critic_pool(self.trunk(state)).flatten(1)
+        return self.critic(state)[1]
 
 
 def build_global_policy(name: str, cfg: NetConfig | None = None) -> GlobalPolicyNet:

@@ -4,8 +4,7 @@ Layout of ``--out`` (design doc, "Training": safetensors plus JSON, no pickle)::
 
     run.json                          what defines the run (policy and its config, env, PPO, envs, seed, ranks)
     checkpoints/episode-000012/       the latest checkpoint, after 12 episode rounds
-        model.safetensors             policy weights
-        config.json                   {"policy": name, "cfg": the network's config}
+        model.safetensors, config.json  the network, as symnav.policy.checkpoint.save_policy writes it
         optimizer.safetensors         the optimiser's per-parameter tensors (Adam moments, step)
         optimizer.json                its hyper-parameters and any non-tensor state
         state.json                    counters, the learning curve so far, the next episode's seeds
@@ -29,9 +28,10 @@ import torch
 from safetensors import SafetensorError
 from safetensors.torch import load_file, save_file
 
-from symnav.config import to_dict
 from symnav.errors import SymnavError
 from symnav.io import atomic_write_json
+from symnav.policy.checkpoint import load_policy, save_policy
+from symnav.policy.networks import GlobalPolicyNet
 
 RUN_FILE = "run.json"
 CHECKPOINTS = "checkpoints"
@@ -97,15 +97,15 @@ def latest_checkpoint(out: Path) -> Path | None:
     return max(found)[1] if found else None
 
 
-def save_checkpoint(out: Path, policy: str, model: torch.nn.Module, ckpt: Checkpoint) -> Path:
-    """Write ``ckpt`` as ``checkpoints/episode-NNNNNN`` atomically, then remove every other checkpoint."""
+def save_checkpoint(out: Path, model: GlobalPolicyNet, ckpt: Checkpoint) -> Path:
+    """Write ``ckpt`` (whose weights are ``model``'s) as ``checkpoints/episode-NNNNNN`` atomically, then
+    remove every other checkpoint."""
     folder = out / CHECKPOINTS
     folder.mkdir(parents=True, exist_ok=True)
     final = folder / f"episode-{ckpt.state.episode:06d}"
     tmp = Path(tempfile.mkdtemp(dir=folder, prefix=".tmp-"))
     try:
-        save_file(_contiguous(ckpt.model), tmp / "model.safetensors")
-        _write_json(tmp / "config.json", {"policy": policy, "cfg": to_dict(model.cfg)})
+        save_policy(tmp, model, model.cfg, {"steps": ckpt.state.steps})
         tensors, meta = _split_optimizer(ckpt.optimizer)
         save_file(tensors, tmp / "optimizer.safetensors")
         _write_json(tmp / "optimizer.json", meta)
@@ -120,12 +120,13 @@ def save_checkpoint(out: Path, policy: str, model: torch.nn.Module, ckpt: Checkp
     return final
 
 
-def load_checkpoint(path: Path) -> Checkpoint:
-    """Read a checkpoint folder written by :func:`save_checkpoint`."""
+def load_checkpoint(path: Path, policy: str) -> Checkpoint:
+    """Read a checkpoint folder of network ``policy`` written by :func:`save_checkpoint`."""
+    model = load_policy(path, expected_name=policy)[0]
     try:
         saved = json.loads((path / "state.json").read_text())
         return Checkpoint(
-            model=load_file(path / "model.safetensors"),
+            model=model.state_dict(),
             optimizer=_join_optimizer(
                 load_file(path / "optimizer.safetensors"), json.loads((path / "optimizer.json").read_text())
             ),
@@ -158,10 +159,6 @@ def _join_optimizer(tensors: dict[str, torch.Tensor], meta: dict) -> dict:
     for pid, entries in meta["scalars"].items():
         state.setdefault(int(pid), {}).update(entries)
     return {"state": state, "param_groups": meta["param_groups"]}
-
-
-def _contiguous(tensors: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
-    return {k: v.detach().cpu().contiguous() for k, v in tensors.items()}
 
 
 def _write_json(path: Path, obj: object) -> None:

@@ -12,11 +12,12 @@ random state; it records the derived seeds, and resuming checks that they derive
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -31,6 +32,8 @@ from tqdm import tqdm
 from symnav.config import to_dict
 from symnav.errors import SymnavError
 from symnav.io import atomic_write_bytes
+from symnav.policy.checkpoint import save_policy
+from symnav.policy.networks import NetConfig, build_global_policy
 from symnav.rl.checkpoint import (
     Checkpoint,
     TrainingState,
@@ -51,8 +54,9 @@ if TYPE_CHECKING:
 class TrainRun:
     """What defines a training run besides its length: recorded in ``run.json`` and checked on resume."""
 
-    policy: str
+    policy: str  # a network of symnav.policy.networks
     env: EnvConfig
+    net: NetConfig | None = None  # None: the network's default preset
     envs: int = 4  # environments per rank
     seed: int = 0
     ppo: PPOConfig = field(default_factory=PPOConfig)
@@ -79,11 +83,12 @@ def episode_seeds(seed: int, rank: int, episode: int, num_envs: int) -> EpisodeS
 
 @dataclass
 class TrainResult:
-    """The trained model and the run's final counters and curve."""
+    """The trained model, the run's final counters and curve, and where this call spent its time (s)."""
 
     model: nn.Module
     state: TrainingState
     out: Path
+    seconds: dict[str, float]  # collect (reset and rollouts), update (PPO), checkpoint (rank 0)
 
 
 def run_training(
@@ -91,19 +96,18 @@ def run_training(
     run: TrainRun,
     steps: int,
     make_envs: Callable[[int], gym.vector.VectorEnv],
-    make_policy: Callable[[], nn.Module],
-    export: Callable[[Path, nn.Module], None],
     *,
     progress: bool = True,
     threads: int = 1,
     device: str = "auto",
 ) -> TrainResult:
-    """Train ``make_policy()`` with PPO on ``make_envs(run.envs)`` until ``steps`` low-level steps (all ranks).
+    """Train network ``run.policy`` with PPO on ``make_envs(run.envs)`` until ``steps`` low-level steps.
 
-    ``steps`` is rounded up to whole episode rounds (ranks x envs x episode_steps). Under ``torchrun`` each
-    rank joins the process group (see :mod:`symnav.rl.distributed`). Rank 0 writes ``out``: ``run.json``,
-    ``checkpoints/``, TensorBoard logs in ``tb/``, and at the end ``curve.csv`` and ``export(out / "policy",
-    model)``. Calling it again with the same arguments resumes from the last checkpoint.
+    ``steps`` counts all ranks and is rounded up to whole episode rounds (ranks x envs x episode_steps).
+    Under ``torchrun`` each rank joins the process group (see :mod:`symnav.rl.distributed`). Rank 0 writes
+    ``out``: ``run.json``, ``checkpoints/``, TensorBoard logs in ``tb/``, and at the end ``curve.csv`` and
+    ``policy/`` (``save_policy``'s weights-only export). Calling it again with the same arguments resumes from
+    the last checkpoint; ``threads`` torch threads per rank (bit-exact resume needs the same count).
     """
     _validate(run, steps)
     saved_threads, saved_deterministic = torch.get_num_threads(), torch.are_deterministic_algorithms_enabled()
@@ -111,7 +115,7 @@ def run_training(
     ranks = init_ranks(device)
     torch.use_deterministic_algorithms(True, warn_only=ranks.device.type == "cuda")
     try:
-        return _Trainer(Path(out), run, steps, ranks, make_envs, make_policy, export, progress).run()
+        return _Trainer(Path(out), run, steps, ranks, make_envs, progress).run()
     finally:
         close_ranks(ranks)
         torch.use_deterministic_algorithms(saved_deterministic)
@@ -152,40 +156,38 @@ class _Trainer:
         steps: int,
         ranks: Ranks,
         make_envs: Callable[[int], gym.vector.VectorEnv],
-        make_policy: Callable[[], nn.Module],
-        export: Callable[[Path, nn.Module], None],
         progress: bool,
     ):
-        self.out, self.run_spec, self.ranks, self.export, self.progress = out, run, ranks, export, progress
-        self.make_envs = make_envs
+        self.out, self.run_spec, self.ranks, self.make_envs, self.progress = out, run, ranks, make_envs, progress
         self.round_steps = ranks.world_size * run.envs * run.env.episode_steps
         self.rollout_steps = ranks.world_size * run.envs * run.ppo.rollout * run.env.decision_period
         self.rounds = math.ceil(steps / self.round_steps)
         torch.manual_seed(run.seed)
-        self.model = make_policy().to(ranks.device)
+        self.model = build_global_policy(run.policy, run.net).to(ranks.device)
         self.optimizer = torch.optim.Adam(self.model.parameters(), lr=run.ppo.lr, eps=run.ppo.adam_eps)
         self.state = TrainingState()
-        identity = {
+        self.seconds = {"collect": 0.0, "update": 0.0, "checkpoint": 0.0}
+        self.identity = {
             "policy": run.policy,
-            "policy_cfg": to_dict(self.model.cfg),
+            "net": self.model.cfg.to_dict(),
             "env": to_dict(run.env),
             "ppo": to_dict(run.ppo),
             "envs": run.envs,
             "seed": run.seed,
             "ranks": ranks.world_size,
         }
-        ckpt = self._open_folder(identity)
+        ckpt = self._open_folder()
         if ckpt is not None:
             self._resume(ckpt)
 
-    def _open_folder(self, identity: dict) -> Checkpoint | None:
+    def _open_folder(self) -> Checkpoint | None:
         """Rank 0 checks ``out`` and reads its last checkpoint; every rank gets the outcome."""
         outcome: Checkpoint | SymnavError | None = None
         if self.ranks.is_main:
             try:
-                check_run_folder(self.out, identity)
+                check_run_folder(self.out, self.identity)
                 path = latest_checkpoint(self.out)
-                outcome = load_checkpoint(path) if path else None
+                outcome = load_checkpoint(path, self.run_spec.policy) if path else None
             except SymnavError as err:
                 outcome = err
         outcome = self.ranks.broadcast(outcome)
@@ -210,7 +212,8 @@ class _Trainer:
     def run(self) -> TrainResult:
         spec, ranks = self.run_spec, self.ranks
         envs = self.make_envs(spec.envs)
-        writer = SummaryWriter(self.out / "tb", purge_step=self.state.steps or None) if ranks.is_main else None
+        # purge_step hides what a killed attempt logged after its last checkpoint.
+        writer = SummaryWriter(self.out / "tb", purge_step=self.state.steps) if ranks.is_main else None
         bar = tqdm(
             total=self.rounds * self.round_steps,
             initial=self.state.steps,
@@ -226,16 +229,20 @@ class _Trainer:
             bar.set_postfix(area=f"{sampler.area_m2.mean():.1f} m2", refresh=False)
             bar.update(decision_steps)
 
-        started, wall_before = time.perf_counter(), self.state.wall_s
+        started, wall_before, steps_before = time.perf_counter(), self.state.wall_s, self.state.steps
         try:
             while self.state.episode < self.rounds:
                 area = self._episode_round(sampler, on_decision, writer)
                 self.state.episode += 1
-                self.state.wall_s = wall_before + time.perf_counter() - started
+                elapsed = time.perf_counter() - started
+                self.state.wall_s = wall_before + elapsed
                 self.state.curve.append([self.state.steps, area, self.state.wall_s])
                 if ranks.is_main:
                     writer.add_scalar("episode/area_m2", area, self.state.steps)
-                    save_checkpoint(self.out, spec.policy, self.model, self._checkpoint())
+                    writer.add_scalar("perf/steps_per_s", (self.state.steps - steps_before) / elapsed,
+                                      self.state.steps)
+                    with self._timed("checkpoint"):
+                        save_checkpoint(self.out, self.model, self._checkpoint())
         finally:
             bar.close()
             envs.close()
@@ -243,8 +250,15 @@ class _Trainer:
                 writer.close()
         if ranks.is_main:
             self._write_curve()
-            self.export(self.out / "policy", self.model)
-        return TrainResult(self.model, self.state, self.out)
+            extra = {"steps": self.state.steps, "run": self.identity}
+            save_policy(self.out / "policy", self.model, self.model.cfg, extra)
+        return TrainResult(self.model, self.state, self.out, self.seconds)
+
+    @contextlib.contextmanager
+    def _timed(self, name: str) -> Iterator[None]:
+        start = time.perf_counter()
+        yield
+        self.seconds[name] += time.perf_counter() - start
 
     def _episode_round(
         self, sampler: RolloutSampler, on_decision: Callable[[], None], writer: SummaryWriter | None
@@ -255,15 +269,17 @@ class _Trainer:
         seeds = episode_seeds(spec.seed, self.ranks.rank, state.episode, spec.envs)
         torch.manual_seed(seeds.torch)
         rng = np.random.default_rng(seeds.numpy)
-        sampler.reset(seeds.envs)
+        with self._timed("collect"):
+            sampler.reset(seeds.envs)
         rollouts = spec.decisions_per_episode // spec.ppo.rollout
         for k in range(rollouts):
-            rollout, last_value = sampler.collect(on_decision)
+            with self._timed("collect"):
+                rollout, last_value = sampler.collect(on_decision)
             _check_episode_end(rollout.dones, ends=k == rollouts - 1, decisions=spec.decisions_per_episode)
-            batch = Batch.from_rollout(rollout, last_value, spec.ppo)
-            stats = ppo_update(
-                self.model, self.optimizer, batch, minibatch_plan(len(batch), spec.ppo, rng), spec.ppo, self.ranks
-            )
+            with self._timed("update"):
+                batch = Batch.from_rollout(rollout, last_value, spec.ppo)
+                plan = minibatch_plan(len(batch), spec.ppo, rng)
+                stats = ppo_update(self.model, self.optimizer, batch, plan, spec.ppo, self.ranks)
             stats["reward"] = self.ranks.all_reduce_mean(rollout.rewards.mean()).item()
             state.updates += 1
             state.steps += self.rollout_steps

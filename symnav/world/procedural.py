@@ -31,7 +31,7 @@ from scipy import ndimage
 from symnav.errors import SymnavError
 from symnav.world.floorplan import Furniture, Rect, Room, cells, render, shared_wall, transform_grid
 from symnav.world.furniture import furnish
-from symnav.world.scene import AGENT_RADIUS_M, CELL_M, Scene
+from symnav.world.scene import CELL_M, Scene, agent_fits
 
 MIN_DOOR_M = 0.8
 _JAMB_M = 0.1
@@ -42,7 +42,8 @@ _SOCIAL = frozenset({"living", "living kitchen", "kitchen", "dining"})
 @dataclass(frozen=True)
 class LayoutPreset:
     """A band of navigable area (m2) and the families drawn, with weights; ``purpose`` picks the room kinds
-    (``office``: offices, meeting rooms; ``home``: bedrooms, living rooms) of the families that serve both."""
+    (``office``: offices, meeting rooms; ``home``: bedrooms, living rooms) of the families that serve both
+    (a flat is always a home, an open-plan office an office)."""
 
     name: str
     navigable_m2: tuple[float, float]
@@ -101,7 +102,9 @@ class _Plan:
         return len(self.rooms) - 1
 
     def link(self, a: int, b: int) -> None:
-        self.links.append((a, b))
+        """Ask for a door between rooms ``a`` and ``b`` (ignored unless one fits)."""
+        if self.door_fits(a, b):
+            self.links.append((a, b))
 
     def door_fits(self, a: int, b: int) -> bool:
         """Rooms ``a`` and ``b`` share a wall long enough for the narrowest door and its jambs."""
@@ -147,8 +150,10 @@ def _partition(plan: _Plan, rect: Rect, max_side_m: float, max_area_m2: float, l
         _partition(plan, half, max_side_m, max_area_m2, leaves)
 
 
-def _day_zone(plan: _Plan, strip: Rect, axis: int, kinds: tuple[str, ...] = ("living", "kitchen", "dining")) -> list[
-        int]:
+_DAY_KINDS = ("living", "kitchen", "dining")
+
+
+def _day_zone(plan: _Plan, strip: Rect, axis: int, kinds: tuple[str, ...] = _DAY_KINDS) -> list[int]:
     """Large rooms by binary space partition, named ``kinds`` from the largest down (the rest named later);
     a zone too small to cut is one open-plan living room with a kitchen."""
     leaves: list[Rect] = []
@@ -162,21 +167,18 @@ def _day_zone(plan: _Plan, strip: Rect, axis: int, kinds: tuple[str, ...] = ("li
 # ----------------------------------------------------------------------------------------- wings, families
 
 
-def _wing(plan: _Plan, rect: Rect, axis: int, corridor: int, sides: tuple[tuple[int, Filler] | None, ...],
-          kind: str) -> int | None:
-    """A corridor of ``corridor`` cells running along ``axis`` through ``rect``, with rooms on the given sides.
+Side = tuple[int, Filler]  # the depth (cells) of a strip of rooms across a corridor, and how to fill it
 
-    Across the axis ``rect`` is cut into [side 0 | corridor | side 1] (a side of None is left out, a corridor
-    of 0 cells too); each side is ``(depth in cells, filler)``, the last strip takes the remaining depth. Rooms
-    that touch the corridor open onto it; the corridor's room index is returned (None without one).
+
+def _wing(plan: _Plan, rect: Rect, axis: int, corridor: int, before: Side | None, after: Side | None,
+          kind: str) -> int | None:
+    """A corridor of ``corridor`` cells running along ``axis`` through ``rect``, with rooms before and after it.
+
+    Across the axis ``rect`` is cut into [before | corridor | after] (a side of None is left out, a corridor of 0
+    cells too); the last strip takes the remaining depth. Rooms that touch the corridor open onto it; the
+    corridor's room index is returned (None without one).
     """
-    parts: list[tuple[int, Filler | None]] = []
-    if sides[0] is not None:
-        parts.append(sides[0])
-    if corridor:
-        parts.append((corridor, None))
-    if len(sides) > 1 and sides[1] is not None:
-        parts.append(sides[1])
+    parts = [p for p in (before, (corridor, None) if corridor else None, after) if p is not None]
     strips = rect.strips(1 - axis, [depth for depth, _ in parts[:-1]], plan.wall)
     hall, rooms = None, []
     for strip, (_, fill) in zip(strips, parts, strict=True):
@@ -186,34 +188,38 @@ def _wing(plan: _Plan, rect: Rect, axis: int, corridor: int, sides: tuple[tuple[
             rooms += fill(plan, strip, axis)
     if hall is not None:
         for r in rooms:
-            if plan.door_fits(r, hall):
-                plan.link(r, hall)
+            plan.link(r, hall)
     return hall
 
 
 def _comb(plan: _Plan, area_m2: float, wing_depth: int, build_wing: Callable[[int, Rect], int | None],
-          spine_kind: str) -> Rect:
+          spine_kind: str, notch: float = 0.0) -> Rect:
     """Wings of ``wing_depth`` cells stacked along rows, their corridors running along columns from a spine
-    corridor at the low-column end that joins them (one wing needs no spine)."""
+    corridor at the low-column end that joins them (one wing needs no spine). With a ``notch``, the upper half
+    of at least two wings is shorter by that fraction, which makes the outline an L."""
     rng = plan.rng
     depth_m = wing_depth * CELL_M
-    n = max(1, math.ceil(area_m2 / (depth_m * rng.uniform(15.0, 24.0))))
+    n = max(2 if notch else 1, math.ceil(area_m2 / (depth_m * rng.uniform(15.0, 24.0))))
+    short = n // 2 if notch else 0
     spine = plan.draw(1.2, 1.8) if n > 1 else 0
-    length = cells(max(area_m2 / (n * depth_m), 6.0))
+    length = cells(max(area_m2 / (n * depth_m * (1.0 - notch * short / n)), 6.0))
     inside = Rect(0, 0, n * wing_depth + (n - 1) * plan.wall, length + (spine + plan.wall if n > 1 else 0))
     body, spine_room = inside, None
     if n > 1:
         spine_rect, body = inside.split(1, spine, plan.wall)
         spine_room = plan.room(spine_rect, spine_kind)
     for k, band in enumerate(body.strips(0, [wing_depth] * (n - 1), plan.wall)):
+        if k >= n - short:
+            band = Rect(band.i0, band.j0, band.i1, band.j0 + int(band.w * (1.0 - notch)))
         hall = build_wing(k, band)
         if spine_room is not None and hall is not None:
             plan.link(hall, spine_room)
     return inside
 
 
-def _corridor(plan: _Plan, area_m2: float) -> Rect:
-    """Offices (or bedrooms, and a day zone in the first wing of a home) off one or more corridors."""
+def _corridor(plan: _Plan, area_m2: float, notch: float = 0.0) -> Rect:
+    """Offices (or bedrooms, and a day zone in the first wing of a home) off one or more corridors; an L-shaped
+    comb with a ``notch``."""
     corridor = plan.draw(1.3, 1.9) if plan.office else plan.draw(1.1, 1.5)
     room = plan.draw(3.0, 4.8) if plan.office else plan.draw(3.0, 4.2)
     row: Filler = partial(_row, hi_m=4.8 if plan.office else 4.5)
@@ -222,11 +228,10 @@ def _corridor(plan: _Plan, area_m2: float) -> Rect:
 
     def wing(k: int, band: Rect) -> int | None:
         first = row if plan.office or k > 0 else _day_zone
-        sides = ((room, first), (0, row)) if double else (None, (0, row))
-        return _wing(plan, band, 1, corridor, sides, kind)
+        return _wing(plan, band, 1, corridor, (room, first) if double else None, (0, row), kind)
 
     depth = corridor + (room + plan.wall) * (2 if double else 1)
-    return _comb(plan, area_m2, depth, wing, kind)
+    return _comb(plan, area_m2, depth, wing, kind, notch)
 
 
 def _flat(plan: _Plan, area_m2: float) -> Rect:
@@ -236,7 +241,7 @@ def _flat(plan: _Plan, area_m2: float) -> Rect:
     second_day = partial(_day_zone, kinds=("living", "dining", "study"))
 
     def wing(k: int, band: Rect) -> int | None:
-        return _wing(plan, band, 1, hall, ((day, _day_zone if k == 0 else second_day), (0, _row)), "hall")
+        return _wing(plan, band, 1, hall, (day, _day_zone if k == 0 else second_day), (0, _row), "hall")
 
     depth = day + hall + night + plan.wall * (2 if hall else 1)
     return _comb(plan, area_m2, depth, wing, "hall")
@@ -268,7 +273,7 @@ def _desk_clusters(plan: _Plan, room: int) -> None:
     rng = plan.rng
     area = plan.rooms[room].rect
     desk_w, desk_d = plan.draw(1.2, 1.6), plan.draw(0.7, 0.8)
-    aisle, margin = plan.draw(1.4, 1.9), plan.draw(1.3, 1.6)
+    aisle, margin = plan.draw(1.4, 1.9), plan.draw(1.0, 1.4)
     along = max(area.h, area.w) - 2 * margin  # clusters run along the floor's long side
     per_side = int(np.clip(along // desk_w, 1, rng.integers(2, 5)))
     ch, cw = (2 * desk_d, per_side * desk_w) if area.w >= area.h else (per_side * desk_w, 2 * desk_d)
@@ -292,8 +297,11 @@ def _desk_clusters(plan: _Plan, room: int) -> None:
 
 def _l_shaped(plan: _Plan, area_m2: float) -> Rect:
     """Wing A along columns (rooms, then its corridor) and wing B along rows above it (rooms on one or both
-    sides of a corridor that meets wing A's corridor); the corner opposite is outside."""
+    sides of a corridor that meets wing A's corridor); the corner opposite is outside. Above ~220 m2, an
+    L-shaped comb of wings instead (:func:`_comb`), as two wings would grow long and thin."""
     rng = plan.rng
+    if area_m2 > 220:
+        return _corridor(plan, area_m2, notch=rng.uniform(0.35, 0.6))
     corridor = plan.draw(1.3, 1.8) if plan.office else plan.draw(1.1, 1.5)
     room = plan.draw(3.0, 4.5)
     double_b = area_m2 > 70
@@ -306,11 +314,10 @@ def _l_shaped(plan: _Plan, area_m2: float) -> Rect:
     arm_b = Rect(depth_a + plan.wall, 0, inside.i1, width_b)
     first = _row if plan.office else _day_zone
     kind = "corridor" if plan.office else "hall"
-    hall_a = _wing(plan, arm_a, 1, corridor, ((room, first), None), kind)
-    sides_b = ((room, _row), (0, _row)) if double_b else (None, (0, _row))
-    hall_b = _wing(plan, arm_b, 0, corridor, sides_b, kind)
-    assert hall_a is not None and hall_b is not None
-    plan.link(hall_a, hall_b)
+    hall_a = _wing(plan, arm_a, 1, corridor, (room, first), None, kind)
+    hall_b = _wing(plan, arm_b, 0, corridor, (room, _row) if double_b else None, (0, _row), kind)
+    if hall_a is not None and hall_b is not None:  # always: both wings have a corridor
+        plan.link(hall_a, hall_b)
     return inside
 
 
@@ -320,6 +327,7 @@ FAMILIES: MappingProxyType[str, Callable[[_Plan, float], Rect]] = MappingProxyTy
     "open_office": _open_office,
     "l_shaped": _l_shaped,
 })
+_FAMILY_PURPOSE = MappingProxyType({"flat": "home", "open_office": "office"})
 
 
 # ----------------------------------------------------------------------------------- naming, doors, assembly
@@ -387,19 +395,16 @@ def _complete_links(plan: _Plan) -> bool:
     return True
 
 
-def _door(plan: _Plan, a: int, b: int) -> Rect | None:
-    """The door between rooms ``a`` and ``b``: wide openings between corridors and between living spaces,
-    ordinary doors mostly near a corner as in real plans; None if the shared wall is too short."""
+def _door(plan: _Plan, a: int, b: int) -> Rect:
+    """The door between linked rooms ``a`` and ``b``: wide openings between corridors and between living spaces,
+    ordinary doors mostly near a corner as in real plans."""
     wall = shared_wall(plan.rooms[a].rect, plan.rooms[b].rect, plan.wall)
-    if wall is None:
-        return None
+    assert wall is not None, "a link joins rooms that share a wall"
     axis, start, lo, hi = wall
     kinds = {plan.rooms[a].kind, plan.rooms[b].kind}
     width_m = (1.0, 1.8) if kinds <= _CIRCULATION else (0.9, 1.4) if kinds <= _CIRCULATION | _SOCIAL else (0.8, 0.95)
     jamb = cells(_JAMB_M)
     width = min(plan.draw(*width_m), hi - lo - 2 * jamb)
-    if width < cells(MIN_DOOR_M):
-        return None
     slack = hi - lo - 2 * jamb - width
     if plan.rng.random() < 0.3:
         s = lo + jamb + slack // 2
@@ -412,16 +417,13 @@ def _door(plan: _Plan, a: int, b: int) -> Rect | None:
 
 
 def _regions(obstacle: np.ndarray) -> tuple[np.ndarray, int]:
-    """Labels of the 4-connected regions where the agent's disk fits (the Scene's navigable mask, unpruned)."""
-    clearance = ndimage.distance_transform_edt(~obstacle) * CELL_M
-    return ndimage.label(clearance > AGENT_RADIUS_M)
+    """Labels of the 4-connected regions where the agent fits (the Scene's navigable mask is the largest)."""
+    return ndimage.label(agent_fits(obstacle))
 
 
-def _connected(shape: tuple[int, int], plan: _Plan, doors: list[Rect]) -> tuple[np.ndarray, float] | None:
+def _connected(shape: tuple[int, int], plan: _Plan, doors: list[Rect]) -> tuple[np.ndarray, float]:
     """The obstacle grid and its navigable m2 once furniture next to any navigable pocket cut off from the
-    main region is removed; None if walls and doors alone already leave more than one region."""
-    if _regions(render(shape, plan.rooms, doors, []))[1] != 1:
-        return None
+    main region is removed (rooms are convex and doors fit the agent, so walls and doors alone are one region)."""
     reach = cells(0.5)
     while True:
         obstacle = render(shape, plan.rooms, doors, plan.furniture)
@@ -436,7 +438,8 @@ def _connected(shape: tuple[int, int], plan: _Plan, doors: list[Rect]) -> tuple[
 def _build(preset: LayoutPreset, family: str, floor_m2: float, rng: np.random.Generator) -> tuple[Layout, float] | None:
     """One plan of ``family`` with about ``floor_m2`` of interior floor and its navigable m2; None if its rooms
     cannot all be connected."""
-    plan = _Plan(rng, cells(rng.uniform(*preset.interior_wall_m)), preset.purpose)
+    purpose = _FAMILY_PURPOSE.get(family, preset.purpose)
+    plan = _Plan(rng, cells(rng.uniform(*preset.interior_wall_m)), purpose)
     inside = FAMILIES[family](plan, floor_m2)
     _name_rooms(plan)
     if not _complete_links(plan):
@@ -445,12 +448,9 @@ def _build(preset: LayoutPreset, family: str, floor_m2: float, rng: np.random.Ge
     plan.rooms = [replace(r, rect=r.rect.shifted(offset, offset)) for r in plan.rooms]
     plan.furniture = [replace(f, rect=f.rect.shifted(offset, offset)) for f in plan.furniture]
     shape = (inside.h + 2 * offset, inside.w + 2 * offset)
-    doors = [d for a, b in plan.links if (d := _door(plan, a, b)) is not None]
+    doors = [_door(plan, a, b) for a, b in plan.links]
     plan.furniture = furnish(rng, plan.rooms, doors, plan.furniture)
-    rendered = _connected(shape, plan, doors)
-    if rendered is None:
-        return None
-    obstacle, navigable_m2 = rendered
+    obstacle, navigable_m2 = _connected(shape, plan, doors)
     k = int(rng.integers(8))
     layout = Layout(
         family=family,

@@ -20,14 +20,19 @@ AGENT_RADIUS_M = 0.18
 WALL_HEIGHT_M = 2.5
 
 
-def navigable_mask(obstacle: np.ndarray, res: float = CELL_M, radius: float = AGENT_RADIUS_M) -> np.ndarray:
-    """Cells where the agent's disk (centred on the cell centre) overlaps no obstacle square; largest 4-connected
-    region. The disk meets the square at cell offset (di, dj) when the square's nearest point is within ``radius``:
+def agent_fits(obstacle: np.ndarray, res: float = CELL_M, radius: float = AGENT_RADIUS_M) -> np.ndarray:
+    """Cells where the agent's disk (centred on the cell centre) overlaps no obstacle square. The disk meets the
+    square at cell offset (di, dj) when the square's nearest point is within ``radius``:
     ``(max(|di| - 1/2, 0)^2 + max(|dj| - 1/2, 0)^2) res^2 <= radius^2`` (cells outside the grid are solid)."""
     reach = int(np.ceil(radius / res + 0.5))
     gap = np.maximum(np.abs(np.arange(-reach, reach + 1)) - 0.5, 0.0) * res
     disk = gap[:, None] ** 2 + gap[None, :] ** 2 <= radius**2
-    free = ~ndimage.binary_dilation(obstacle, disk, border_value=1)
+    return ~ndimage.binary_dilation(obstacle, disk, border_value=1)
+
+
+def navigable_mask(obstacle: np.ndarray, res: float = CELL_M, radius: float = AGENT_RADIUS_M) -> np.ndarray:
+    """The largest 4-connected region of :func:`agent_fits`."""
+    free = agent_fits(obstacle, res, radius)
     labels, n = ndimage.label(free)
     if n == 0:
         return free
@@ -48,6 +53,7 @@ class Scene:
     obstacle: np.ndarray
     res: float = CELL_M
     navigable: np.ndarray = field(init=False, repr=False)
+    origin: tuple[float, float] = (0.0, 0.0)  # source-frame (x, y) metres of the grid corner, for reference
 
     def __post_init__(self) -> None:
         obstacle = np.ascontiguousarray(self.obstacle, dtype=bool)

@@ -1,12 +1,11 @@
 """Checkpoints: exact round trip of weights and Adam state, atomic replacement, the run folder's identity."""
 
-import json
-
 import pytest
 import torch
-from rl_standins import TinyPolicy
+from rl_standins import G, tiny_net
 
 from symnav.errors import SymnavError
+from symnav.policy.checkpoint import load_policy
 from symnav.rl.checkpoint import (
     Checkpoint,
     TrainingState,
@@ -19,7 +18,7 @@ from symnav.rl.checkpoint import (
 
 def adam_step(model, opt, seed):
     g = torch.Generator().manual_seed(seed)
-    logits, value = model((torch.rand(4, 8, 240, 240, generator=g) < 0.3).float())
+    logits, value = model((torch.rand(4, 8, G, G, generator=g) < 0.3).float())
     opt.zero_grad()
     (logits.square().mean() + value.mean()).backward()
     opt.step()
@@ -27,7 +26,7 @@ def adam_step(model, opt, seed):
 
 def trained(seed=0):
     torch.manual_seed(seed)
-    model = TinyPolicy()
+    model = tiny_net()
     opt = torch.optim.Adam(model.parameters(), lr=1e-2, eps=1e-5)
     for k in range(3):
         adam_step(model, opt, k)
@@ -41,10 +40,10 @@ def checkpoint(model, opt, episode=3):
 
 def test_a_loaded_checkpoint_continues_exactly_as_the_original(tmp_path):
     model, opt = trained()
-    path = save_checkpoint(tmp_path, "tiny", model, checkpoint(model, opt))
-    ckpt = load_checkpoint(path)
+    path = save_checkpoint(tmp_path, model, checkpoint(model, opt))
+    ckpt = load_checkpoint(path, "ans")
     assert ckpt.state == checkpoint(model, opt).state and ckpt.seeds == [{"torch": 1, "numpy": 2, "envs": [3]}]
-    copy = TinyPolicy()
+    copy = tiny_net()
     copy_opt = torch.optim.Adam(copy.parameters(), lr=0.5)
     copy.load_state_dict(ckpt.model)
     copy_opt.load_state_dict(ckpt.optimizer)
@@ -53,27 +52,29 @@ def test_a_loaded_checkpoint_continues_exactly_as_the_original(tmp_path):
         adam_step(m, o, 99)
     for a, b in zip(model.parameters(), copy.parameters(), strict=True):
         assert torch.equal(a, b)
-    assert json.loads((path / "config.json").read_text()) == {"policy": "tiny", "cfg": {"hidden": 8}}
+    assert load_policy(path, expected_name="ans")[2] == {"steps": 600}
 
 
 def test_a_new_checkpoint_replaces_the_old_one_and_leftovers_of_a_killed_save_are_ignored(tmp_path):
     model, opt = trained()
-    save_checkpoint(tmp_path, "tiny", model, checkpoint(model, opt, episode=1))
+    save_checkpoint(tmp_path, model, checkpoint(model, opt, episode=1))
     leftover = tmp_path / "checkpoints" / ".tmp-killed"
     leftover.mkdir()
     (leftover / "model.safetensors").write_bytes(b"half")
     assert latest_checkpoint(tmp_path).name == "episode-000001"
-    save_checkpoint(tmp_path, "tiny", model, checkpoint(model, opt, episode=2))
+    save_checkpoint(tmp_path, model, checkpoint(model, opt, episode=2))
     assert [p.name for p in (tmp_path / "checkpoints").iterdir()] == ["episode-000002"]
     assert latest_checkpoint(tmp_path / "elsewhere") is None
 
 
 def test_a_damaged_checkpoint_is_one_sentence(tmp_path):
     model, opt = trained()
-    path = save_checkpoint(tmp_path, "tiny", model, checkpoint(model, opt))
+    path = save_checkpoint(tmp_path, model, checkpoint(model, opt))
     (path / "optimizer.safetensors").write_bytes(b"\x00" * 9)
     with pytest.raises(SymnavError, match="cannot be read .*; delete that folder"):
-        load_checkpoint(path)
+        load_checkpoint(path, "ans")
+    with pytest.raises(SymnavError, match="holds a 'ans' policy, not 's-ans'"):
+        load_checkpoint(path, "s-ans")
 
 
 def test_the_run_folder_accepts_its_own_run_only(tmp_path):

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import torch
 import torch.multiprocessing as mp
-from rl_standins import TinyPolicy
+from rl_standins import G, tiny_net
 from safetensors.torch import load_file, save_file
 
 from symnav.rl.distributed import Ranks, close_ranks, init_ranks
@@ -25,7 +25,7 @@ SCRIPT = Path(__file__).with_name("rl_train_script.py")
 def rank_batch(rank: int) -> Batch:
     """Different data on each rank; rank 1's advantages are shifted so per-rank normalisation would differ."""
     g = torch.Generator().manual_seed(100 + rank)
-    states = (torch.rand(N, 8, 240, 240, generator=g) < 0.2).float()
+    states = (torch.rand(N, 8, G, G, generator=g) < 0.2).float()
     actions = torch.randint(256, (N,), generator=g)
     log_probs = torch.full((N,), -np.log(256.0)) + 0.1 * torch.randn(N, generator=g)
     advantages = torch.randn(N, generator=g) + 3.0 * rank
@@ -39,7 +39,7 @@ def rank_plan(rank: int) -> list[torch.Tensor]:
 
 def update(batch: Batch, plan: list[torch.Tensor], ranks: Ranks) -> dict:
     torch.manual_seed(0)
-    model = TinyPolicy()
+    model = tiny_net()
     opt = torch.optim.Adam(model.parameters(), lr=CFG.lr, eps=CFG.adam_eps)
     ppo_update(model, opt, batch, plan, CFG, ranks)
     return model.state_dict()
@@ -68,17 +68,20 @@ def test_two_ranks_take_the_update_of_one_process_on_the_union_of_their_batches(
     got = [load_file(tmp_path / f"rank-{r}.safetensors") for r in range(2)]
 
     b0, b1 = rank_batch(0), rank_batch(1)
-    union = Batch(*(torch.cat([getattr(b0, f), getattr(b1, f)]) for f in ("states",)), None,
-                  *(torch.cat([getattr(b0, f), getattr(b1, f)])
-                    for f in ("actions", "log_probs", "advantages", "returns")))
+    union = Batch(
+        torch.cat([b0.states, b1.states]), None,
+        *(torch.cat([getattr(b0, f), getattr(b1, f)]) for f in ("actions", "log_probs", "advantages", "returns")),
+    )
     union_plan = [torch.cat([p0, p1 + N]) for p0, p1 in zip(rank_plan(0), rank_plan(1), strict=True)]
     torch.set_num_threads(1)
     expected = update(union, union_plan, Ranks())
     alone = update(b0, rank_plan(0), Ranks())
 
+    # Float32 round-off, amplified where Adam divides small gradients by their own size: allow a thousandth of
+    # one Adam step (lr 1e-2); the update of rank 0's batch alone is over a tenth of a step away.
     for key, value in expected.items():
         assert torch.equal(got[0][key], got[1][key]), key
-        torch.testing.assert_close(got[0][key], value, rtol=0, atol=1e-6)
+        torch.testing.assert_close(got[0][key], value, rtol=0, atol=1e-5)
     assert max((got[0][k] - alone[k]).abs().max().item() for k in alone) > 1e-3
 
 

@@ -11,10 +11,12 @@ from pathlib import Path
 
 import pytest
 import torch
-from rl_standins import build_tiny, export_weights, make_standin_envs, standin_run
+from rl_standins import make_standin_envs, standin_run
 from safetensors.torch import load_file
 
 from symnav.errors import SymnavError
+from symnav.policy.checkpoint import load_policy
+from symnav.policy.networks import net_config
 from symnav.rl.checkpoint import latest_checkpoint
 from symnav.rl.loop import episode_seeds, run_training
 
@@ -23,10 +25,7 @@ ROUND = 2 * 100  # envs x episode_steps of standin_run(): the steps of one episo
 
 
 def train(out, run, steps):
-    return run_training(
-        out, run, steps, lambda n: make_standin_envs(run.env, n), lambda: build_tiny(run.policy), export_weights,
-        progress=False,
-    )
+    return run_training(out, run, steps, lambda n: make_standin_envs(run.env, n), progress=False)
 
 
 def assert_same_weights(a: dict, b: dict):
@@ -44,14 +43,16 @@ def test_a_run_writes_checkpoint_logs_curve_and_export(tmp_path):
     assert sorted(p.name for p in latest_checkpoint(out).iterdir()) == [
         "config.json", "model.safetensors", "optimizer.json", "optimizer.safetensors", "state.json"
     ]
-    assert json.loads((latest_checkpoint(out) / "config.json").read_text()) == {"policy": "tiny", "cfg": {"hidden": 8}}
+    model, cfg, extra = load_policy(out / "policy", expected_name="ans")
+    assert cfg == net_config("ans", "tiny") and extra["steps"] == 2 * ROUND and extra["run"]["envs"] == 2
+    assert_same_weights(model.state_dict(), result.model.state_dict())
+    assert load_policy(latest_checkpoint(out))[2] == {"steps": 2 * ROUND}
     rows = list(csv.DictReader((out / "curve.csv").open()))
     assert [int(r["steps"]) for r in rows] == [ROUND, 2 * ROUND]
     # Each decision's reward is at most 1 and 0.2 for a uniform policy: the area of a 4-decision episode.
     assert all(0.3 < float(r["mean_episode_area_m2"]) < 2.0 for r in rows)
     assert float(rows[0]["wall_s"]) < float(rows[1]["wall_s"])
     assert any((out / "tb").glob("events.out.tfevents.*"))
-    assert_same_weights(load_file(out / "policy" / "model.safetensors"), result.model.state_dict())
     assert json.loads((out / "run.json").read_text())["ranks"] == 1
 
 
@@ -111,8 +112,8 @@ def test_a_folder_that_is_not_a_run_is_refused(tmp_path):
 
 
 def test_an_unknown_policy_is_refused_before_anything_is_written(tmp_path):
-    with pytest.raises(SymnavError, match="unknown policy 'nope'"):
-        train(tmp_path / "out", replace(standin_run(), policy="nope"), ROUND)
+    with pytest.raises(SymnavError, match="policy network 'nope' is unknown"):
+        train(tmp_path / "out", replace(standin_run(), policy="nope", net=None), ROUND)
     assert not (tmp_path / "out").exists()
 
 

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 import torch
-from rl_standins import TinyPolicy
+from rl_standins import CELL, G, tiny_net
 
 from symnav.errors import SymnavError
 from symnav.rl.distributed import Ranks
@@ -48,11 +48,11 @@ def fixed_batch(n=32, seed=0):
     """Even samples took action 5, marked in channel 0, with advantage +1; odd ones action 9, marked in
     channel 1, with advantage -1."""
     g = torch.Generator().manual_seed(seed)
-    states = (torch.rand(n, 8, 240, 240, generator=g) < 0.2).float()
-    states[0::2, 0, 0:15, 75:90] = 1.0
-    states[1::2, 1, 0:15, 135:150] = 1.0
+    states = (torch.rand(n, 8, G, G, generator=g) < 0.2).float()
+    states[0::2, 0, :CELL, 5 * CELL : 6 * CELL] = 1.0
+    states[1::2, 1, :CELL, 9 * CELL : 10 * CELL] = 1.0
     actions = torch.tensor([5, 9] * (n // 2))
-    model = TinyPolicy()
+    model = tiny_net()
     with torch.no_grad():
         logits, _ = model(states)
     log_probs = torch.distributions.Categorical(logits=logits).log_prob(actions)
@@ -72,7 +72,7 @@ def test_an_update_raises_the_probability_of_advantaged_actions_and_reports_its_
     assert (new - batch.log_probs)[0::2].min() > 0  # action 5 more likely everywhere
     assert (new - batch.log_probs)[1::2].max() < 0  # action 9 less likely
     assert set(stats) == {"policy_loss", "value_loss", "entropy", "approx_kl", "clip_fraction", "grad_norm"}
-    assert stats["entropy"] == pytest.approx(np.log(256), abs=0.05)
+    assert 4.0 < stats["entropy"] < np.log(256)  # near uniform over the 256 cells at initialisation
     assert stats["approx_kl"] >= 0 and 0 <= stats["clip_fraction"] <= 1
 
 

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from mapping_helpers import wall_depth
 
 from symnav.errors import SymnavError
 from symnav.mapping import Mapper, MapperConfig
@@ -10,16 +11,6 @@ from symnav.sim.camera import CameraConfig
 
 CAMERA = CameraConfig()
 RES = 0.05
-
-
-def wall_depth(distance: float, camera: CameraConfig = CAMERA) -> np.ndarray:
-    """Z-depth of a floor and an infinitely wide wall (0-2.5 m high) ``distance`` metres ahead."""
-    slopes = camera.row_slopes()[:, None] * np.ones((1, camera.width))
-    with np.errstate(divide="ignore"):
-        floor = np.where(slopes > 0, camera.height_m / slopes, np.inf)
-    wall_visible = camera.height_m - slopes * distance <= 2.5
-    depth = np.where(floor < distance, floor, np.where(wall_visible, distance, np.inf))
-    return np.minimum(depth, camera.max_depth_m).astype(np.float32)
 
 
 def mapped(depth: np.ndarray, theta: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -2,6 +2,7 @@
 
 import numpy as np
 
+from symnav.sim.camera import CameraConfig
 from symnav.sim.motion import compose, relative
 from symnav.world.scene import Scene
 
@@ -26,3 +27,28 @@ def room_scene(seed: int = 0, width_m: float = 12.0, depth_m: float = 9.0) -> Sc
 def to_map_frame(scene_pose: np.ndarray, start: np.ndarray, map_start: np.ndarray) -> np.ndarray:
     """Scene-frame pose -> map-frame pose, the map frame being the start frame with the start at ``map_start``."""
     return compose(map_start, relative(start, scene_pose))
+
+
+def start_of(scene: Scene, seed: int) -> np.ndarray:
+    """The episode start of ``scene`` drawn from ``seed``."""
+    return np.array(scene.sample_start(np.random.default_rng(seed)))
+
+
+def box_room(width_m: float = 5.0, depth_m: float = 4.0) -> Scene:
+    """One walled room with a 0.6 m x 0.4 m box off its centre: walls are in view from everywhere."""
+    rows, cols = int(depth_m / 0.05), int(width_m / 0.05)
+    obstacle = np.zeros((rows, cols), bool)
+    obstacle[:2], obstacle[-2:], obstacle[:, :2], obstacle[:, -2:] = True, True, True, True
+    obstacle[rows // 4 : rows // 4 + 8, cols // 4 : cols // 4 + 12] = True
+    return Scene(name="box-room", source="test", obstacle=obstacle)
+
+
+def wall_depth(distance: float, camera: CameraConfig | None = None) -> np.ndarray:
+    """Z-depth of a floor and an infinitely wide wall (0-2.5 m high) ``distance`` metres ahead."""
+    camera = camera or CameraConfig()
+    slopes = camera.row_slopes()[:, None] * np.ones((1, camera.width))
+    with np.errstate(divide="ignore"):
+        floor = np.where(slopes > 0, camera.height_m / slopes, np.inf)
+    wall_visible = camera.height_m - slopes * distance <= 2.5
+    depth = np.where(floor < distance, floor, np.where(wall_visible, distance, np.inf))
+    return np.minimum(depth, camera.max_depth_m).astype(np.float32)

@@ -1,0 +1,1 @@
+"""Evaluation: runs, metrics, figures, the report, and the critic's invariance analysis (``invariance``)."""

@@ -1,0 +1,43 @@
+"""Global policies: the non-learned ones (``fbe``, ``frontier``, ``random``) and the networks, behind one
+interface (:class:`~symnav.policy.base.GlobalPolicy`) and one registry (:func:`make_policy`).
+
+Design doc, "Global policy"; docs/architecture.md, "Global policies". The registry maps each name to
+``"module:attribute"`` of a factory (a :class:`GlobalPolicy` class or a function returning one), imported only when
+that policy is made, so that the classical policies never import torch. A policy joins by adding its line here.
+"""
+
+from __future__ import annotations
+
+import importlib
+import inspect
+from types import MappingProxyType
+
+from symnav.errors import SymnavError
+from symnav.policy.base import GRID, DecisionContext, GlobalPolicy, goal_cell
+
+POLICIES = MappingProxyType(
+    {
+        "fbe": "symnav.policy.classical:FBEPolicy",
+        "frontier": "symnav.policy.classical:NearestFrontierPolicy",
+        "random": "symnav.policy.classical:RandomGoalPolicy",
+    }
+)
+
+
+def make_policy(name: str, **options) -> GlobalPolicy:
+    """The global policy registered as ``name``, built with ``options``; options given as None are left out, so
+    that a caller can pass its optional settings (``checkpoint=None``) to every policy."""
+    if name not in POLICIES:
+        raise SymnavError(f"unknown global policy '{name}'; choose one of: {', '.join(sorted(POLICIES))}.")
+    module, attribute = POLICIES[name].split(":")
+    factory = getattr(importlib.import_module(module), attribute)
+    options = {key: value for key, value in options.items() if value is not None}
+    signature = inspect.signature(factory)
+    unknown = sorted(set(options) - set(signature.parameters))
+    if unknown:
+        valid = ", ".join(signature.parameters) or "none"
+        raise SymnavError(f"policy '{name}' has no option {', '.join(unknown)}; its options are: {valid}.")
+    return factory(**options)
+
+
+__all__ = ["GRID", "POLICIES", "DecisionContext", "GlobalPolicy", "goal_cell", "make_policy"]

@@ -1,0 +1,109 @@
+"""The global-policy interface every policy implements, and what it sees at a decision (paper Sec. 3.1-3.2;
+docs/architecture.md, "Global policies").
+
+A global policy picks a long-term goal (a map cell) every 25 low-level steps (:meth:`GlobalPolicy.decide`) and
+may replace it at the steps in between (:meth:`GlobalPolicy.retarget`, given the navigator's
+:class:`~symnav.planning.NavStatus`). The learned policies act on the 16 x 16 goal grid over the agent's local
+G x G window: action ``a = 16 row + col`` is window pixel ``(15 row + 7, 15 col + 7)`` (:func:`goal_cell`).
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from functools import cached_property
+from typing import ClassVar
+
+import numpy as np
+
+from symnav.mapping.frontier import frontier_mask
+from symnav.mapping.state import LOCAL_SIZE, policy_state, window_origin
+from symnav.planning import NavStatus
+
+GRID = 16  # the goal grid is GRID x GRID cells over the local window
+GRID_STEP = 15  # window pixels per goal-grid cell
+GRID_OFFSET = 7  # the goal pixel within its grid cell (its centre)
+
+Cell = tuple[int, int]
+
+
+def goal_cell(action: int, window_origin: Cell, map_size: int | None = None) -> Cell:
+    """The map cell of goal-grid ``action`` over the window whose pixel (0, 0) is map cell ``window_origin``:
+    ``(i0 + 15 row + 7, j0 + 15 col + 7)`` with ``row, col = divmod(action, 16)``; clamped onto an
+    ``map_size`` x ``map_size`` map when ``map_size`` is given (a window near the map's edge reaches past it)."""
+    row, col = divmod(int(action), GRID)
+    i = window_origin[0] + GRID_STEP * row + GRID_OFFSET
+    j = window_origin[1] + GRID_STEP * col + GRID_OFFSET
+    if map_size is not None:
+        i, j = min(max(i, 0), map_size - 1), min(max(j, 0), map_size - 1)
+    return i, j
+
+
+@dataclass(frozen=True, eq=False)
+class DecisionContext:
+    """What a global policy sees: the mapper's (4, M, M) ``maps``, pose estimate and cell; derived views are
+    computed on first use and kept."""
+
+    maps: np.ndarray  # float32 (4, M, M): obstacle, explored, current location, visited
+    pose: np.ndarray  # map-frame (x, y, theta)
+    agent_cell: Cell
+    local_size: int = LOCAL_SIZE  # G
+
+    @property
+    def map_size(self) -> int:
+        return self.maps.shape[1]
+
+    @cached_property
+    def obstacle(self) -> np.ndarray:
+        """Bool (M, M)."""
+        return self.maps[0] > 0.5
+
+    @cached_property
+    def explored(self) -> np.ndarray:
+        """Bool (M, M)."""
+        return self.maps[1] > 0.5
+
+    @cached_property
+    def window_origin(self) -> Cell:
+        """The map cell at pixel (0, 0) of the local G x G window."""
+        return window_origin(self.agent_cell, self.local_size)
+
+    @cached_property
+    def state(self) -> np.ndarray:
+        """The float32 (8, G, G) policy state (design doc, "Global policy")."""
+        return policy_state(self.maps, self.agent_cell, self.local_size)
+
+    @cached_property
+    def global_frontier(self) -> np.ndarray:
+        """Bool (M, M) frontier cells of the whole map."""
+        return frontier_mask(self.obstacle, self.explored)
+
+    @cached_property
+    def frontier(self) -> np.ndarray:
+        """Bool (G, G) frontier cells of the local window (False outside the map), for FBE-RL."""
+        g, size = self.local_size, self.map_size
+        i0, j0 = self.window_origin
+        local = np.zeros((g, g), dtype=bool)
+        rows = slice(max(i0, 0), min(i0 + g, size))
+        cols = slice(max(j0, 0), min(j0 + g, size))
+        if rows.start < rows.stop and cols.start < cols.stop:
+            local[rows.start - i0 : rows.stop - i0, cols.start - j0 : cols.stop - j0] = self.global_frontier[rows, cols]
+        return local
+
+
+class GlobalPolicy(ABC):
+    """A long-term goal picker; ``name`` is its registry name (:func:`symnav.policy.make_policy`)."""
+
+    name: ClassVar[str]
+
+    def reset(self, rng: np.random.Generator) -> None:
+        """Start an episode; ``rng`` is the policy's only source of randomness."""
+        self.rng = rng
+
+    @abstractmethod
+    def decide(self, ctx: DecisionContext) -> Cell:
+        """The long-term goal (a map cell inside the map) at a global decision, every 25 steps."""
+
+    def retarget(self, ctx: DecisionContext, status: NavStatus) -> Cell | None:
+        """A new goal between decisions, or None to keep the current one (the default)."""
+        return None

@@ -1,0 +1,126 @@
+"""The Mapper on the real simulator: map accuracy with the true pose, exact dead reckoning, map channels."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from mapping_helpers import room_scene, start_of, to_map_frame
+from scipy import ndimage
+
+from symnav.errors import SymnavError
+from symnav.mapping import Mapper, MapperConfig
+from symnav.mapping.bench import benchmark_mapper, drive
+from symnav.sim import SimConfig, Simulator
+
+CLEAN = SimConfig(noise=False)
+
+
+def run_mapper(seed: int, steps: int, mode: str, sim_cfg: SimConfig = CLEAN, **mapper_kw):
+    """Drive ``steps`` steps with the reactive driver; return the simulator, the mapper and the start pose."""
+    scene = room_scene(seed)
+    sim = Simulator(scene, sim_cfg, seed)
+    mapper = Mapper(MapperConfig(pose_mode=mode, **mapper_kw), sim_cfg.camera)
+    start = start_of(scene, seed)
+    for k, (depth, odometry, true_delta) in enumerate(drive(sim, start, steps, seed)):
+        if k == 0:
+            mapper.reset(depth)
+        else:
+            mapper.update(depth, odometry, true_delta)
+    return sim, mapper, start
+
+
+def map_cells_in_scene(cells: np.ndarray, start: np.ndarray, cfg: MapperConfig) -> np.ndarray:
+    """Scene cells (i, j) holding the centres of map cells (K, 2), via the known start transform."""
+    centres = np.stack([(cells[:, 1] + 0.5) * cfg.res, (cells[:, 0] + 0.5) * cfg.res, np.zeros(len(cells))], 1)
+    scene_xy = np.array([to_map_frame(c, cfg.start_pose(), start)[:2] for c in centres])
+    return np.floor(scene_xy[:, ::-1] / cfg.res).astype(int)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_oracle_map_matches_the_scene(seed):
+    """>= 95% of mapped obstacle cells lie within one cell of a true obstacle; >= 90% of the seen true obstacle
+    cells are mapped (within one cell)."""
+    sim, mapper, start = run_mapper(seed, 300, "oracle")
+    cfg, scene = mapper.cfg, sim.scene
+    mapped = np.argwhere(mapper.maps[0] > 0)
+    in_scene = map_cells_in_scene(mapped, start, cfg)
+    near_obstacle = ndimage.binary_dilation(scene.obstacle, np.ones((3, 3), bool))
+    precision = near_obstacle[in_scene[:, 0], in_scene[:, 1]].mean()
+
+    seen_obstacle = np.argwhere(sim.seen & scene.obstacle)
+    centres = np.stack([(seen_obstacle[:, 1] + 0.5) * cfg.res, (seen_obstacle[:, 0] + 0.5) * cfg.res], 1)
+    in_map = np.array([to_map_frame(np.array([x, y, 0.0]), start, cfg.start_pose())[:2] for x, y in centres])
+    ij = np.floor(in_map[:, ::-1] / cfg.res).astype(int)
+    mapped_near = ndimage.binary_dilation(mapper.maps[0] > 0, np.ones((3, 3), bool))
+    recall = mapped_near[ij[:, 0], ij[:, 1]].mean()
+    print(f"seed {seed}: {len(mapped)} mapped obstacle cells, precision {precision:.3f}, recall {recall:.3f}")
+    assert len(mapped) > 300
+    assert precision >= 0.95
+    assert recall >= 0.90
+
+
+@pytest.mark.parametrize("mode", ["odometry", "oracle"])
+def test_dead_reckoning_is_exact_without_noise(mode):
+    scene = room_scene(2)
+    sim = Simulator(scene, CLEAN, 2)
+    mapper = Mapper(MapperConfig(pose_mode=mode), CLEAN.camera)
+    start = start_of(scene, 2)
+    for k, (depth, odometry, true_delta) in enumerate(drive(sim, start, 200, 2)):
+        if k == 0:
+            mapper.reset(depth)
+            np.testing.assert_array_equal(mapper.pose, mapper.cfg.start_pose())
+            assert mapper.agent_cell == (480, 480)
+        else:
+            mapper.update(depth, odometry, true_delta)
+        truth = to_map_frame(sim.pose, start, mapper.cfg.start_pose())
+        np.testing.assert_allclose(mapper.pose, truth, atol=1e-9)
+
+
+def test_map_channels():
+    sim, mapper, start = run_mapper(3, 150, "odometry")
+    maps = mapper.maps
+    assert maps.shape == (4, 961, 961) and maps.dtype == np.float32
+    assert set(np.unique(maps)) <= {0.0, 1.0}
+    assert not (maps[0] > maps[1]).any()  # obstacles are explored cells
+    i, j = mapper.agent_cell
+    assert (i, j) == (int(mapper.pose[1] // 0.05), int(mapper.pose[0] // 0.05))
+    location = np.zeros_like(maps[2])
+    location[i - 1 : i + 2, j - 1 : j + 2] = 1
+    np.testing.assert_array_equal(maps[2], location)
+    visited = maps[3] > 0
+    assert visited[i, j] and visited[480, 480]
+    labels, count = ndimage.label(visited, np.ones((3, 3), bool))
+    assert count == 1  # the path is one 8-connected line
+
+
+def test_reset_starts_a_fresh_map():
+    sim, mapper, start = run_mapper(4, 60, "odometry")
+    obs = sim.reset(start)
+    mapper.reset(obs.depth)
+    assert mapper.maps[3].sum() == 1 and mapper.maps[2].sum() == 9
+    np.testing.assert_array_equal(mapper.pose, mapper.cfg.start_pose())
+
+
+def test_points_outside_a_small_map_are_dropped():
+    _, mapper, _ = run_mapper(5, 80, "oracle", map_size=41)
+    assert mapper.maps.shape == (4, 41, 41)
+    assert mapper.maps[1].sum() > 0
+    assert all(0 <= c < 41 for c in mapper.agent_cell)
+
+
+def test_config_errors_are_clear():
+    with pytest.raises(SymnavError, match="pose_mode 'slam' is unknown"):
+        Mapper(MapperConfig(pose_mode="slam"), CLEAN.camera)
+    with pytest.raises(SymnavError, match="obstacle_band_m"):
+        MapperConfig(obstacle_band_m=(1.5, 0.2))
+    mapper = Mapper(replace(MapperConfig(), pose_mode="oracle"), CLEAN.camera)
+    depth = np.full((128, 128), 10.0, np.float32)
+    mapper.reset(depth)
+    with pytest.raises(SymnavError, match="needs the true body-frame motion"):
+        mapper.update(depth, np.zeros(3), None)
+
+
+def test_benchmark_reports_every_mode(capsys):
+    timings = benchmark_mapper(20, room_scene(0))
+    assert set(timings) == {"update_oracle", "update_odometry", "update_scanmatch", "policy_state"}
+    assert "update_scanmatch" in capsys.readouterr().out

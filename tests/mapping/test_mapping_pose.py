@@ -1,0 +1,113 @@
+"""Pose estimation: scan matching recovers injected odometry errors, holds degenerate directions, and beats dead
+reckoning over noisy LoCoBot episodes."""
+
+import numpy as np
+import pytest
+from mapping_helpers import box_room, room_scene, start_of, to_map_frame, wall_depth
+from test_mapping_mapper import run_mapper
+
+from symnav.mapping import MapperConfig, ScanMatchConfig
+from symnav.mapping.pose import ScanMatcher
+from symnav.mapping.projection import DepthProjector, register
+from symnav.sim import Action, SimConfig, Simulator
+from symnav.sim.camera import CameraConfig
+from symnav.sim.motion import compose, relative
+
+RES = 0.05
+
+
+def matcher_with_map(scans_and_poses, size=201):
+    """A scan matcher whose map holds ``scans_and_poses`` registered at their (true) poses."""
+    cfg = MapperConfig(map_size=size)
+    matcher = ScanMatcher(cfg.scanmatch, (size, size), RES, cfg.vision_range_m)
+    obstacle = np.zeros((size, size), np.float32)
+    explored = np.zeros((size, size), np.float32)
+    for scan, pose in scans_and_poses:
+        matcher.add_obstacles(register(scan, pose, RES, obstacle, explored))
+    return matcher
+
+
+@pytest.mark.parametrize("action", [Action.FORWARD, Action.TURN_LEFT, Action.TURN_RIGHT])
+def test_scan_matching_removes_an_injected_odometry_error(action):
+    """A 1-cell, 1-cell, 1.5-degree odometry error on one step in a small room is corrected to < 1 cm, 0.3 deg."""
+    scene = box_room()
+    cfg = SimConfig(noise=False)
+    errors = []
+    for k, heading in enumerate(np.linspace(-np.pi, np.pi, 8, endpoint=False)):
+        sim = Simulator(scene, cfg, k)
+        start = np.array([3.3, 2.6, heading])
+        projector = DepthProjector(cfg.camera, 3.25, (0.2, 1.5), match_range_m=5.0)
+        first = projector.project(sim.reset(start).depth)
+        map_start = MapperConfig(map_size=201).start_pose()
+        matcher = matcher_with_map([(first, map_start)])
+        obs = sim.step(action)
+        truth = to_map_frame(sim.pose, start, map_start)
+        predicted = compose(map_start, obs.odometry + np.array([RES, -RES, np.radians(1.5)]))
+        match = matcher.match(projector.project(obs.depth), predicted)
+        assert match.accepted
+        errors.append((np.hypot(*(match.pose - truth)[:2]), abs(np.degrees(match.pose[2] - truth[2]))))
+    errors = np.array(errors)
+    print(f"{action.name}: position error max {errors[:, 0].max():.4f} m, heading {errors[:, 1].max():.3f} deg")
+    assert errors[:, 0].max() < 0.01 and errors[:, 1].max() < 0.3
+
+
+def test_a_lone_wall_leaves_the_along_wall_offset_to_odometry():
+    """Facing one long wall, the across-wall error is corrected and the unconstrained along-wall one kept."""
+    camera = CameraConfig()
+    projector = DepthProjector(camera, 3.25, (0.2, 1.5), match_range_m=5.0)
+    scan = projector.project(wall_depth(2.0, camera))
+    truth = MapperConfig(map_size=201).start_pose()
+    # the wall is infinite: the same view seen 1.5 m to either side maps the wall beyond the current view
+    poses = [truth + np.array([0.0, dy, 0.0]) for dy in (-1.5, 0.0, 1.5)]
+    matcher = matcher_with_map([(scan, p) for p in poses])
+    predicted = truth + np.array([RES, RES, 0.0])  # 1 cell toward the wall, 1 cell along it
+    match = matcher.match(projector.project(wall_depth(2.0, camera)), predicted)
+    assert match.accepted
+    assert abs(match.pose[0] - truth[0]) < 0.3 * RES
+    assert abs(match.pose[1] - predicted[1]) < 0.3 * RES
+
+
+def test_an_empty_view_keeps_the_prediction():
+    camera = CameraConfig()
+    projector = DepthProjector(camera, 3.25, (0.2, 1.5), match_range_m=5.0)
+    truth = MapperConfig(map_size=201).start_pose()
+    matcher = matcher_with_map([(projector.project(wall_depth(2.0, camera)), truth)])
+    empty = projector.project(np.full((128, 128), camera.max_depth_m, np.float32))
+    predicted = truth + np.array([RES, RES, 0.01])
+    match = matcher.match(empty, predicted)
+    assert not match.accepted
+    np.testing.assert_array_equal(match.pose, predicted)
+
+
+def test_matching_every_k_steps():
+    sim, mapper, _ = run_mapper(0, 40, "scanmatch", sim_cfg=SimConfig(noise=True), scanmatch=ScanMatchConfig(every=4))
+    assert mapper._estimator.steps == 40
+
+
+@pytest.mark.slow
+def test_scan_matching_beats_odometry_over_noisy_episodes():
+    """Median final position error over 6 noisy 1000-step episodes: scanmatch below odometry (both printed)."""
+    from symnav.mapping import Mapper
+    from symnav.mapping.bench import drive
+
+    final = {"odometry": [], "scanmatch": []}
+    cfg = SimConfig(noise=True)
+    for seed in range(6):
+        scene = room_scene(seed)
+        sim = Simulator(scene, cfg, seed)
+        mappers = {mode: Mapper(MapperConfig(pose_mode=mode), cfg.camera) for mode in final}
+        start = start_of(scene, seed)
+        for k, frame in enumerate(drive(sim, start, 1000, seed)):
+            for mapper in mappers.values():
+                mapper.reset(frame[0]) if k == 0 else mapper.update(*frame)
+        truth = to_map_frame(sim.pose, start, MapperConfig().start_pose())
+        for mode, mapper in mappers.items():
+            final[mode].append(float(np.hypot(*(mapper.pose - truth)[:2])))
+    medians = {mode: float(np.median(errors)) for mode, errors in final.items()}
+    print(
+        f"final position error over 6 noisy 1000-step episodes, median (m): odometry {medians['odometry']:.3f}, "
+        f"scanmatch {medians['scanmatch']:.3f}; per episode: odometry {np.round(final['odometry'], 3).tolist()}, "
+        f"scanmatch {np.round(final['scanmatch'], 3).tolist()}"
+    )
+    assert medians["scanmatch"] < 0.5 * medians["odometry"]
+    assert relative is not None

@@ -44,7 +44,7 @@ def rotate_states(states: torch.Tensor, rotations: int) -> torch.Tensor:
     cos, sin, zero = angles.cos(), angles.sin(), torch.zeros(rotations, dtype=torch.float64)
     # affine_grid maps output (x, y) to the input point theta @ (x, y, 1); this theta turns as torch.rot90 does
     theta = torch.stack([torch.stack([cos, -sin, zero], 1), torch.stack([sin, cos, zero], 1)], 1)
-    grid = F.affine_grid(theta.to(states.dtype), [rotations, c, h, w], align_corners=False)
+    grid = F.affine_grid(theta.to(states), [rotations, c, h, w], align_corners=False)
     batch = states[:, None].expand(n, rotations, c, h, w).reshape(n * rotations, c, h, w)
     rotated = F.grid_sample(batch, grid.repeat(n, 1, 1, 1), mode="bilinear", padding_mode="zeros",
                             align_corners=False)
@@ -56,7 +56,7 @@ def critic_rotation_analysis(model: GlobalPolicyNet, states: torch.Tensor, rotat
                              batch_size: int = 32) -> dict:
     """Rotation spread of the critic's value and the cosine-similarity matrix of its features (module doc).
 
-    ``states``: ``(N, 8, G, G)``. Runs in batches of about ``batch_size`` rotated states.
+    ``states``: ``(N, 8, G, G)`` on the model's device. Runs in batches of about ``batch_size`` rotated states.
     """
     if rotations < 2:
         raise SymnavError(f"--rotations {rotations} is too few to measure a spread; use at least 2 (the paper: 24).")
@@ -69,8 +69,8 @@ def critic_rotation_analysis(model: GlobalPolicyNet, states: torch.Tensor, rotat
         chunk = states[start:start + per_chunk]
         rotated = rotate_states(chunk, rotations).flatten(0, 1)
         value, features = model.critic(rotated)
-        value = value.double().reshape(len(chunk), rotations)
-        unit = F.normalize(features.double(), dim=1).reshape(len(chunk), rotations, -1)
+        value = value.double().cpu().reshape(len(chunk), rotations)
+        unit = F.normalize(features.double(), dim=1).cpu().reshape(len(chunk), rotations, -1)
         feature_dim = unit.shape[-1]
         stds.append(value.std(dim=1, correction=0))
         values.append(value)

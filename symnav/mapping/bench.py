@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Iterator
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -31,11 +31,12 @@ class ReactiveDriver:
     turns: tuple[int, int] = (3, 13)  # a turn run lasts this many steps (numpy half-open range)
     collision_share: float = 0.7  # a forward move shorter than this share of the step is a collision
     forward_m: float = 0.25
-    _turning: int = 0
-    _direction: Action = Action.TURN_LEFT
-    _last: Action = Action.TURN_LEFT
+    _turning: int = field(default=0, init=False)  # turns left in the current run
+    _direction: Action = field(default=Action.TURN_LEFT, init=False)
+    _last: Action = field(default=Action.TURN_LEFT, init=False)
 
     def act(self, depth: np.ndarray, odometry: np.ndarray) -> Action:
+        """The next action from the last frame's depth and odometry."""
         rows, cols = depth.shape
         ahead = depth[rows // 2 - 1 : rows // 2 + 1, 3 * cols // 8 : 5 * cols // 8].min()
         collided = self._last == Action.FORWARD and odometry[0] < self.collision_share * self.forward_m
@@ -64,9 +65,10 @@ def drive(sim: Simulator, start: np.ndarray, steps: int, seed: int) -> Iterator[
         yield obs.depth, obs.odometry, relative(before, sim.pose)
 
 
-def benchmark_mapper(n: int = 1000, scene: Scene | None = None, seed: int = 0) -> dict[str, float]:
-    """Print and return the mean ``Mapper.update`` time (ms) of each pose mode, and ``policy_state``'s, over ``n``
-    noisy steps on ``scene`` (default: the ``procedural:small:0`` scene)."""
+def benchmark_mapper(n: int = 1000, scene: Scene | None = None, seed: int = 0, repeats: int = 3) -> dict[str, float]:
+    """Print and return the mean ``Mapper.update`` time (ms) of each pose mode over ``n`` recorded noisy steps on
+    ``scene`` (default: ``procedural:small:0``), and the time of one ``policy_state``; each figure is the best of
+    ``repeats`` runs (the least disturbed by other processes)."""
     if scene is None:
         from symnav.world import load_scene
 
@@ -77,18 +79,20 @@ def benchmark_mapper(n: int = 1000, scene: Scene | None = None, seed: int = 0) -
     timings: dict[str, float] = {}
     for mode in POSE_MODES:
         mapper = Mapper(replace(MapperConfig(), pose_mode=mode), sim_cfg.camera)
-        mapper.reset(frames[0][0])
-        mapper.update(*frames[1])  # compile outside the timing
-        mapper.reset(frames[0][0])
+        best = np.inf
+        for _ in range(repeats + 1):  # the first run compiles
+            mapper.reset(frames[0][0])
+            begin = time.perf_counter()
+            for depth, odometry, true_delta in frames[1:]:
+                mapper.update(depth, odometry, true_delta)
+            best = min(best, time.perf_counter() - begin)
+        timings[f"update_{mode}"] = best / n * 1e3
+    calls = []
+    for _ in range(10 * repeats + 1):
         begin = time.perf_counter()
-        for depth, odometry, true_delta in frames[1:]:
-            mapper.update(depth, odometry, true_delta)
-        timings[f"update_{mode}"] = (time.perf_counter() - begin) / n * 1e3
-    policy_state(mapper.maps, mapper.agent_cell)
-    begin = time.perf_counter()
-    for _ in range(20):
         policy_state(mapper.maps, mapper.agent_cell)
-    timings["policy_state"] = (time.perf_counter() - begin) / 20 * 1e3
+        calls.append(time.perf_counter() - begin)
+    timings["policy_state"] = min(calls[1:]) * 1e3
     for name, ms in timings.items():
         print(f"{name:>18}: {ms:.3f} ms")
     return timings

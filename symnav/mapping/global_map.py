@@ -17,7 +17,8 @@ from numba import njit
 
 from symnav.errors import SymnavError
 from symnav.mapping.pose import PoseEstimator, PoseMode, ScanMatchConfig
-from symnav.mapping.projection import DepthProjector, register
+from symnav.mapping.projection import DepthProjector, Scan, register
+from symnav.sim.camera import CameraConfig
 
 OBSTACLE, EXPLORED, LOCATION, VISITED = range(4)
 
@@ -50,9 +51,13 @@ class MapperConfig:
 
 
 class Mapper:
-    """Builds the 4-channel global map and the pose estimate of one episode from depth and odometry."""
+    """Builds the 4-channel global map and the pose estimate of one episode from depth and odometry.
 
-    def __init__(self, cfg: MapperConfig, camera):
+    ``maps`` (4, M, M) float32, ``pose`` the map-frame estimate (a copy), ``agent_cell`` its (i, j) cell, clamped
+    to the map should the estimate leave it.
+    """
+
+    def __init__(self, cfg: MapperConfig, camera: CameraConfig):
         self.cfg = cfg
         shape = (cfg.map_size, cfg.map_size)
         self.maps = np.zeros((4, *shape), dtype=np.float32)
@@ -86,7 +91,7 @@ class Mapper:
         self._mark_location(self.agent_cell)
         _draw_line(self.maps[VISITED], previous[0], previous[1], self.agent_cell[0], self.agent_cell[1])
 
-    def _register(self, scan) -> None:
+    def _register(self, scan: Scan) -> None:
         new_obstacles = register(scan, self._estimator.pose, self.cfg.res, self.maps[OBSTACLE], self.maps[EXPLORED])
         self._estimator.observe_obstacles(new_obstacles)
 

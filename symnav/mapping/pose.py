@@ -14,15 +14,19 @@ obstacle points against the map built so far, over a small window around the odo
 - Each keypoint is weighted by its field value at the prediction. Keypoints on geometry the map does not hold yet
   weigh nothing (they would otherwise pull the pose toward the nearest old wall, along the directions the old
   walls leave free), and the count of supported keypoints decides whether the view can be matched at all.
-- Objective: the weighted mean of the bilinearly interpolated field minus a quadratic prior on the offset from the
-  prediction (``prior_weight`` at the window's edge), which holds the directions a scan leaves unconstrained
-  (along a corridor, a lone wall) at the prediction. Search: every pose of the lattice +-``window_cells`` x
-  +-``window_deg`` in steps of one cell and one degree, then ``refinements`` times the 3 x 3 x 3 lattice of half
-  the step around the best.
+- Objective: the weighted sum of the bilinearly interpolated field (in matched keypoints) minus a quadratic prior
+  on the offset from the prediction, ``prior_weight`` keypoints at the window's edge. The prior holds the
+  directions a scan leaves unconstrained (along a corridor, a lone wall) at the prediction; being fixed while the
+  sum grows with the keypoints, it weighs little against a rich scan and much against a sparse one. Search: every
+  pose of the lattice +-``window_cells`` x +-``window_deg`` in steps of one cell and one degree, then
+  ``refinements`` times the 3 x 3 x 3 lattice of half the step around the best (2 refinements: 1/4 cell, 1/4 deg).
 - Guard: the correction is taken only when ``min_points`` keypoints are supported and the objective beats the
-  prediction's by ``min_gain``; otherwise (empty or novel views, degenerate scans) the odometry prediction stands.
+  prediction's by ``min_gain`` keypoints; otherwise (empty or novel views, degenerate scans) the odometry
+  prediction stands.
 
-A match costs about 0.1-0.3 ms, so it runs at every step by default (``every = 1``).
+Matching every step (``every = 1``, the default) costs about 0.3 ms a step and pays: over 12 noisy 1000-step
+episodes of the test rooms the median final position error was 0.10 m matching every step, 0.28 m every 2nd step
+and 0.80 m every 3rd (odometry alone: about 3 m).
 """
 
 from __future__ import annotations
@@ -43,13 +47,13 @@ POSE_MODES: tuple[str, ...] = ("oracle", "odometry", "scanmatch")
 
 @dataclass
 class ScanMatchConfig:
-    """Settings of the scan-matching correction (``pose_mode = "scanmatch"``)."""
+    """Settings of the scan-matching correction (``pose_mode = "scanmatch"``); see the module docs for each."""
 
     window_cells: int = 2
     window_deg: int = 2
     refinements: int = 2
     sigma_cells: float = 1.0
-    prior_weight: float = 1.0
+    prior_weight: float = 2.0
     min_points: int = 20
     min_gain: float = 0.5
     match_range_m: float = 5.0

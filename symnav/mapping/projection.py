@@ -5,7 +5,8 @@ into the global map ``h_t`` with the pose estimate. Here, as in Occupancy Antici
 projection is geometric: a pixel's z-depth scales its ray into a camera-frame point, which gives the agent-frame
 point (x forward, y left, z up; the camera is 1.25 m above the floor with no tilt). Points within the vision range
 (horizontal distance <= 3.25 m) are explored; those 0.2-1.5 m above the floor are obstacles (one point marks a
-cell); rays with no return (depth >= max_depth) are ignored.
+cell); rays with no return (depth >= max_depth) are ignored. Obstacle points beyond the vision range, up to the
+scan matcher's range, are kept for matching only (:mod:`symnav.mapping.pose`).
 
 The points are registered straight into the global map: each one is rotated and translated by the pose estimate
 and binned to its map cell. This is exact (one quantisation, at the map cell) where building the egocentric grid
@@ -47,7 +48,7 @@ class DepthProjector:
         match_range_m: float = 0.0,
     ):
         self.shape = (int(camera.height), int(camera.width))
-        # Pixel (v, u) looks along camera (right, down, forward) = (ray_right[u], ray_down[v], 1) (the contract).
+        # Pixel (v, u) looks along camera (right, down, forward) = (ray_right[u], ray_down[v], 1), as the simulator.
         self._ray_right = camera.column_offsets()
         self._ray_down = camera.row_slopes()
         self._camera_height = float(camera.height_m)

@@ -56,18 +56,20 @@ def bench_network(name: str, preset: str, batch: int = 8, repeats: int = 5) -> d
             "forward_backward_ms_per_state": round(forward_backward_ms, 2)}
 
 
-def _layer_pairs() -> list[tuple[str, int, int, int, bool]]:
-    """(label, input channels, output channels, map size, lifting) of the default p4 trunk's layers."""
-    return [("P4ConvZ2 8 -> 16 fields @ 120", 8, 64, 120, True), ("P4ConvP4 16 -> 32 fields @ 60", 64, 128, 60, False),
-            ("P4ConvP4 32 -> 64 fields @ 30", 128, 256, 30, False)]
+def _layer_pairs(size: int) -> list[tuple[str, int, int, int, bool]]:
+    """(label, input channels, output channels, map size, lifting) of the default p4 trunk's layers, the first
+    on ``size x size`` maps (120 in the default preset)."""
+    return [(f"P4ConvZ2 8 -> 16 fields @ {size}", 8, 64, size, True),
+            (f"P4ConvP4 16 -> 32 fields @ {size // 2}", 64, 128, size // 2, False),
+            (f"P4ConvP4 32 -> 64 fields @ {size // 4}", 128, 256, size // 4, False)]
 
 
-def bench_p4_against_plain(batch: int = 8, repeats: int = 5) -> list[dict]:
+def bench_p4_against_plain(batch: int = 8, repeats: int = 5, size: int = 120) -> list[dict]:
     """The p4 convolution (filter bank rebuilt every pass) against a plain 3 x 3 convolution with the same input
     and output channel counts, on the layer sizes of the default S-ANS trunk (target: at most 1.3x)."""
     rows = []
-    for label, c_in, c_out, size, lifting in _layer_pairs():
-        x = torch.rand(batch, c_in, size, size).contiguous(memory_format=torch.channels_last).requires_grad_()
+    for label, c_in, c_out, n, lifting in _layer_pairs(size):
+        x = torch.rand(batch, c_in, n, n).contiguous(memory_format=torch.channels_last).requires_grad_()
         p4 = P4ConvZ2(c_in, c_out // 4) if lifting else P4ConvP4(c_in // 4, c_out // 4)
         plain = nn.Conv2d(c_in, c_out, 3, padding=1)
         row = {"layer": label, "batch": batch}
@@ -79,19 +81,19 @@ def bench_p4_against_plain(batch: int = 8, repeats: int = 5) -> list[dict]:
     return rows
 
 
-def bench_e2cnn(batch: int = 8, repeats: int = 5) -> dict:
+def bench_e2cnn(batch: int = 8, repeats: int = 5, size: int = 120) -> dict:
     """e2cnn's ``R2Conv`` on the regular representation of C4 against a plain convolution (optional baseline)."""
     try:
         from e2cnn import gspaces
         from e2cnn import nn as enn
     except ImportError:
         return {"available": False, "reason": "e2cnn is not installed (pip install e2cnn==0.2.3)"}
-    label, c_in, c_out, size, _ = _layer_pairs()[1]
+    label, c_in, c_out, n, _ = _layer_pairs(size)[1]
     space = gspaces.Rot2dOnR2(4)
     in_type = enn.FieldType(space, c_in // 4 * [space.regular_repr])
     conv = enn.R2Conv(in_type, enn.FieldType(space, c_out // 4 * [space.regular_repr]), 3, padding=1)
     plain = nn.Conv2d(c_in, c_out, 3, padding=1)
-    x = torch.rand(batch, c_in, size, size).contiguous(memory_format=torch.channels_last).requires_grad_()
+    x = torch.rand(batch, c_in, n, n).contiguous(memory_format=torch.channels_last).requires_grad_()
     e2_fwd, e2_fb = _forward_and_backward_ms(lambda t: conv(enn.GeometricTensor(t, in_type)).tensor, (x,),
                                              torch.sum, 1, repeats)
     _, plain_fb = _forward_and_backward_ms(plain, (x,), torch.sum, 1, repeats)
@@ -101,15 +103,17 @@ def bench_e2cnn(batch: int = 8, repeats: int = 5) -> dict:
 
 
 def bench_nets(presets: Iterable[str] = PRESETS, names: Iterable[str] = POLICY_NAMES, batch: int = 8,
-                   repeats: int = 5, threads: int | None = None) -> dict:
-    """``symnav bench --nets``: every network and preset, the p4-against-plain layers, and e2cnn if installed."""
+               repeats: int = 5, threads: int | None = None, layer_size: int = 120) -> dict:
+    """``symnav bench --nets``: every network and preset, the p4-against-plain layers (the first on
+    ``layer_size`` maps), and e2cnn if installed."""
     previous = torch.get_num_threads()
     if threads is not None:
         torch.set_num_threads(threads)
     try:
         result = {"torch": torch.__version__, "threads": torch.get_num_threads(), "batch": batch, "repeats": repeats,
                   "networks": [bench_network(name, preset, batch, repeats) for preset in presets for name in names],
-                  "p4_vs_plain": bench_p4_against_plain(batch, repeats), "e2cnn": bench_e2cnn(batch, repeats)}
+                  "p4_vs_plain": bench_p4_against_plain(batch, repeats, layer_size),
+                  "e2cnn": bench_e2cnn(batch, repeats, layer_size)}
     finally:
         torch.set_num_threads(previous)
     return result

@@ -119,19 +119,25 @@ class NearestFrontierPolicy(GlobalPolicy):
         return False
 
     def _choose(self, ctx: DecisionContext) -> Cell:
+        """The nearest usable frontier cell, else the nearest one next to the path, else the fallback."""
         area = self._explored_area(ctx)
-        frontier = self._frontier(ctx, area)
         ai, aj = ctx.agent_cell
         r = int(round(self.search_radius_m / self.planner.res))
         near = Window(max(ai - r, area.i0), max(aj - r, area.j0), min(ai + r + 1, area.i1), min(aj + r + 1, area.j1))
-        for window in dict.fromkeys([near, area]):
-            field_ = self._field(ctx, window)
-            costs = np.where(frontier[window.within(area)], field_.cost + self._turn_cost(ctx, window), np.inf)
-            best = np.unravel_index(int(np.argmin(costs)), costs.shape)
-            if math.isfinite(costs[best]) and costs[best] <= _exit_cost(field_, area):
-                self._goal, self._fallback = (int(best[0]) + window.i0, int(best[1]) + window.j0), False
-                return self._goal
-        self._goal, self._fallback = self._farthest_known(ctx, field_), True
+        costs: dict[Window, tuple[DistanceField, np.ndarray]] = {}
+        for off_path in (True, False):
+            frontier = self._frontier(ctx, area, off_path)
+            for window in dict.fromkeys([near, area]):
+                if window not in costs:
+                    field_ = self._field(ctx, window)
+                    costs[window] = field_, field_.cost + self._turn_cost(ctx, window)
+                field_, cost = costs[window]
+                cost = np.where(frontier[window.within(area)], cost, np.inf)
+                best = np.unravel_index(int(np.argmin(cost)), cost.shape)
+                if math.isfinite(cost[best]) and cost[best] <= _exit_cost(field_, area):
+                    self._goal, self._fallback = (int(best[0]) + window.i0, int(best[1]) + window.j0), False
+                    return self._goal
+        self._goal, self._fallback = self._farthest_known(ctx, costs[area][0]), True
         return self._goal
 
     def _turn_cost(self, ctx: DecisionContext, window: Window) -> np.ndarray:
@@ -145,14 +151,15 @@ class NearestFrontierPolicy(GlobalPolicy):
         steps = np.maximum(np.ceil((error - self.planner.turn_rad / 2) / self.planner.turn_rad), 0.0)
         return self.turn_weight * steps * self.planner.forward_m / self.planner.res
 
-    def _frontier(self, ctx: DecisionContext, area: Window) -> np.ndarray:
-        """The usable frontier cells of ``area`` (bool, the window's shape)."""
+    def _frontier(self, ctx: DecisionContext, area: Window, off_path: bool) -> np.ndarray:
+        """The usable frontier cells of ``area`` (bool, the window's shape); with ``off_path`` only those farther
+        than ``visited_clearance_m`` from the agent's path."""
         mask = frontier_mask(ctx.maps[0][area.slices], ctx.maps[1][area.slices], self.min_unknown_cells)
         curves = frontier_components(mask)
         short = np.concatenate([[True], curves.sizes < self.min_frontier_cells])
         mask &= ~short[curves.labels]
         visited = ctx.maps[3][area.slices] > 0.5
-        if self.visited_clearance_m > 0 and visited.any():
+        if off_path and visited.any():
             mask &= ndimage.distance_transform_edt(~visited) * self.planner.res > self.visited_clearance_m
         if self._barred is not None:
             mask &= ~self._barred[area.slices]

@@ -2,12 +2,15 @@
 
 Layout of ``--out`` (design doc, "Training": safetensors plus JSON, no pickle)::
 
-    run.json                          what defines the run (policy and its config, env, PPO, envs, seed, ranks)
-    checkpoints/episode-000012/       the latest checkpoint, after 12 episode rounds
-        model.safetensors, config.json  the network, as symnav.policy.checkpoint.save_policy writes it
-        optimizer.safetensors         the optimiser's per-parameter tensors (Adam moments, step)
-        optimizer.json                its hyper-parameters and any non-tensor state
-        state.json                    counters, the learning curve so far, the next episode's seeds
+    run.json                       what defines the run (policy, network config, env, PPO, envs, seed, ranks)
+    checkpoints/episode-000012/    the latest checkpoint, after 12 episode rounds
+        model.safetensors          the network's weights  } as symnav.policy.checkpoint.save_policy writes them,
+        config.json                its name and config    } so the folder also serves as a --checkpoint
+        optimizer.safetensors      the optimiser's per-parameter tensors (Adam moments, step)
+        optimizer.json             its hyper-parameters and any non-tensor state
+        state.json                 counters, the learning curve so far, the next episode round's seeds
+    tb/                            TensorBoard logs
+    curve.csv, policy/             at the end: the learning curve and the weights-only export
 
 A checkpoint is written into a hidden temporary folder and renamed into place in one step, then the older ones
 are removed, so a kill at any moment leaves at least one complete checkpoint and never a half-written one;
@@ -135,7 +138,7 @@ def load_checkpoint(path: Path, policy: str) -> Checkpoint:
         )
     except (OSError, ValueError, KeyError, TypeError, SafetensorError) as exc:
         raise SymnavError(
-            f"checkpoint '{path}' cannot be read ({exc}); delete that folder to resume from scratch."
+            f"checkpoint '{path}' cannot be read ({exc}); delete that folder to resume from the start."
         ) from None
 
 

@@ -176,9 +176,6 @@ class _Trainer:
             "seed": run.seed,
             "ranks": ranks.world_size,
         }
-        ckpt = self._open_folder()
-        if ckpt is not None:
-            self._resume(ckpt)
 
     def _open_folder(self) -> Checkpoint | None:
         """Rank 0 checks ``out`` and reads its last checkpoint; every rank gets the outcome."""
@@ -210,8 +207,24 @@ class _Trainer:
         return [asdict(episode_seeds(spec.seed, r, episode, spec.envs)) for r in range(self.ranks.world_size)]
 
     def run(self) -> TrainResult:
+        """Start the environments (so that a bad env setting fails before ``out`` is touched), take over the
+        output folder, resume from its checkpoint if any, train the remaining rounds, then export."""
+        envs = self.make_envs(self.run_spec.envs)
+        try:
+            ckpt = self._open_folder()
+            if ckpt is not None:
+                self._resume(ckpt)
+            self._train(envs)
+        finally:
+            envs.close()
+        if self.ranks.is_main:
+            self._write_curve()
+            extra = {"steps": self.state.steps, "run": self.identity}
+            save_policy(self.out / "policy", self.model, self.model.cfg, extra)
+        return TrainResult(self.model, self.state, self.out, self.seconds)
+
+    def _train(self, envs: gym.vector.VectorEnv) -> None:
         spec, ranks = self.run_spec, self.ranks
-        envs = self.make_envs(spec.envs)
         # purge_step hides what a killed attempt logged after its last checkpoint.
         writer = SummaryWriter(self.out / "tb", purge_step=self.state.steps) if ranks.is_main else None
         bar = tqdm(
@@ -245,14 +258,8 @@ class _Trainer:
                         save_checkpoint(self.out, self.model, self._checkpoint())
         finally:
             bar.close()
-            envs.close()
             if writer is not None:
                 writer.close()
-        if ranks.is_main:
-            self._write_curve()
-            extra = {"steps": self.state.steps, "run": self.identity}
-            save_policy(self.out / "policy", self.model, self.model.cfg, extra)
-        return TrainResult(self.model, self.state, self.out, self.seconds)
 
     @contextlib.contextmanager
     def _timed(self, name: str) -> Iterator[None]:

@@ -1,10 +1,15 @@
-"""Test scenes built from numpy arrays: walled rooms with a door and furniture boxes."""
+"""Mapping test helpers: scenes built from numpy arrays, analytic depth, frame changes, a driven mapper."""
 
 import numpy as np
 
+from symnav.mapping import Mapper, MapperConfig
+from symnav.mapping.bench import drive
+from symnav.sim import SimConfig, Simulator
 from symnav.sim.camera import CameraConfig
 from symnav.sim.motion import compose, relative
 from symnav.world.scene import Scene
+
+CLEAN = SimConfig(noise=False)
 
 
 def room_scene(seed: int = 0, width_m: float = 12.0, depth_m: float = 9.0) -> Scene:
@@ -24,9 +29,10 @@ def room_scene(seed: int = 0, width_m: float = 12.0, depth_m: float = 9.0) -> Sc
     return Scene(name=f"rooms-{seed}", source="test", obstacle=obstacle)
 
 
-def to_map_frame(scene_pose: np.ndarray, start: np.ndarray, map_start: np.ndarray) -> np.ndarray:
-    """Scene-frame pose -> map-frame pose, the map frame being the start frame with the start at ``map_start``."""
-    return compose(map_start, relative(start, scene_pose))
+def to_map_frame(pose: np.ndarray, start: np.ndarray, map_start: np.ndarray) -> np.ndarray:
+    """A scene-frame pose in the map frame, where the scene-frame ``start`` sits at ``map_start`` (and back, with
+    the two start poses swapped)."""
+    return compose(map_start, relative(start, pose))
 
 
 def start_of(scene: Scene, seed: int) -> np.ndarray:
@@ -52,3 +58,17 @@ def wall_depth(distance: float, camera: CameraConfig | None = None) -> np.ndarra
     wall_visible = camera.height_m - slopes * distance <= 2.5
     depth = np.where(floor < distance, floor, np.where(wall_visible, distance, np.inf))
     return np.minimum(depth, camera.max_depth_m).astype(np.float32)
+
+
+def run_mapper(seed: int, steps: int, mode: str, sim_cfg: SimConfig = CLEAN, **mapper_kw):
+    """Drive ``room_scene(seed)`` for ``steps`` reactive steps; return the simulator, the mapper and the start."""
+    scene = room_scene(seed)
+    sim = Simulator(scene, sim_cfg, seed)
+    mapper = Mapper(MapperConfig(pose_mode=mode, **mapper_kw), sim_cfg.camera)
+    start = start_of(scene, seed)
+    for k, (depth, odometry, true_delta) in enumerate(drive(sim, start, steps, seed)):
+        if k == 0:
+            mapper.reset(depth)
+        else:
+            mapper.update(depth, odometry, true_delta)
+    return sim, mapper, start

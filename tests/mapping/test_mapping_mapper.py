@@ -4,55 +4,35 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from mapping_helpers import room_scene, start_of, to_map_frame
+from mapping_helpers import CLEAN, room_scene, run_mapper, start_of, to_map_frame
 from scipy import ndimage
 
 from symnav.errors import SymnavError
 from symnav.mapping import Mapper, MapperConfig
 from symnav.mapping.bench import benchmark_mapper, drive
-from symnav.sim import SimConfig, Simulator
-
-CLEAN = SimConfig(noise=False)
+from symnav.sim import Simulator
 
 
-def run_mapper(seed: int, steps: int, mode: str, sim_cfg: SimConfig = CLEAN, **mapper_kw):
-    """Drive ``steps`` steps with the reactive driver; return the simulator, the mapper and the start pose."""
-    scene = room_scene(seed)
-    sim = Simulator(scene, sim_cfg, seed)
-    mapper = Mapper(MapperConfig(pose_mode=mode, **mapper_kw), sim_cfg.camera)
-    start = start_of(scene, seed)
-    for k, (depth, odometry, true_delta) in enumerate(drive(sim, start, steps, seed)):
-        if k == 0:
-            mapper.reset(depth)
-        else:
-            mapper.update(depth, odometry, true_delta)
-    return sim, mapper, start
-
-
-def map_cells_in_scene(cells: np.ndarray, start: np.ndarray, cfg: MapperConfig) -> np.ndarray:
-    """Scene cells (i, j) holding the centres of map cells (K, 2), via the known start transform."""
-    centres = np.stack([(cells[:, 1] + 0.5) * cfg.res, (cells[:, 0] + 0.5) * cfg.res, np.zeros(len(cells))], 1)
-    scene_xy = np.array([to_map_frame(c, cfg.start_pose(), start)[:2] for c in centres])
-    return np.floor(scene_xy[:, ::-1] / cfg.res).astype(int)
+def move_cells(cells: np.ndarray, start_from: np.ndarray, start_to: np.ndarray, res: float) -> np.ndarray:
+    """The cells (K, 2) of one grid frame holding the centres of ``cells`` of another; the frames are related by
+    one start pose known in both (``start_from`` in the first, ``start_to`` in the second)."""
+    centres = np.stack([(cells[:, 1] + 0.5) * res, (cells[:, 0] + 0.5) * res, np.zeros(len(cells))], axis=1)
+    moved = np.array([to_map_frame(c, start_from, start_to)[:2] for c in centres])
+    return np.floor(moved[:, ::-1] / res).astype(int)
 
 
 @pytest.mark.parametrize("seed", [0, 1])
 def test_oracle_map_matches_the_scene(seed):
-    """>= 95% of mapped obstacle cells lie within one cell of a true obstacle; >= 90% of the seen true obstacle
-    cells are mapped (within one cell)."""
+    """>= 95% of mapped obstacle cells lie within one cell of a true obstacle; >= 90% of the true obstacle cells
+    the camera saw are mapped (within one cell)."""
     sim, mapper, start = run_mapper(seed, 300, "oracle")
-    cfg, scene = mapper.cfg, sim.scene
+    res, map_start, scene = mapper.cfg.res, mapper.cfg.start_pose(), sim.scene
+    one_cell = np.ones((3, 3), bool)
     mapped = np.argwhere(mapper.maps[0] > 0)
-    in_scene = map_cells_in_scene(mapped, start, cfg)
-    near_obstacle = ndimage.binary_dilation(scene.obstacle, np.ones((3, 3), bool))
-    precision = near_obstacle[in_scene[:, 0], in_scene[:, 1]].mean()
-
-    seen_obstacle = np.argwhere(sim.seen & scene.obstacle)
-    centres = np.stack([(seen_obstacle[:, 1] + 0.5) * cfg.res, (seen_obstacle[:, 0] + 0.5) * cfg.res], 1)
-    in_map = np.array([to_map_frame(np.array([x, y, 0.0]), start, cfg.start_pose())[:2] for x, y in centres])
-    ij = np.floor(in_map[:, ::-1] / cfg.res).astype(int)
-    mapped_near = ndimage.binary_dilation(mapper.maps[0] > 0, np.ones((3, 3), bool))
-    recall = mapped_near[ij[:, 0], ij[:, 1]].mean()
+    in_scene = move_cells(mapped, map_start, start, res)
+    precision = ndimage.binary_dilation(scene.obstacle, one_cell)[in_scene[:, 0], in_scene[:, 1]].mean()
+    seen = move_cells(np.argwhere(sim.seen & scene.obstacle), start, map_start, res)
+    recall = ndimage.binary_dilation(mapper.maps[0] > 0, one_cell)[seen[:, 0], seen[:, 1]].mean()
     print(f"seed {seed}: {len(mapped)} mapped obstacle cells, precision {precision:.3f}, recall {recall:.3f}")
     assert len(mapped) > 300
     assert precision >= 0.95

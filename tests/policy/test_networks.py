@@ -218,3 +218,16 @@ def test_bad_names_and_states():
         net_config("ans", "huge")
     with pytest.raises(SymnavError, match=r"states of shape \(B, 8, 64, 64\)"):
         network("ans", "tiny")(state(1, 32))
+
+
+def test_bench_reports_every_network_and_the_p4_cost():
+    from symnav.policy.bench import bench_nets, format_nets
+
+    result = bench_nets(presets=("tiny",), names=("ans", "s-ans"), batch=1, repeats=1, threads=1, layer_size=16)
+    rows = {row["policy"]: row for row in result["networks"]}
+    assert rows["ans"]["parameters"] == parameter_count(build_global_policy("ans", net_config("ans", "tiny")))
+    assert all(row["forward_backward_ms_per_state"] > 0 for row in rows.values())
+    assert [row["layer"][:8] for row in result["p4_vs_plain"]] == ["P4ConvZ2", "P4ConvP4", "P4ConvP4"]
+    assert all(row["ratio_forward_backward"] > 0 for row in result["p4_vs_plain"])
+    assert "e2cnn" in result and result["threads"] == 1
+    print(format_nets(result))

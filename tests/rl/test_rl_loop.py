@@ -149,3 +149,12 @@ def test_episode_seeds_differ_by_rank_and_round_and_repeat():
     flat = [s for v in seeds.values() for s in (v.torch, v.numpy, *v.envs)]
     assert len(set(flat)) == len(flat)
     assert episode_seeds(7, 1, 2, 3) == seeds[1, 2]
+
+
+def test_an_env_that_fails_to_start_leaves_the_output_folder_untouched(tmp_path):
+    def broken_envs(num_envs):
+        raise SymnavError("scene spec 'nowhere' names nothing; use a split.")
+
+    with pytest.raises(SymnavError, match="names nothing"):
+        run_training(tmp_path / "out", standin_run(), ROUND, broken_envs, progress=False)
+    assert not (tmp_path / "out").exists()

@@ -50,8 +50,9 @@ class DistanceField:
         return local + np.array([window.i0, window.j0], dtype=np.int64)
 
 
-def distance_field(costmap: CostMap, source: tuple[int, int]) -> DistanceField:
-    """The fast-marching travel cost from ``source`` (a map cell inside the window, not lethal)."""
+def distance_field(costmap: CostMap, source: tuple[int, int], limit: float = math.inf) -> DistanceField:
+    """The fast-marching travel cost from ``source`` (a map cell inside the window, not lethal); a finite
+    ``limit`` (cells) stops the march there, leaving costlier cells inf."""
     local = costmap.window.local(source)
     if not costmap.window.contains(source) or costmap.classes[local] == LETHAL:
         raise ValueError(f"source cell {source} must be a passable cell of the window {costmap.window}")
@@ -62,7 +63,8 @@ def distance_field(costmap: CostMap, source: tuple[int, int]) -> DistanceField:
         cost = np.full(phi.shape, np.inf)
         cost[local] = 0.0
     else:
-        travel = skfmm.travel_time(ma.MaskedArray(phi, lethal), costmap.speed, dx=1.0, order=2)
+        narrow = limit if math.isfinite(limit) else 0.0  # skfmm: 0 = no narrow band
+        travel = skfmm.travel_time(ma.MaskedArray(phi, lethal), costmap.speed, dx=1.0, order=2, narrow=narrow)
         cost = ma.filled(travel.astype(np.float64), np.inf)
     return DistanceField(costmap=costmap, source=source, cost=cost)
 

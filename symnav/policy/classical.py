@@ -125,16 +125,18 @@ class NearestFrontierPolicy(GlobalPolicy):
         r = int(round(self.search_radius_m / self.planner.res))
         near = Window(max(ai - r, area.i0), max(aj - r, area.j0), min(ai + r + 1, area.i1), min(aj + r + 1, area.j1))
         costs: dict[Window, tuple[DistanceField, np.ndarray]] = {}
+        bound = math.inf  # the cost of the best frontier cell found so far: the larger window stops there
         for off_path in (True, False):
             frontier = self._frontier(ctx, area, off_path)
             for window in dict.fromkeys([near, area]):
                 if window not in costs:
-                    field_ = self._field(ctx, window)
+                    field_ = self._field(ctx, window, bound)
                     costs[window] = field_, field_.cost + self._turn_cost(ctx, window)
                 field_, cost = costs[window]
                 cost = np.where(frontier[window.within(area)], cost, np.inf)
                 best = np.unravel_index(int(np.argmin(cost)), cost.shape)
-                if math.isfinite(cost[best]) and cost[best] <= _exit_cost(field_, area):
+                bound = float(cost[best])
+                if math.isfinite(bound) and bound <= _exit_cost(field_, area):
                     self._goal, self._fallback = (int(best[0]) + window.i0, int(best[1]) + window.j0), False
                     return self._goal
         self._goal, self._fallback = self._farthest_known(ctx, costs[area][0]), True
@@ -173,10 +175,10 @@ class NearestFrontierPolicy(GlobalPolicy):
         margin = int(round(self.planner.crop_margin_m / self.planner.res))
         return Window.around(corners, margin, explored.shape)
 
-    def _field(self, ctx: DecisionContext, window: Window) -> DistanceField:
+    def _field(self, ctx: DecisionContext, window: Window, limit: float) -> DistanceField:
         position = (ctx.pose[1] / self.planner.res, ctx.pose[0] / self.planner.res)
         costmap = build_costmap(ctx.maps[0], window, self.planner, clear_around=position)
-        return distance_field(costmap, ctx.agent_cell)
+        return distance_field(costmap, ctx.agent_cell, limit)
 
     def _farthest_known(self, ctx: DecisionContext, field_: DistanceField) -> Cell:
         window = field_.costmap.window

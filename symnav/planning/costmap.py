@@ -131,7 +131,8 @@ def build_costmap(
     else:
         inflated = np.zeros_like(lethal)
     classes = np.where(lethal, LETHAL, np.where(inflated, INFLATED, FREE)).astype(np.int8)
-    return CostMap(window=window, classes=classes[window.within(padded)], inflation_cost=cfg.inflation_cost, res=cfg.res)
+    classes = classes[window.within(padded)]
+    return CostMap(window=window, classes=classes, inflation_cost=cfg.inflation_cost, res=cfg.res)
 
 
 @njit(cache=True, nogil=True)

@@ -130,7 +130,7 @@ class Navigator:
         else:
             short_term_goal = self._short_term_goal(plan.field.costmap, path, position)
             aim = ((short_term_goal[1] + 0.5) * cfg.res, (short_term_goal[0] + 0.5) * cfg.res)
-            action = steer(pose, aim, cfg.turn_rad)
+            action = steer(pose, aim, cfg.turn_rad, self._last_action)
         self._last_action = action
         return action, NavStatus(
             goal_reached=reached,

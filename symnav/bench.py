@@ -69,7 +69,10 @@ def format_table(figures: dict) -> str:
     lines = [f"loop: {figures['loop_steps_per_s']:.0f} steps/s on one core (median of "
              f"{len(figures['loop_steps_per_s_runs'])} episodes)"]
     lines += [f"  {name}: {share:.0%} of the wall time" for name, share in figures["loop_share"].items()]
-    for key in ("nets", "training"):
-        if key in figures:
-            lines.append(f"{key}: " + json.dumps(figures[key], indent=1))
+    if "nets" in figures:
+        from symnav.policy.bench import format_nets
+
+        lines.append(format_nets(figures["nets"]))
+    if "training" in figures:
+        lines.append("training: " + json.dumps(figures["training"], indent=1))
     return "\n".join(lines)

@@ -55,6 +55,41 @@ def cmd_explore(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_train(args: argparse.Namespace) -> int:
+    from symnav.config import load_config
+    from symnav.policy.networks import net_config
+    from symnav.rl.trainer import TrainSettings, train
+
+    settings = load_config(TrainSettings, args.config, args.set)
+    result = train(
+        args.policy, args.scenes, args.steps, envs=args.envs, seed=args.seed, out=args.out,
+        net=net_config(args.policy, args.preset) if args.preset else None,
+        ppo=settings.ppo, env=settings.env, threads=args.threads,
+    )
+    print(f"trained {args.policy}: {result}")
+    return 0
+
+
+def cmd_evaluate(args: argparse.Namespace) -> int:
+    from symnav.eval.evaluate import EvalConfig, evaluate
+
+    cfg = EvalConfig(policy=args.policy, scenes=args.scenes, seeds=args.seeds, steps=args.steps,
+                     checkpoint=args.checkpoint, deterministic=args.deterministic, agent=_agent_config(args))
+    summary = evaluate(cfg, args.out, workers=args.workers)["summary"]
+    print(f"{args.policy} on {args.scenes}: {summary['mean']:.2f} +- {summary['std']:.2f} m2 at T={args.steps} "
+          f"over {args.seeds} runs (wrote {args.out}/results.json)")
+    return 0
+
+
+def cmd_invariance(args: argparse.Namespace) -> int:
+    from symnav.eval.invariance import run_invariance
+
+    result = run_invariance(args.policy, args.states, args.out, rotations=args.rotations,
+                            checkpoint=args.checkpoint, seed=args.seed)
+    print(json.dumps({k: v for k, v in result.items() if not isinstance(v, list)}, indent=1))
+    return 0
+
+
 def cmd_data(args: argparse.Namespace) -> int:
     from symnav.world import SPLITS, gibson
 
@@ -79,6 +114,13 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _agent_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--no-noise", action="store_true", help="turn actuation and odometry noise off")
+    p.add_argument("--pose-mode", choices=["oracle", "odometry", "scanmatch"])
+    p.add_argument("--config", help="YAML file of agent settings (sim, mapper, planner)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override one setting")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="symnav", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -91,13 +133,44 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--episode", type=int, default=0, help="index of the episode when --scene is a split")
     p.add_argument("--start", type=_start, help="start pose X,Y,THETA in the scene frame (metres, radians)")
-    p.add_argument("--no-noise", action="store_true", help="turn actuation and odometry noise off")
-    p.add_argument("--pose-mode", choices=["oracle", "odometry", "scanmatch"])
-    p.add_argument("--config", help="YAML file of agent settings (sim, mapper, planner)")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override one setting")
+    _agent_options(p)
     p.add_argument("--video", action="store_true", help="also write episode.gif")
     p.add_argument("--out", default="runs/explore")
     p.set_defaults(run=cmd_explore)
+
+    p = sub.add_parser("train", help="train a global-policy network with PPO (also under torchrun)")
+    p.add_argument("--policy", required=True, help="ans, s-ans, e-ans, g-ans, fbe-rl or s-ans-fc")
+    p.add_argument("--scenes", default="procedural-small/train")
+    p.add_argument("--steps", type=int, required=True, help="low-level environment steps over all ranks")
+    p.add_argument("--envs", type=int, default=4, help="subprocess environments per rank")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--preset", choices=["default", "paper", "tiny"], help="network sizes (default: default)")
+    p.add_argument("--threads", type=int, default=1, help="torch threads per rank")
+    p.add_argument("--config", help="YAML file of training settings (ppo, env)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override one setting")
+    p.add_argument("--out", required=True)
+    p.set_defaults(run=cmd_train)
+
+    p = sub.add_parser("evaluate", help="every episode of a split once per seed; results.json")
+    p.add_argument("--policy", required=True)
+    p.add_argument("--checkpoint")
+    p.add_argument("--scenes", required=True)
+    p.add_argument("--seeds", type=int, default=5)
+    p.add_argument("--steps", type=int, default=1000)
+    p.add_argument("--deterministic", action="store_true", help="take the most likely goal instead of sampling")
+    p.add_argument("--workers", type=int, help="parallel worker processes (default: one per core)")
+    _agent_options(p)
+    p.add_argument("--out", required=True)
+    p.set_defaults(run=cmd_evaluate)
+
+    p = sub.add_parser("invariance", help="the critic's rotation spread and feature similarity (paper's appendix)")
+    p.add_argument("--policy", required=True)
+    p.add_argument("--checkpoint")
+    p.add_argument("--states", required=True, help="safetensors file with key 'states' (N, 8, G, G)")
+    p.add_argument("--rotations", type=int, default=24)
+    p.add_argument("--seed", type=int, default=0, help="initialisation seed when no --checkpoint is given")
+    p.add_argument("--out", required=True)
+    p.set_defaults(run=cmd_invariance)
 
     p = sub.add_parser("data", help="fetch or list the real floor maps (Matterport3D, S3DIS)")
     p.add_argument("data_command", choices=["fetch", "list"])

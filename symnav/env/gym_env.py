@@ -72,7 +72,7 @@ class ExploreEnv(gym.Env):
         if self.explorer is None:
             raise RuntimeError("call reset() before step()")
         ctx = self.explorer.context()
-        goal = goal_cell(int(action), ctx.window_origin)
+        goal = goal_cell(int(action), ctx.window_origin, ctx.map_size)
         for _ in range(self.cfg.decision_period):
             self.explorer.step(goal)
             if self.explorer.steps >= self.cfg.episode_steps:

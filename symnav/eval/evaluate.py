@@ -53,7 +53,7 @@ def episode_seed(seed: int, index: int) -> int:
 def _run_one(cfg_dict: dict, seed: int, index: int) -> dict:
     cfg = from_dict(EvalConfig, cfg_dict)
     episode = episodes(cfg.scenes)[index]
-    policy = make_policy(cfg.policy, checkpoint=cfg.checkpoint, deterministic=cfg.deterministic)
+    policy = make_policy(cfg.policy, checkpoint=cfg.checkpoint, deterministic=cfg.deterministic or None)
     explorer = Explorer(load_scene(episode.scene), episode, cfg.agent, episode_seed(seed, index))
     record = run_episode(explorer, policy, np.random.default_rng([seed, index, 1]), cfg.steps)
     return {
@@ -92,7 +92,7 @@ def evaluate(cfg: EvalConfig, out: str | Path, workers: int | None = None, progr
     if cfg.seeds <= 0:
         raise SymnavError(f"--seeds {cfg.seeds} is not a positive number of runs; pass --seeds 1 or more.")
     split = episodes(cfg.scenes)
-    make_policy(cfg.policy, checkpoint=cfg.checkpoint, deterministic=cfg.deterministic)  # fail early
+    make_policy(cfg.policy, checkpoint=cfg.checkpoint, deterministic=cfg.deterministic or None)  # fail early
     out = ensure_writable_dir(out)
     cfg_dict = to_dict(cfg)
     config_path, log_path = out / "config.json", out / "episodes.jsonl"

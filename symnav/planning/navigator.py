@@ -128,7 +128,7 @@ class Navigator:
         if reached:
             action, short_term_goal = Action.TURN_LEFT, plan.target
         else:
-            short_term_goal = self._short_term_goal(plan.field.costmap, path, position)
+            short_term_goal = self._short_term_goal(plan.field.costmap, plan.field, position)
             aim = ((short_term_goal[1] + 0.5) * cfg.res, (short_term_goal[0] + 0.5) * cfg.res)
             action = steer(pose, aim, cfg.turn_rad, self._last_action)
         self._last_action = action
@@ -188,24 +188,16 @@ class Navigator:
                 return costmap, target
         return costmap, None
 
-    def _short_term_goal(self, costmap: CostMap, path: np.ndarray, position: tuple[float, float]) -> Cell:
-        """The farthest cell of ``path`` within ``short_term_goal_m`` of path length that the agent sees in a
-        straight line without crossing cells worse than both ends (inflated ones allowed if it stands on one)."""
-        if len(path) == 1:
-            return int(path[0, 0]), int(path[0, 1])
-        steps = np.hypot(*np.diff(path, axis=0).T)
-        along = np.concatenate([[0.0], np.cumsum(steps)])
-        last = max(int(np.searchsorted(along, self.cfg.short_term_goal_m / self.cfg.res, side="right")) - 1, 1)
+    def _short_term_goal(self, costmap: CostMap, field: DistanceField, position: tuple[float, float]) -> Cell:
+        """The cell of least cost within ``short_term_goal_m`` of the agent that it sees in a straight line
+        without crossing cells worse than both ends (inflated ones are allowed while it stands on one): in open
+        space the point that far along the any-angle shortest path, and never a corner cut."""
         window = costmap.window
-        here = min(costmap.class_of((int(path[0, 0]), int(path[0, 1]))), INFLATED)
-        for k in range(last, 1, -1):
-            allowed = max(costmap.class_of((int(path[k, 0]), int(path[k, 1]))), here)
-            if segment_clear(
-                costmap.classes, window.i0, window.j0, position[0], position[1], path[k, 0] + 0.5,
-                path[k, 1] + 0.5, allowed,
-            ):  # fmt: skip
-                return int(path[k, 0]), int(path[k, 1])
-        return int(path[1, 0]), int(path[1, 1])
+        i, j = _best_visible(
+            field.cost, costmap.classes, window.i0, window.j0, position[0], position[1],
+            self.cfg.short_term_goal_m / self.cfg.res,
+        )  # fmt: skip
+        return int(i), int(j)
 
     @staticmethod
     def _clamp(cell: Cell, shape: tuple[int, int]) -> Cell:
@@ -250,3 +242,28 @@ def _path_worsened(path, classes, i0, j0, obstacle, extra, disk, ci, cj, clear_r
         if class_at(obstacle, extra, i, j, disk, ci, cj, clear_r2) > classes[i - i0, j - j0]:
             return True
     return False
+
+
+@njit(cache=True, nogil=True)
+def _best_visible(cost, classes, i0, j0, y, x, radius):
+    """The window cell of least ``cost`` whose centre lies within ``radius`` cells of (y, x) (map position) and
+    is clear of it by :func:`segment_clear`; the agent's own cell if none is."""
+    h, w = cost.shape
+    ai, aj = int(math.floor(y)), int(math.floor(x))
+    here = min(classes[ai - i0, aj - j0], INFLATED)
+    r = int(math.ceil(radius))
+    size = (2 * r + 1) ** 2
+    costs, rows, cols = np.empty(size), np.empty(size, np.int64), np.empty(size, np.int64)
+    n = 0
+    for a in range(ai - r, ai + r + 1):
+        for b in range(aj - r, aj + r + 1):
+            if not (0 <= a - i0 < h and 0 <= b - j0 < w) or (a + 0.5 - y) ** 2 + (b + 0.5 - x) ** 2 > radius**2:
+                continue
+            if np.isfinite(cost[a - i0, b - j0]):
+                costs[n], rows[n], cols[n] = cost[a - i0, b - j0], a, b
+                n += 1
+    for k in np.argsort(costs[:n]):
+        allowed = max(classes[rows[k] - i0, cols[k] - j0], here)
+        if segment_clear(classes, i0, j0, y, x, rows[k] + 0.5, cols[k] + 0.5, allowed):
+            return rows[k], cols[k]
+    return ai, aj

@@ -2,12 +2,14 @@
 interface (:class:`~symnav.policy.base.GlobalPolicy`) and one registry (:func:`make_policy`).
 
 Design doc, "Global policy"; docs/architecture.md, "Global policies". The registry maps each name to
-``"module:attribute"`` of a factory (a :class:`GlobalPolicy` class or a function returning one), imported only when
-that policy is made, so that the classical policies never import torch. A policy joins by adding its line here.
+``"module:attribute"`` of a factory (a :class:`GlobalPolicy` class or a function returning one) and the leading
+arguments it takes, imported only when that policy is made, so that the classical policies never import torch.
+A policy joins by adding its line here.
 """
 
 from __future__ import annotations
 
+import functools
 import importlib
 import inspect
 from types import MappingProxyType
@@ -15,11 +17,14 @@ from types import MappingProxyType
 from symnav.errors import SymnavError
 from symnav.policy.base import GRID, DecisionContext, GlobalPolicy, goal_cell
 
+LEARNED = ("ans", "s-ans", "e-ans", "g-ans", "fbe-rl", "s-ans-fc")  # symnav.policy.networks.POLICY_NAMES
+
 POLICIES = MappingProxyType(
     {
-        "fbe": "symnav.policy.classical:FBEPolicy",
-        "frontier": "symnav.policy.classical:NearestFrontierPolicy",
-        "random": "symnav.policy.classical:RandomGoalPolicy",
+        "fbe": ("symnav.policy.classical:FBEPolicy", ()),
+        "frontier": ("symnav.policy.classical:NearestFrontierPolicy", ()),
+        "random": ("symnav.policy.classical:RandomGoalPolicy", ()),
+        **{name: ("symnav.policy.learned:load_network_policy", (name,)) for name in LEARNED},
     }
 )
 
@@ -29,8 +34,9 @@ def make_policy(name: str, **options) -> GlobalPolicy:
     that a caller can pass its optional settings (``checkpoint=None``) to every policy."""
     if name not in POLICIES:
         raise SymnavError(f"unknown global policy '{name}'; choose one of: {', '.join(sorted(POLICIES))}.")
-    module, attribute = POLICIES[name].split(":")
-    factory = getattr(importlib.import_module(module), attribute)
+    target, leading = POLICIES[name]
+    module, attribute = target.split(":")
+    factory = functools.partial(getattr(importlib.import_module(module), attribute), *leading)
     options = {key: value for key, value in options.items() if value is not None}
     signature = inspect.signature(factory)
     unknown = sorted(set(options) - set(signature.parameters))
@@ -40,4 +46,4 @@ def make_policy(name: str, **options) -> GlobalPolicy:
     return factory(**options)
 
 
-__all__ = ["GRID", "POLICIES", "DecisionContext", "GlobalPolicy", "goal_cell", "make_policy"]
+__all__ = ["GRID", "LEARNED", "POLICIES", "DecisionContext", "GlobalPolicy", "goal_cell", "make_policy"]

@@ -8,13 +8,21 @@ runs :func:`train`; the same line under ``torchrun`` trains on several processes
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from symnav.env import EnvConfig, make_vector_env
 from symnav.policy.networks import NetConfig
 from symnav.rl.loop import TrainResult, TrainRun, run_training
 from symnav.rl.ppo import PPOConfig
+
+
+@dataclass
+class TrainSettings:
+    """What ``symnav train --config FILE --set key=value`` can change: PPO and the task (``env.agent.sim...``)."""
+
+    ppo: PPOConfig = field(default_factory=PPOConfig)
+    env: EnvConfig = field(default_factory=EnvConfig)
 
 
 def train(

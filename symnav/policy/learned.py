@@ -1,0 +1,64 @@
+"""A trained global-policy network as a :class:`~symnav.policy.base.GlobalPolicy` (paper Sec. 3.2).
+
+At each decision the network reads the 8 x G x G state (and, for ``fbe-rl``, the local frontier map) and the goal
+is a cell of the 16 x 16 grid drawn from the actor's distribution, as the paper's evaluation samples it, or its
+most likely cell with ``deterministic``. Without ``checkpoint`` the policy loads the weights shipped in
+``checkpoints/procedural-small/<name>/`` (trained with ``symnav train``, see the README).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from symnav.errors import SymnavError
+from symnav.policy.base import Cell, DecisionContext, GlobalPolicy, goal_cell
+from symnav.policy.checkpoint import load_policy
+from symnav.policy.networks import GlobalPolicyNet
+
+SHIPPED = Path(__file__).resolve().parents[2] / "checkpoints" / "procedural-small"
+
+
+def shipped_checkpoint(name: str) -> Path:
+    """The folder of the shipped weights of policy ``name``."""
+    folder = SHIPPED / name
+    if not (folder / "config.json").exists():
+        raise SymnavError(
+            f"no trained weights for '{name}' are shipped in {folder}; train them with `symnav train --policy "
+            f"{name} ...` and pass the run's policy/ folder with --checkpoint."
+        )
+    return folder
+
+
+class NetworkPolicy(GlobalPolicy):
+    """Goals from a :class:`~symnav.policy.networks.GlobalPolicyNet`: sampled, or the arg-max with
+    ``deterministic``."""
+
+    def __init__(self, model: GlobalPolicyNet, deterministic: bool = False):
+        self.model = model.eval()
+        self.name = model.name
+        self.deterministic = deterministic
+        self.generator = torch.Generator()
+
+    def reset(self, rng: np.random.Generator) -> None:
+        super().reset(rng)
+        self.generator.manual_seed(int(rng.integers(2**63)))
+
+    @torch.no_grad()
+    def decide(self, ctx: DecisionContext) -> Cell:
+        state = torch.from_numpy(ctx.state)[None]
+        frontier = torch.from_numpy(ctx.frontier)[None] if self.model.masks_frontiers else None
+        logits, _ = self.model(state, frontier)
+        if self.deterministic:
+            action = int(logits[0].argmax())
+        else:
+            action = int(torch.multinomial(torch.softmax(logits[0].double(), 0), 1, generator=self.generator))
+        return goal_cell(action, ctx.window_origin, ctx.map_size)
+
+
+def load_network_policy(name: str, checkpoint: str | Path | None = None, deterministic: bool = False) -> NetworkPolicy:
+    """Learned policy ``name`` from ``checkpoint`` (a folder of ``save_policy``), else from the shipped weights."""
+    model, _, _ = load_policy(checkpoint or shipped_checkpoint(name), expected_name=name)
+    return NetworkPolicy(model, deterministic)

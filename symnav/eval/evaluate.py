@@ -62,7 +62,7 @@ def _run_one(cfg_dict: dict, seed: int, index: int) -> dict:
         "seed": seed,
         "index": index,
         "area_seen_m2": [[s, round(a, 4)] for s, a in record.area_seen_m2],
-        "final_area_m2": record.final_area_m2,
+        "final_area_m2": round(record.final_area_m2, 4),
         "final_pose_error_m": record.pose_error_m,
     }
 

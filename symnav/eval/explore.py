@@ -67,7 +67,7 @@ def explore(req: ExploreRequest) -> dict:
         "noise": req.agent.sim.noise,
         "pose_mode": req.agent.mapper.pose_mode,
         "map_size": req.agent.mapper.map_size,
-        "final_area_m2": record.final_area_m2,
+        "final_area_m2": round(record.final_area_m2, 4),
         "area_seen_m2": [[s, round(a, 4)] for s, a in record.area_seen_m2],
         "navigable_area_m2": scene.navigable_area_m2,
         "final_pose_error_m": record.pose_error_m,

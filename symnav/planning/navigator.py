@@ -128,9 +128,9 @@ class Navigator:
         if reached:
             action, short_term_goal = Action.TURN_LEFT, plan.target
         else:
-            short_term_goal = self._short_term_goal(plan.field.costmap, plan.field, position)
-            aim = ((short_term_goal[1] + 0.5) * cfg.res, (short_term_goal[0] + 0.5) * cfg.res)
-            action = steer(pose, aim, cfg.turn_rad, self._last_action)
+            row, col = self._short_term_goal(plan.field, position)
+            short_term_goal = self._clamp((int(math.floor(row)), int(math.floor(col))), obstacle.shape)
+            action = steer(pose, (col * cfg.res, row * cfg.res), cfg.turn_rad, self._last_action)
         self._last_action = action
         return action, NavStatus(
             goal_reached=reached,
@@ -188,16 +188,18 @@ class Navigator:
                 return costmap, target
         return costmap, None
 
-    def _short_term_goal(self, costmap: CostMap, field: DistanceField, position: tuple[float, float]) -> Cell:
-        """The cell of least cost within ``short_term_goal_m`` of the agent that it sees in a straight line
-        without crossing cells worse than both ends (inflated ones are allowed while it stands on one): in open
-        space the point that far along the any-angle shortest path, and never a corner cut."""
-        window = costmap.window
-        i, j = _best_visible(
-            field.cost, costmap.classes, window.i0, window.j0, position[0], position[1],
-            self.cfg.short_term_goal_m / self.cfg.res,
+    def _short_term_goal(self, field: DistanceField, position: tuple[float, float]) -> tuple[float, float]:
+        """The point (row, column in cells, fractional) the controller steers to: the target if the agent sees it
+        within ``short_term_goal_m``, else the point of least interpolated cost on the circle of that radius
+        around the agent that it sees in a straight line without crossing cells worse than both ends (inflated
+        ones allowed while it stands on one); the radius halves while no point qualifies. In open space that is
+        the point 0.5 m along the any-angle shortest path from where the agent stands, so its bearing is the
+        path's direction, free of the cell grid's jitter; it never cuts a corner."""
+        window = field.costmap.window
+        return _aim(
+            field.cost, field.costmap.classes, window.i0, window.j0, position[0], position[1],
+            self.cfg.short_term_goal_m / self.cfg.res, field.source[0], field.source[1],
         )  # fmt: skip
-        return int(i), int(j)
 
     @staticmethod
     def _clamp(cell: Cell, shape: tuple[int, int]) -> Cell:
@@ -244,26 +246,44 @@ def _path_worsened(path, classes, i0, j0, obstacle, extra, disk, ci, cj, clear_r
     return False
 
 
+_CIRCLE_SAMPLES = 360  # directions tried for the short-term goal: one per degree
+
+
 @njit(cache=True, nogil=True)
-def _best_visible(cost, classes, i0, j0, y, x, radius):
-    """The window cell of least ``cost`` whose centre lies within ``radius`` cells of (y, x) (map position) and
-    is clear of it by :func:`segment_clear`; the agent's own cell if none is."""
-    h, w = cost.shape
-    ai, aj = int(math.floor(y)), int(math.floor(x))
-    here = min(classes[ai - i0, aj - j0], INFLATED)
-    r = int(math.ceil(radius))
-    size = (2 * r + 1) ** 2
-    costs, rows, cols = np.empty(size), np.empty(size, np.int64), np.empty(size, np.int64)
-    n = 0
-    for a in range(ai - r, ai + r + 1):
-        for b in range(aj - r, aj + r + 1):
-            if not (0 <= a - i0 < h and 0 <= b - j0 < w) or (a + 0.5 - y) ** 2 + (b + 0.5 - x) ** 2 > radius**2:
-                continue
-            if np.isfinite(cost[a - i0, b - j0]):
-                costs[n], rows[n], cols[n] = cost[a - i0, b - j0], a, b
-                n += 1
-    for k in np.argsort(costs[:n]):
-        allowed = max(classes[rows[k] - i0, cols[k] - j0], here)
-        if segment_clear(classes, i0, j0, y, x, rows[k] + 0.5, cols[k] + 0.5, allowed):
-            return rows[k], cols[k]
-    return ai, aj
+def _aim(cost, classes, i0, j0, y, x, radius, ti, tj):
+    """See :meth:`Navigator._short_term_goal`; (y, x) and the result are map positions in cells, (ti, tj) the
+    target cell."""
+    here = min(classes[int(math.floor(y)) - i0, int(math.floor(x)) - j0], INFLATED)
+    ty, tx = ti + 0.5, tj + 0.5
+    if (ty - y) ** 2 + (tx - x) ** 2 <= radius**2:
+        if segment_clear(classes, i0, j0, y, x, ty, tx, max(classes[ti - i0, tj - j0], here)):
+            return ty, tx
+    values, ys, xs = np.empty(_CIRCLE_SAMPLES), np.empty(_CIRCLE_SAMPLES), np.empty(_CIRCLE_SAMPLES)
+    r = radius
+    while r >= 1.0:
+        for k in range(_CIRCLE_SAMPLES):
+            angle = 2.0 * math.pi * k / _CIRCLE_SAMPLES
+            ys[k], xs[k] = y + r * math.sin(angle), x + r * math.cos(angle)
+            values[k] = _bilinear(cost, ys[k] - i0 - 0.5, xs[k] - j0 - 0.5)
+        for k in np.argsort(values):
+            if not np.isfinite(values[k]):
+                break
+            a, b = int(math.floor(ys[k])) - i0, int(math.floor(xs[k])) - j0
+            if segment_clear(classes, i0, j0, y, x, ys[k], xs[k], max(classes[a, b], here)):
+                return ys[k], xs[k]
+        r /= 2.0
+    return ty, tx
+
+
+@njit(cache=True, nogil=True)
+def _bilinear(grid, u, v):
+    """``grid`` interpolated at (u, v) in index units (cell k's centre at k); inf unless all four cells around it
+    are finite and inside."""
+    a, b = int(math.floor(u)), int(math.floor(v))
+    if a < 0 or b < 0 or a + 1 >= grid.shape[0] or b + 1 >= grid.shape[1]:
+        return np.inf
+    fu, fv = u - a, v - b
+    top = grid[a, b] * (1.0 - fv) + grid[a, b + 1] * fv
+    bottom = grid[a + 1, b] * (1.0 - fv) + grid[a + 1, b + 1] * fv
+    value = top * (1.0 - fu) + bottom * fu
+    return value if np.isfinite(value) else np.inf

@@ -1,0 +1,40 @@
+"""``symnav evaluate``: the results format, resuming a killed run, refusing a folder of another run."""
+
+import json
+
+import numpy as np
+import pytest
+
+from symnav.errors import SymnavError
+from symnav.eval.evaluate import EvalConfig, evaluate
+
+
+def config(**kw):
+    return EvalConfig(**{"policy": "random", "scenes": "procedural-small/val", "seeds": 2, "steps": 50, **kw})
+
+
+def test_results_and_resume_after_a_torn_log(tmp_path):
+    cfg = config()
+    full = evaluate(cfg, tmp_path / "a", workers=2, progress=False)
+    assert len(full["episodes"]) == 2 * 20
+    first = full["episodes"][0]
+    assert set(first) >= {"scene", "start", "seed", "area_seen_m2", "final_area_m2"}
+    assert [s for s, _ in first["area_seen_m2"]] == [0, 25, 50]
+    summary = full["summary"]
+    assert summary["ddof"] == 1 and len(summary["per_seed_mean"]) == 2
+    assert np.isclose(summary["mean"], np.mean(summary["per_seed_mean"]))
+
+    # a killed run: 7 finished episodes and a torn eighth line; the same call finishes the rest identically
+    log = (tmp_path / "a" / "episodes.jsonl").read_text().splitlines()
+    (tmp_path / "a" / "episodes.jsonl").write_text("\n".join(log[:7]) + "\n" + log[7][:30])
+    (tmp_path / "a" / "results.json").unlink()
+    resumed = evaluate(cfg, tmp_path / "a", workers=1, progress=False)
+    assert resumed["episodes"] == full["episodes"]
+    assert len((tmp_path / "a" / "episodes.jsonl").read_text().splitlines()) == 40
+
+
+def test_refuses_a_folder_of_another_run(tmp_path):
+    evaluate(config(seeds=1, steps=25, scenes="procedural:small:4"), tmp_path, workers=1, progress=False)
+    with pytest.raises(SymnavError, match="different evaluation"):
+        evaluate(config(seeds=1, steps=30, scenes="procedural:small:4"), tmp_path, workers=1, progress=False)
+    assert json.loads((tmp_path / "config.json").read_text())["steps"] == 25

@@ -114,11 +114,14 @@ def test_same_seed_same_trajectory():
     [
         ([0.02, 3.0, 0.0], "off the navigable area"),
         ([2.0, 3.0], "three finite numbers"),
-        ([0.225, 3.0, 0.0], "disk on an obstacle"),  # a navigable cell centre 0.175 m from the wall's face
+        # inside navigable cell (62, 84), whose centre clears the pillar's corner, but 0.159 m from that corner
+        ([4.201, 3.101, 0.0], "disk on an obstacle"),
     ],
 )
 def test_bad_start_is_a_symnav_error(start, match):
-    scene = open_room()
+    obstacle = walled(120, 160)
+    obstacle[60, 80] = True  # a one-cell pillar, the square [4.0, 4.05] x [3.0, 3.05]
+    scene = Scene("open", "test", obstacle)
     with pytest.raises(SymnavError, match=match):
         Simulator(scene, EXACT).reset(start)
 

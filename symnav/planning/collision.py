@@ -45,11 +45,10 @@ class CollisionMarks:
         return True
 
     def _mark(self, pose: np.ndarray, width_m: float) -> None:
-        """Set the cells under the rectangle ahead of ``pose``, sampled every half cell."""
+        """Set the cells under the rectangle ahead of ``pose``, sampled at the centres of half-cell tiles."""
         cfg = self.cfg
-        step = cfg.res / 2
-        ahead = np.arange(cfg.agent_radius_m, cfg.agent_radius_m + cfg.collision_length_m + 1e-9, step)
-        side = np.linspace(-width_m / 2, width_m / 2, max(int(round(width_m / step)) + 1, 2))
+        ahead = cfg.agent_radius_m + _tile_centres(cfg.collision_length_m, cfg.res / 2)
+        side = _tile_centres(width_m, cfg.res / 2) - width_m / 2
         fwd, left = (a.ravel() for a in np.meshgrid(ahead, side))
         x, y, theta = (float(v) for v in pose)
         c, s = math.cos(theta), math.sin(theta)
@@ -57,3 +56,9 @@ class CollisionMarks:
         j = np.floor((x + fwd * c - left * s) / cfg.res).astype(np.int64)
         on_map = (i >= 0) & (i < self.grid.shape[0]) & (j >= 0) & (j < self.grid.shape[1])
         self.grid[i[on_map], j[on_map]] = True
+
+
+def _tile_centres(length: float, step: float) -> np.ndarray:
+    """The centres of the tiles, about ``step`` long, that split [0, length]."""
+    n = max(int(round(length / step)), 1)
+    return (np.arange(n) + 0.5) * (length / n)

@@ -28,8 +28,15 @@ class PlannerConfig:
     short_term_goal_m: float = 0.5  # how far along the path the local controller aims (OccAnt: 0.5 m)
     goal_radius_m: float = 0.25  # the goal counts as reached within one forward step of it
     crop_margin_m: float = 1.5  # the planning window is the agent-goal box grown by this much (then 4x, then all)
+    # Re-plan when a path cell within this path length gets closer to an obstacle than when planned; beyond it,
+    # only when a path cell becomes an obstacle.
+    replan_horizon_m: float = 2.0
     forward_m: float = 0.25
     turn_deg: float = 10.0
+    # The controller turns until the heading error is at most align_deg (half a turn), then keeps stepping
+    # forward while it stays at most keep_deg (symnav.planning.controller).
+    align_deg: float = 5.0
+    keep_deg: float = 10.0
     # A forward step whose sensed displacement is under collision_share * forward_m was blocked (ANS, OccAnt):
     # the cells ahead of the agent, from its rim out to collision_length_m further, become obstacles over a width
     # that starts at collision_width_m[0] and grows by collision_growth_m per consecutive collision up to
@@ -42,11 +49,11 @@ class PlannerConfig:
     def __post_init__(self) -> None:
         for name in (
             "res", "agent_radius_m", "inflation_cost", "short_term_goal_m", "goal_radius_m", "forward_m",
-            "turn_deg", "collision_share", "collision_length_m",
+            "turn_deg", "align_deg", "keep_deg", "collision_share", "collision_length_m",
         ):  # fmt: skip
             if not getattr(self, name) > 0.0:
                 raise SymnavError(f"planner config key '{name}' must be positive, got {getattr(self, name)!r}.")
-        for name in ("clearance_m", "crop_margin_m", "collision_growth_m"):
+        for name in ("clearance_m", "crop_margin_m", "replan_horizon_m", "collision_growth_m"):
             if not getattr(self, name) >= 0.0:
                 raise SymnavError(f"planner config key '{name}' must be >= 0, got {getattr(self, name)!r}.")
         first, widest = self.collision_width_m
@@ -64,3 +71,11 @@ class PlannerConfig:
     @property
     def turn_rad(self) -> float:
         return math.radians(self.turn_deg)
+
+    @property
+    def align_rad(self) -> float:
+        return math.radians(self.align_deg)
+
+    @property
+    def keep_rad(self) -> float:
+        return math.radians(self.keep_deg)

@@ -38,10 +38,10 @@ class Window:
     @staticmethod
     def around(cells: Iterable[tuple[int, int]], margin: int, shape: tuple[int, int]) -> Window:
         """The bounding box of ``cells`` grown by ``margin`` cells, clipped to a map of ``shape``."""
-        rows, cols = zip(*cells, strict=True)
+        rows, cols = (list(map(int, axis)) for axis in zip(*cells, strict=True))
         return Window(
             max(min(rows) - margin, 0), max(min(cols) - margin, 0),
-            min(max(rows) + margin + 1, shape[0]), min(max(cols) + margin + 1, shape[1]),
+            min(max(rows) + margin + 1, int(shape[0])), min(max(cols) + margin + 1, int(shape[1])),
         )  # fmt: skip
 
     @staticmethod
@@ -76,10 +76,13 @@ class Window:
 
 @dataclass(frozen=True, eq=False)
 class CostMap:
-    """``classes[i, j]`` (int8: FREE, INFLATED, LETHAL) of the map cell ``(window.i0 + i, window.j0 + j)``."""
+    """Window arrays, ``[i, j]`` for map cell ``(window.i0 + i, window.j0 + j)``: ``classes`` (int8: FREE,
+    INFLATED, LETHAL) and ``clearance`` (float64: cells from the centre to the nearest lethal cell's centre, 0 on
+    lethal cells, inf with none near)."""
 
     window: Window
     classes: np.ndarray
+    clearance: np.ndarray
     inflation_cost: float
     res: float
 
@@ -126,13 +129,13 @@ def build_costmap(
         rows = np.arange(padded.i0, padded.i1)[:, None] + 0.5 - clear_around[0]
         cols = np.arange(padded.j0, padded.j1)[None, :] + 0.5 - clear_around[1]
         lethal &= rows**2 + cols**2 >= (cfg.agent_radius_m / cfg.res) ** 2
-    if lethal.any():
-        inflated = ndimage.distance_transform_edt(~lethal) <= radius
-    else:
-        inflated = np.zeros_like(lethal)
-    classes = np.where(lethal, LETHAL, np.where(inflated, INFLATED, FREE)).astype(np.int8)
-    classes = classes[window.within(padded)]
-    return CostMap(window=window, classes=classes, inflation_cost=cfg.inflation_cost, res=cfg.res)
+    clearance = ndimage.distance_transform_edt(~lethal) if lethal.any() else np.full(lethal.shape, np.inf)
+    classes = np.where(lethal, LETHAL, np.where(clearance <= radius, INFLATED, FREE)).astype(np.int8)
+    inner = window.within(padded)
+    return CostMap(
+        window=window, classes=classes[inner], clearance=clearance[inner], inflation_cost=cfg.inflation_cost,
+        res=cfg.res,
+    )  # fmt: skip
 
 
 @njit(cache=True, nogil=True)
@@ -157,10 +160,10 @@ def class_at(obstacle, extra, i, j, disk, ci, cj, clear_r2):
 
 
 @njit(cache=True, nogil=True)
-def segment_clear(classes, i0, j0, y0, x0, y1, x1, allowed):
+def segment_clear(clearance, i0, j0, y0, x0, y1, x1, required):
     """Whether every window cell the segment from (y0, x0) to (y1, x1) (map positions in cells) passes through,
-    after the one it starts in, has a class <= ``allowed``. Sampled every quarter cell."""
-    h, w = classes.shape
+    after the one it starts in, has a clearance of at least ``required``. Sampled every quarter cell."""
+    h, w = clearance.shape
     start_i, start_j = int(math.floor(y0)), int(math.floor(x0))
     n = int(math.ceil(4.0 * max(abs(y1 - y0), abs(x1 - x0)))) + 1
     for k in range(n + 1):
@@ -169,6 +172,6 @@ def segment_clear(classes, i0, j0, y0, x0, y1, x1, allowed):
         if i == start_i and j == start_j:
             continue
         a, b = i - i0, j - j0
-        if a < 0 or a >= h or b < 0 or b >= w or classes[a, b] > allowed:
+        if a < 0 or a >= h or b < 0 or b >= w or clearance[a, b] < required:
             return False
     return True

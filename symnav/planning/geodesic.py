@@ -56,17 +56,11 @@ def distance_field(costmap: CostMap, source: tuple[int, int], limit: float = mat
     local = costmap.window.local(source)
     if not costmap.window.contains(source) or costmap.classes[local] == LETHAL:
         raise ValueError(f"source cell {source} must be a passable cell of the window {costmap.window}")
-    lethal = costmap.lethal
     phi = np.ones(costmap.classes.shape)
     phi[local] = 0.0
-    if (~lethal).sum() == 1:  # the source is walled in: nothing to march over
-        cost = np.full(phi.shape, np.inf)
-        cost[local] = 0.0
-    else:
-        narrow = limit if math.isfinite(limit) else 0.0  # skfmm: 0 = no narrow band
-        travel = skfmm.travel_time(ma.MaskedArray(phi, lethal), costmap.speed, dx=1.0, order=2, narrow=narrow)
-        cost = ma.filled(travel.astype(np.float64), np.inf)
-    return DistanceField(costmap=costmap, source=source, cost=cost)
+    narrow = limit if math.isfinite(limit) else 0.0  # skfmm: 0 = no narrow band
+    travel = skfmm.travel_time(ma.MaskedArray(phi, costmap.lethal), costmap.speed, dx=1.0, order=2, narrow=narrow)
+    return DistanceField(costmap=costmap, source=source, cost=ma.filled(travel.astype(np.float64), np.inf))
 
 
 _STEPS = np.array([(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (-1, 1), (1, -1), (1, 1)], dtype=np.int64)

@@ -6,18 +6,18 @@ Each :meth:`Navigator.act`:
 1. infers from the odometry whether the last forward step collided, and if so marks the patch ahead
    (:mod:`symnav.planning.collision`);
 2. re-plans only when it must: the goal changed, there is no plan yet, the last step collided, the agent left the
-   plan's window or its reachable cells, or a cell of the path ahead is now worse (inflated or lethal) than when
-   planned, i.e. newly seen obstacles block it. Obstacles are only ever added, so a path that no new obstacle
-   touches stays the shortest one; re-planning when the short-term goal is reached (OccAnt's rule) would find the
-   same path, because the field from the goal already holds the shortest path from every cell;
+   plan's window or its reachable cells, or newly seen obstacles spoil the path ahead (a cell within
+   ``replan_horizon_m`` of it now inflated or lethal where it was not, or any cell of it now lethal). Obstacles
+   are only ever added, so a path that no new obstacle touches stays the shortest one; re-planning whenever the
+   short-term goal is reached (OccAnt's rule) would find the same path, because the field from the goal already
+   holds the shortest path from every cell;
 3. a plan snaps the goal to the nearest passable cell, checks that the agent can reach it on a window around
    both, widening the window (4x margin, then the whole map) before it calls the goal unreachable and heads for
    the reachable cell nearest to it instead, then solves one distance field from that target
    (:mod:`symnav.planning.geodesic`);
-4. walks down the field from the agent's cell, takes as short-term goal the farthest path cell within
-   ``short_term_goal_m`` that the agent sees in a straight line without crossing worse cells (no corner
-   cutting), and steers toward it (:mod:`symnav.planning.controller`). Within ``goal_radius_m`` of the target it
-   turns left on the spot, looking around, until it gets another goal.
+4. walks down the field from the agent's cell, takes the short-term goal about ``short_term_goal_m`` along the
+   path (:mod:`symnav.planning.lookahead`) and steers toward it (:mod:`symnav.planning.controller`). Within
+   ``goal_radius_m`` of the target it turns left on the spot, looking around, until it gets another goal.
 """
 
 from __future__ import annotations
@@ -34,16 +34,15 @@ from symnav.planning.collision import CollisionMarks
 from symnav.planning.config import PlannerConfig
 from symnav.planning.controller import steer
 from symnav.planning.costmap import (
-    INFLATED,
     LETHAL,
     CostMap,
     Window,
     build_costmap,
     class_at,
     inflation_disk,
-    segment_clear,
 )
 from symnav.planning.geodesic import DistanceField, distance_field
+from symnav.planning.lookahead import short_term_goal_point
 from symnav.sim.actions import Action
 
 Cell = tuple[int, int]
@@ -128,9 +127,10 @@ class Navigator:
         if reached:
             action, short_term_goal = Action.TURN_LEFT, plan.target
         else:
-            row, col = self._short_term_goal(plan.field, position)
+            row, col = short_term_goal_point(plan.field, path, position, cfg)
             short_term_goal = self._clamp((int(math.floor(row)), int(math.floor(col))), obstacle.shape)
-            action = steer(pose, (col * cfg.res, row * cfg.res), cfg.turn_rad, self._last_action)
+            aim = (col * cfg.res, row * cfg.res)
+            action = steer(pose, aim, cfg.turn_rad, cfg.align_rad, cfg.keep_rad, self._last_action)
         self._last_action = action
         return action, NavStatus(
             goal_reached=reached,
@@ -153,7 +153,7 @@ class Navigator:
         window = field.costmap.window
         if _path_worsened(
             path, field.costmap.classes, window.i0, window.j0, obstacle, self.collisions.grid, self._disk,
-            position[0], position[1], self._clear_r2,
+            position[0], position[1], self._clear_r2, self.cfg.replan_horizon_m / self.cfg.res,
         ):  # fmt: skip
             return None
         return path
@@ -187,19 +187,6 @@ class Navigator:
             if labels[window.local(target)] == labels[window.local(agent)]:
                 return costmap, target
         return costmap, None
-
-    def _short_term_goal(self, field: DistanceField, position: tuple[float, float]) -> tuple[float, float]:
-        """The point (row, column in cells, fractional) the controller steers to: the target if the agent sees it
-        within ``short_term_goal_m``, else the point of least interpolated cost on the circle of that radius
-        around the agent that it sees in a straight line without crossing cells worse than both ends (inflated
-        ones allowed while it stands on one); the radius halves while no point qualifies. In open space that is
-        the point 0.5 m along the any-angle shortest path from where the agent stands, so its bearing is the
-        path's direction, free of the cell grid's jitter; it never cuts a corner."""
-        window = field.costmap.window
-        return _aim(
-            field.cost, field.costmap.classes, window.i0, window.j0, position[0], position[1],
-            self.cfg.short_term_goal_m / self.cfg.res, field.source[0], field.source[1],
-        )  # fmt: skip
 
     @staticmethod
     def _clamp(cell: Cell, shape: tuple[int, int]) -> Cell:
@@ -236,54 +223,17 @@ def _nearest_reachable(costmap: CostMap, agent: Cell, goal: Cell) -> Cell:
 
 
 @njit(cache=True, nogil=True)
-def _path_worsened(path, classes, i0, j0, obstacle, extra, disk, ci, cj, clear_r2):
-    """Whether a cell of ``path`` (map cells) is now of a worse class than in the plan's ``classes`` (window at
-    (i0, j0)), with the agent's disk around (ci, cj) cleared as when planning."""
+def _path_worsened(path, classes, i0, j0, obstacle, extra, disk, ci, cj, clear_r2, horizon):
+    """Whether a cell of ``path`` (map cells) is now worse than in the plan's ``classes`` (window at (i0, j0)),
+    with the agent's disk around (ci, cj) cleared as when planning: any worse class within ``horizon`` cells of
+    path length, only a newly lethal cell beyond (a wall farther on that comes closer gets looked at when the
+    agent does)."""
+    along = 0.0
     for k in range(path.shape[0]):
         i, j = path[k, 0], path[k, 1]
-        if class_at(obstacle, extra, i, j, disk, ci, cj, clear_r2) > classes[i - i0, j - j0]:
+        if k > 0:
+            along += math.hypot(i - path[k - 1, 0], j - path[k - 1, 1])
+        now, then = class_at(obstacle, extra, i, j, disk, ci, cj, clear_r2), classes[i - i0, j - j0]
+        if now > then and (along <= horizon or now == LETHAL):
             return True
     return False
-
-
-_CIRCLE_SAMPLES = 360  # directions tried for the short-term goal: one per degree
-
-
-@njit(cache=True, nogil=True)
-def _aim(cost, classes, i0, j0, y, x, radius, ti, tj):
-    """See :meth:`Navigator._short_term_goal`; (y, x) and the result are map positions in cells, (ti, tj) the
-    target cell."""
-    here = min(classes[int(math.floor(y)) - i0, int(math.floor(x)) - j0], INFLATED)
-    ty, tx = ti + 0.5, tj + 0.5
-    if (ty - y) ** 2 + (tx - x) ** 2 <= radius**2:
-        if segment_clear(classes, i0, j0, y, x, ty, tx, max(classes[ti - i0, tj - j0], here)):
-            return ty, tx
-    values, ys, xs = np.empty(_CIRCLE_SAMPLES), np.empty(_CIRCLE_SAMPLES), np.empty(_CIRCLE_SAMPLES)
-    r = radius
-    while r >= 1.0:
-        for k in range(_CIRCLE_SAMPLES):
-            angle = 2.0 * math.pi * k / _CIRCLE_SAMPLES
-            ys[k], xs[k] = y + r * math.sin(angle), x + r * math.cos(angle)
-            values[k] = _bilinear(cost, ys[k] - i0 - 0.5, xs[k] - j0 - 0.5)
-        for k in np.argsort(values):
-            if not np.isfinite(values[k]):
-                break
-            a, b = int(math.floor(ys[k])) - i0, int(math.floor(xs[k])) - j0
-            if segment_clear(classes, i0, j0, y, x, ys[k], xs[k], max(classes[a, b], here)):
-                return ys[k], xs[k]
-        r /= 2.0
-    return ty, tx
-
-
-@njit(cache=True, nogil=True)
-def _bilinear(grid, u, v):
-    """``grid`` interpolated at (u, v) in index units (cell k's centre at k); inf unless all four cells around it
-    are finite and inside."""
-    a, b = int(math.floor(u)), int(math.floor(v))
-    if a < 0 or b < 0 or a + 1 >= grid.shape[0] or b + 1 >= grid.shape[1]:
-        return np.inf
-    fu, fv = u - a, v - b
-    top = grid[a, b] * (1.0 - fv) + grid[a, b + 1] * fv
-    bottom = grid[a + 1, b] * (1.0 - fv) + grid[a + 1, b + 1] * fv
-    value = top * (1.0 - fu) + bottom * fu
-    return value if np.isfinite(value) else np.inf

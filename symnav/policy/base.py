@@ -76,7 +76,7 @@ class DecisionContext:
     @cached_property
     def global_frontier(self) -> np.ndarray:
         """Bool (M, M) frontier cells of the whole map."""
-        return frontier_mask(self.obstacle, self.explored)
+        return frontier_mask(self.maps[0], self.maps[1])
 
     @cached_property
     def frontier(self) -> np.ndarray:

@@ -63,19 +63,24 @@ class FBEPolicy(GlobalPolicy):
 
 @dataclass(eq=False)
 class NearestFrontierPolicy(GlobalPolicy):
-    """The classical frontier explorer (Yamauchi 1997) done well: the frontier cell nearest by geodesic path
-    length from the agent, kept until it is reached or no longer a frontier.
+    """The classical frontier explorer (Yamauchi 1997) done well: the nearest reachable frontier cell, kept until
+    it is reached or no longer a frontier.
 
-    Frontiers come from :func:`~symnav.mapping.frontier.frontier_mask` with unexplored pockets under
-    ``min_unknown_cells`` filled (mapping holes) and curves under ``min_frontier_cells`` dropped. Path lengths are
-    the planner's distance field from the agent (:func:`~symnav.planning.distance_field`, the navigator's
-    inflation costs), first on a square of radius ``search_radius_m`` around the agent, then on the explored area
-    (its bounding box grown by the planner's crop margin): the best frontier on the square is the nearest one
-    when its cost is no more than the least cost of the square's border, which every path leaving the square
-    pays. A goal given up (reached yet still a frontier, blocked, or unreachable for the navigator, e.g. behind a
-    collision mark) is barred for the episode with the cells within ``bar_radius_m`` of it. With no reachable
-    frontier left, the fallback is the reachable explored free cell farthest from the agent: a long sweep through
-    known space that sees it again from new viewpoints, kept until reached.
+    - Frontiers: :func:`~symnav.mapping.frontier.frontier_mask` with unexplored pockets under
+      ``min_unknown_cells`` filled (gaps between far depth points) and curves under ``min_frontier_cells``
+      dropped. Frontier cells within ``visited_clearance_m`` of the agent's visited path are taken only when no
+      other is reachable: the camera sees no floor within 1.25 m of itself, so unknown cells along its own path
+      are its blind zone, which it sees anyway when it looks back from farther on, not unexplored rooms.
+    - Nearest: by the planner's distance field from the agent (:func:`~symnav.planning.distance_field`, the
+      navigator's inflation costs) plus the turn steps to face the cell (``turn_weight`` forward steps of path
+      each: the time to get going), first on a square of radius ``search_radius_m`` around the agent, then on the
+      explored area (its bounding box grown by the planner's crop margin). The best cell on the square is the
+      nearest on the area when it costs no more than the cheapest cell of the square's border, which every path
+      leaving the square crosses; the area's march stops at the best cost found so far.
+    - Giving up: a goal reached yet still a frontier, blocked, or unreachable for the navigator (e.g. behind a
+      collision mark) is barred for the episode with the cells within ``bar_radius_m`` of it.
+    - Fallback, with no reachable frontier left: the reachable explored free cell farthest from the agent, a long
+      sweep through known space that sees it again from new viewpoints, kept until reached.
     """
 
     name: ClassVar[str] = "frontier"
@@ -142,14 +147,14 @@ class NearestFrontierPolicy(GlobalPolicy):
         self._goal, self._fallback = self._farthest_known(ctx, costs[area][0]), True
         return self._goal
 
-    def _turn_cost(self, ctx: DecisionContext, window: Window) -> np.ndarray:
+    def _turn_cost(self, ctx: DecisionContext, window: Window) -> np.ndarray | float:
         """The turn steps to face each cell of ``window`` (by its bearing), in cells of path: a turn step takes
         the time of a forward step."""
         if self.turn_weight == 0:
             return 0.0
         rows = np.arange(window.i0, window.i1)[:, None] + 0.5 - ctx.pose[1] / self.planner.res
         cols = np.arange(window.j0, window.j1)[None, :] + 0.5 - ctx.pose[0] / self.planner.res
-        error = np.abs(np.angle(np.exp(1j * (np.arctan2(rows, cols) - ctx.pose[2]))))
+        error = np.abs((np.arctan2(rows, cols) - ctx.pose[2] + np.pi) % (2 * np.pi) - np.pi)
         steps = np.maximum(np.ceil((error - self.planner.turn_rad / 2) / self.planner.turn_rad), 0.0)
         return self.turn_weight * steps * self.planner.forward_m / self.planner.res
 

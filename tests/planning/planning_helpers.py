@@ -6,9 +6,12 @@ import math
 
 import numpy as np
 
+from symnav.mapping import Mapper, MapperConfig
 from symnav.planning import Navigator
+from symnav.sim import SimConfig, Simulator
 from symnav.sim.actions import Action
 from symnav.sim.collision import first_contact
+from symnav.sim.motion import compose, relative
 from symnav.world.scene import Scene
 
 RES = 0.05
@@ -81,3 +84,26 @@ def drive(
             pose[2] = (pose[2] + turn + math.pi) % (2 * math.pi) - math.pi
             odometry = np.array([0.0, 0.0, turn])
     return pose, actions, statuses
+
+
+def stack_to_goal(scene: Scene, seed: int, max_steps: int) -> tuple[bool, float, int]:
+    """The real stack (noise-free simulator, oracle-pose mapper, navigator) from a random start of ``scene`` to a
+    random navigable goal cell: (reported reached, true distance to the goal at the end in metres, steps)."""
+    rng = np.random.default_rng(seed)
+    start = np.array(scene.sample_start(rng))
+    goal_xy = np.array(scene.sample_start(rng)[:2])
+    sim_cfg, map_cfg = SimConfig(noise=False), MapperConfig(pose_mode="oracle")
+    sim, mapper, navigator = Simulator(scene, sim_cfg, seed), Mapper(map_cfg, sim_cfg.camera), Navigator()
+    map_goal = compose(map_cfg.start_pose(), relative(start, np.array([*goal_xy, 0.0])))
+    goal = (int(np.floor(map_goal[1] / RES)), int(np.floor(map_goal[0] / RES)))
+    obs = sim.reset(start)
+    mapper.reset(obs.depth)
+    steps = 0
+    for steps in range(1, max_steps + 1):  # noqa: B007 (the count is returned)
+        action, status = navigator.act(mapper.maps[0], mapper.pose, goal, obs.odometry)
+        if status.goal_reached:
+            break
+        before = sim.pose.copy()
+        obs = sim.step(action)
+        mapper.update(obs.depth, obs.odometry, relative(before, sim.pose))
+    return status.goal_reached, float(np.hypot(*(sim.pose[:2] - goal_xy))), steps

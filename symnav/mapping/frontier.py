@@ -53,6 +53,7 @@ class FrontierComponents:
 
     labels: np.ndarray  # int32 (H, W)
     sizes: np.ndarray  # int64 (count,): sizes[k - 1] cells on curve k
+    box: tuple[slice, slice] = (slice(0, 0), slice(0, 0))  # holds every labelled cell
 
     @property
     def count(self) -> int:
@@ -64,8 +65,9 @@ class FrontierComponents:
         return order[:k] + 1
 
     def cells(self, label: int) -> np.ndarray:
-        """The (n, 2) int cells (i, j) of curve ``label``, in row-major order."""
-        return np.argwhere(self.labels == label)
+        """The (n, 2) int cells (i, j) of curve ``label``, in row-major order (searched within ``box`` only)."""
+        rows, cols = self.box
+        return np.argwhere(self.labels[self.box] == label) + (rows.start, cols.start)
 
 
 def frontier_components(mask: np.ndarray) -> FrontierComponents:
@@ -77,7 +79,7 @@ def frontier_components(mask: np.ndarray) -> FrontierComponents:
         return FrontierComponents(labels=labels, sizes=np.zeros(0, dtype=np.int64))
     labels[box], count = ndimage.label(mask[box], _EIGHT)
     sizes = np.bincount(labels[box].ravel(), minlength=count + 1)[1:]
-    return FrontierComponents(labels=labels, sizes=sizes)
+    return FrontierComponents(labels=labels, sizes=sizes, box=box)
 
 
 def _bounding_box(mask: np.ndarray, pad: int) -> tuple[slice, slice] | None:

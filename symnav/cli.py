@@ -66,7 +66,10 @@ def cmd_train(args: argparse.Namespace) -> int:
         net=net_config(args.policy, args.preset) if args.preset else None,
         ppo=settings.ppo, env=settings.env, threads=args.threads,
     )
-    print(f"trained {args.policy}: {result}")
+    state = result.state
+    area = f"; last mean episode area {state.curve[-1][1]:.1f} m2" if state.curve else ""
+    print(f"trained {args.policy}: {state.steps} steps, {state.updates} updates in {state.wall_s:.0f} s{area} "
+          f"(weights for --checkpoint in {result.out / 'policy'})")
     return 0
 
 
@@ -144,7 +147,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--steps", type=int, required=True, help="low-level environment steps over all ranks")
     p.add_argument("--envs", type=int, default=4, help="subprocess environments per rank")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--preset", choices=["default", "paper", "tiny"], help="network sizes (default: default)")
+    p.add_argument("--preset", choices=["default", "paper"], help="network sizes (default: default)")
     p.add_argument("--threads", type=int, default=1, help="torch threads per rank")
     p.add_argument("--config", help="YAML file of training settings (ppo, env)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override one setting")

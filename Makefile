@@ -21,6 +21,7 @@ explore: setup
 	$(VENV)/bin/symnav explore --scene $(SCENE) --policy $(POLICY) --steps 1000 --seed 0 --out runs/explore
 
 test: setup
+	$(VENV)/bin/symnav data fetch
 	$(VENV)/bin/ruff check symnav tests
 	$(VENV)/bin/pytest -q -n 2
 

@@ -95,7 +95,11 @@ class ScanMatcher:
         self._kernel = np.where(dist_sq <= radius**2, kernel, 0.0).astype(np.float32)
         ego = int(np.ceil(max(vision_range_m, cfg.match_range_m) / res)) + 1
         self._ego_sums = np.zeros((ego, 2 * ego, 2), dtype=np.float64)
-        self._ego_counts = np.zeros((ego, 2 * ego), dtype=np.int32)
+        self._ego_counts = np.zeros((ego, 2 * ego), dtype=np.int32)  # all zero between calls
+        self._ego_touched = np.empty(ego * 2 * ego, dtype=np.int64)
+        self._keypoints = np.empty((ego * 2 * ego, 2), dtype=np.float64)
+        self._weights = np.empty(ego * 2 * ego, dtype=np.float64)
+        self._step_th = np.radians(1.0)
 
     def reset(self) -> None:
         self.field.fill(0.0)
@@ -106,21 +110,23 @@ class ScanMatcher:
 
     def keypoints(self, scan: Scan) -> np.ndarray:
         """The obstacle points of ``scan`` reduced to their centroid per egocentric cell, (K, 2) agent frame."""
-        out = np.empty((self._ego_counts.size, 2), dtype=np.float64)
-        k = _cell_centroids(scan.points, scan.obstacle, self.res, self._ego_sums, self._ego_counts, out)
-        return out[:k]
+        k = _cell_centroids(
+            scan.points, scan.obstacle, self.res, self._ego_sums, self._ego_counts, self._ego_touched, self._keypoints
+        )
+        return self._keypoints[:k].copy()
 
     def match(self, scan: Scan, predicted: np.ndarray) -> Match:
         """Correct the odometry prediction ``predicted`` (map-frame pose) with ``scan``."""
         cfg = self.cfg
-        x, y, theta = (float(v) for v in predicted)
-        keypoints = self.keypoints(scan)
-        weights = _field_values(self.field, keypoints, x, y, theta, 1.0 / self.res)
-        supported = weights > 0
-        if np.count_nonzero(supported) < max(cfg.min_points, 1):
+        x, y, theta = float(predicted[0]), float(predicted[1]), float(predicted[2])
+        k = _cell_centroids(
+            scan.points, scan.obstacle, self.res, self._ego_sums, self._ego_counts, self._ego_touched, self._keypoints
+        )
+        n = _supported(self.field, self._keypoints, k, x, y, theta, 1.0 / self.res, self._weights)
+        if n < max(cfg.min_points, 1):
             return Match(predicted, 0.0, False)
-        keypoints, weights = keypoints[supported], weights[supported]
-        step_xy, step_th = self.res, np.radians(1.0)
+        keypoints, weights = self._keypoints[:n], self._weights[:n]
+        step_xy, step_th = self.res, self._step_th
         edge_xy = max(cfg.window_cells, 1) * step_xy
         edge_th = max(cfg.window_deg, 1) * step_th
         dx, dy, dth, best, at_prediction = _search(
@@ -191,11 +197,12 @@ def _stamp(field, cells, kernel):
 
 
 @njit(cache=True, nogil=True)
-def _cell_centroids(points, obstacle, res, sums, counts, out):
+def _cell_centroids(points, obstacle, res, sums, counts, touched, out):
+    """The centroids of the obstacle ``points`` per egocentric cell, in row-major cell order, into ``out``; returns
+    their count. ``counts`` must be all zero on entry and is left so; only the cells hit are visited."""
     depth_cells, width_cells = counts.shape
     half = width_cells // 2
-    counts[:] = 0
-    sums[:] = 0.0
+    m = 0
     for p in range(points.shape[0]):
         if not obstacle[p]:
             continue
@@ -203,18 +210,22 @@ def _cell_centroids(points, obstacle, res, sums, counts, out):
         b = int(np.floor(points[p, 1] / res)) + half
         if a < 0 or a >= depth_cells or b < 0 or b >= width_cells:
             continue
+        if counts[a, b] == 0:
+            touched[m] = a * width_cells + b
+            m += 1
+            sums[a, b, 0] = 0.0
+            sums[a, b, 1] = 0.0
         counts[a, b] += 1
         sums[a, b, 0] += points[p, 0]
         sums[a, b, 1] += points[p, 1]
-    k = 0
-    for a in range(depth_cells):
-        for b in range(width_cells):
-            n = counts[a, b]
-            if n > 0:
-                out[k, 0] = sums[a, b, 0] / n
-                out[k, 1] = sums[a, b, 1] / n
-                k += 1
-    return k
+    order = np.sort(touched[:m])
+    for k in range(m):
+        a, b = order[k] // width_cells, order[k] % width_cells
+        n = counts[a, b]
+        out[k, 0] = sums[a, b, 0] / n
+        out[k, 1] = sums[a, b, 1] / n
+        counts[a, b] = 0
+    return m
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -241,6 +252,20 @@ def _field_values(field, points, x, y, theta, inv_res):
         fwd, left = points[p, 0], points[p, 1]
         values[p] = _field_at(field, (x + fwd * c - left * s) * inv_res - 0.5, (y + fwd * s + left * c) * inv_res - 0.5)
     return values
+
+
+@njit(cache=True, nogil=True)
+def _supported(field, points, count, x, y, theta, inv_res, weights):
+    """Move the first ``count`` of ``points`` whose field value at pose (x, y, theta) is positive to the front, in
+    order, with those values into ``weights``; returns how many there are."""
+    values = _field_values(field, points[:count], x, y, theta, inv_res)
+    n = 0
+    for p in range(count):
+        if values[p] > 0:
+            points[n, 0], points[n, 1] = points[p, 0], points[p, 1]
+            weights[n] = values[p]
+            n += 1
+    return n
 
 
 @njit(cache=True, nogil=True)

@@ -108,3 +108,24 @@ def test_explore_writes_metrics_map_and_video(tmp_path, capsys):
     for name in ("map.png", "episode.gif"):
         assert (out / name).stat().st_size > 1000
     assert f"{metrics['final_area_m2']:.2f} m2" in capsys.readouterr().out
+
+
+def test_invariance_and_evaluate_commands(tmp_path, capsys):
+    import torch
+    from safetensors.torch import save_file
+
+    states = torch.rand(2, 8, 240, 240)
+    save_file({"states": states}, str(tmp_path / "states.safetensors"))
+    code = main(["invariance", "--policy", "s-ans", "--states", str(tmp_path / "states.safetensors"),
+                 "--rotations", "8", "--out", str(tmp_path / "inv")])
+    assert code == 0
+    result = json.loads((tmp_path / "inv" / "invariance.json").read_text())
+    assert result["rotations"] == 8
+    assert (tmp_path / "inv" / "cosine_similarity.png").exists()
+
+    code = main(["evaluate", "--policy", "random", "--scenes", "procedural:small:2", "--seeds", "2", "--steps",
+                 "25", "--workers", "1", "--out", str(tmp_path / "ev")])
+    assert code == 0
+    results = json.loads((tmp_path / "ev" / "results.json").read_text())
+    assert len(results["episodes"]) == 2 and results["summary"]["ddof"] == 1
+    assert "m2 at T=25 over 2 runs" in capsys.readouterr().out

@@ -108,15 +108,9 @@ class ScanMatcher:
         """Stamp newly mapped obstacle cells (K, 2) into the likelihood field."""
         _stamp(self.field, cells, self._kernel)
 
-    def keypoints(self, scan: Scan) -> np.ndarray:
-        """The obstacle points of ``scan`` reduced to their centroid per egocentric cell, (K, 2) agent frame."""
-        k = _cell_centroids(
-            scan.points, scan.obstacle, self.res, self._ego_sums, self._ego_counts, self._ego_touched, self._keypoints
-        )
-        return self._keypoints[:k].copy()
-
     def match(self, scan: Scan, predicted: np.ndarray) -> Match:
-        """Correct the odometry prediction ``predicted`` (map-frame pose) with ``scan``."""
+        """Correct the odometry prediction ``predicted`` (map-frame pose) with ``scan``: its obstacle points reduced
+        to their centroid per egocentric cell, those the field supports weighted by it."""
         cfg = self.cfg
         x, y, theta = float(predicted[0]), float(predicted[1]), float(predicted[2])
         k = _cell_centroids(
@@ -299,6 +293,8 @@ def _search(field, points, weights, x, y, theta, res, step_xy, step_th, half_xy,
             for a in range(-half_xy, half_xy + 1):
                 dy = cy + a * step_xy
                 for b in range(-half_xy, half_xy + 1):
+                    if t == 0 and a == 0 and b == 0:
+                        continue  # the centre: the prediction or the best so far, whose score is known
                     dx = cx + b * step_xy
                     score = _weighted_score(field, points, weights, x + dx, y + dy, theta + dth, inv_res)
                     score -= prior_xy * (dx * dx + dy * dy) + prior_th * dth * dth

@@ -34,15 +34,32 @@ def short_term_goal_point(
     ``path`` = ``field.path_from`` the agent's cell."""
     costmap, radius = field.costmap, cfg.short_term_goal_m / cfg.res
     window = costmap.window
-    local = path - np.array([window.i0, window.j0])
-    along = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
-    reach = int(np.searchsorted(along, 1.5 * radius, side="right"))
-    keep = np.minimum.accumulate(costmap.clearance[local[:reach, 0], local[:reach, 1]])
-    keep = np.minimum(keep, cfg.inflation_radius_cells + 1e-6)  # free cells have clearance > the radius
-    return _aim(
-        field.cost, costmap.clearance, window.i0, window.j0, position[0], position[1], radius, local[:reach],
-        along[:reach], keep,
+    return _aim_along(
+        field.cost, costmap.clearance, window.i0, window.j0, position[0], position[1], radius, path,
+        cfg.inflation_radius_cells + 1e-6,  # free cells have clearance > the radius
     )  # fmt: skip
+
+
+@njit(cache=True, nogil=True)
+def _aim_along(cost, clearance, i0, j0, y, x, radius, path, keep_cap):
+    """:func:`_aim` on the first stretch of ``path`` (map cells), up to 1.5 radii along it, in window cells, with
+    its length so far and the clearance to keep (the least clearance of the path so far, capped at
+    ``keep_cap``)."""
+    n = path.shape[0]
+    local = np.empty((n, 2), dtype=np.int64)
+    along, keep = np.empty(n), np.empty(n)
+    least, length, reach = np.inf, 0.0, 0
+    for k in range(n):
+        if k > 0:
+            length += math.hypot(path[k, 0] - path[k - 1, 0], path[k, 1] - path[k - 1, 1])
+        if length > 1.5 * radius:
+            break
+        local[k, 0], local[k, 1] = path[k, 0] - i0, path[k, 1] - j0
+        along[k] = length
+        least = min(least, clearance[local[k, 0], local[k, 1]])
+        keep[k] = min(least, keep_cap)
+        reach += 1
+    return _aim(cost, clearance, i0, j0, y, x, radius, local[:reach], along[:reach], keep[:reach])
 
 
 _CIRCLE_SAMPLES = 360  # directions tried for the short-term goal: one per degree

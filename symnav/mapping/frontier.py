@@ -42,22 +42,41 @@ def frontier_mask(obstacle: np.ndarray, explored: np.ndarray, min_unknown_cells:
         small = np.bincount(labels.ravel(), minlength=count + 1) < min_unknown_cells
         small[0] = False
         unknown &= ~small[labels]
-    next_to_unknown = ndimage.binary_dilation(unknown, _FOUR, border_value=0)
-    mask[box] = next_to_unknown & ~unknown & ~(obstacle[box] > 0.5)
+    mask[box] = _next_to_unknown(unknown) & ~unknown & ~(obstacle[box] > 0.5)
     return mask
+
+
+def _next_to_unknown(unknown: np.ndarray) -> np.ndarray:
+    """The cells with an unknown 4-neighbour (cells beyond the grid count as known): the 4-connected dilation
+    of ``unknown`` less its centre, done as four shifted ORs, several times faster than ``binary_dilation``."""
+    out = np.zeros_like(unknown)
+    out[1:] |= unknown[:-1]
+    out[:-1] |= unknown[1:]
+    out[:, 1:] |= unknown[:, :-1]
+    out[:, :-1] |= unknown[:, 1:]
+    return out
 
 
 @dataclass(frozen=True, eq=False)
 class FrontierComponents:
-    """The 8-connected frontier curves of a mask: ``labels`` 0 off the frontier, ``k`` = 1..count on curve k."""
+    """The 8-connected frontier curves of a mask of ``shape``: ``local`` labels them within ``box`` (which holds
+    every frontier cell), 0 off the frontier, ``k`` = 1..count on curve k."""
 
-    labels: np.ndarray  # int32 (H, W)
+    local: np.ndarray  # int32, box-shaped
     sizes: np.ndarray  # int64 (count,): sizes[k - 1] cells on curve k
-    box: tuple[slice, slice] = (slice(0, 0), slice(0, 0))  # holds every labelled cell
+    shape: tuple[int, int]
+    box: tuple[slice, slice] = (slice(0, 0), slice(0, 0))
 
     @property
     def count(self) -> int:
         return len(self.sizes)
+
+    @property
+    def labels(self) -> np.ndarray:
+        """The int32 labels on the whole mask's grid."""
+        labels = np.zeros(self.shape, dtype=np.int32)
+        labels[self.box] = self.local
+        return labels
 
     def largest(self, k: int) -> np.ndarray:
         """Labels of the ``k`` longest curves, longest first (ties: lower label first)."""
@@ -65,21 +84,22 @@ class FrontierComponents:
         return order[:k] + 1
 
     def cells(self, label: int) -> np.ndarray:
-        """The (n, 2) int cells (i, j) of curve ``label``, in row-major order (searched within ``box`` only)."""
+        """The (n, 2) int cells (i, j) of curve ``label``, in row-major order."""
         rows, cols = self.box
-        return np.argwhere(self.labels[self.box] == label) + (rows.start, cols.start)
+        return np.argwhere(self.local == label) + (rows.start, cols.start)
 
 
 def frontier_components(mask: np.ndarray) -> FrontierComponents:
-    """Group the frontier cells of ``mask`` into 8-connected curves with their sizes."""
+    """Group the frontier cells of ``mask`` into 8-connected curves with their sizes (labelled within their
+    bounding box only, the whole grid's labels built only if asked for)."""
     mask = np.asarray(mask, dtype=bool)
-    labels = np.zeros(mask.shape, dtype=np.int32)
     box = _bounding_box(mask, pad=0)
     if box is None:
-        return FrontierComponents(labels=labels, sizes=np.zeros(0, dtype=np.int64))
-    labels[box], count = ndimage.label(mask[box], _EIGHT)
-    sizes = np.bincount(labels[box].ravel(), minlength=count + 1)[1:]
-    return FrontierComponents(labels=labels, sizes=sizes, box=box)
+        empty = np.zeros((0, 0), dtype=np.int32)
+        return FrontierComponents(local=empty, sizes=np.zeros(0, dtype=np.int64), shape=mask.shape)
+    local, count = ndimage.label(mask[box], _EIGHT)
+    sizes = np.bincount(local.ravel(), minlength=count + 1)[1:]
+    return FrontierComponents(local=local, sizes=sizes, shape=mask.shape, box=box)
 
 
 def _bounding_box(mask: np.ndarray, pad: int) -> tuple[slice, slice] | None:

@@ -112,7 +112,7 @@ class ScanMatcher:
         """Correct the odometry prediction ``predicted`` (map-frame pose) with ``scan``: its obstacle points reduced
         to their centroid per egocentric cell, those the field supports weighted by it."""
         cfg = self.cfg
-        x, y, theta = float(predicted[0]), float(predicted[1]), float(predicted[2])
+        x, y, theta = (float(v) for v in predicted)
         k = _cell_centroids(
             scan.points, scan.obstacle, self.res, self._ego_sums, self._ego_counts, self._ego_touched, self._keypoints
         )
@@ -237,39 +237,60 @@ def _field_at(field, gx, gy):
 
 
 @njit(cache=True, nogil=True)
-def _field_values(field, points, x, y, theta, inv_res):
-    """The field at each of ``points`` (agent frame) placed at pose (x, y, theta); field[i, j] is at the centre
-    of cell (i, j), hence the half-cell shift of the grid coordinates."""
-    c, s = np.cos(theta), np.sin(theta)
-    values = np.empty(points.shape[0])
-    for p in range(points.shape[0]):
-        fwd, left = points[p, 0], points[p, 1]
-        values[p] = _field_at(field, (x + fwd * c - left * s) * inv_res - 0.5, (y + fwd * s + left * c) * inv_res - 0.5)
-    return values
-
-
-@njit(cache=True, nogil=True)
 def _supported(field, points, count, x, y, theta, inv_res, weights):
-    """Move the first ``count`` of ``points`` whose field value at pose (x, y, theta) is positive to the front, in
-    order, with those values into ``weights``; returns how many there are."""
-    values = _field_values(field, points[:count], x, y, theta, inv_res)
+    """Move the first ``count`` of ``points`` (agent frame) whose field value at pose (x, y, theta) is positive to
+    the front, in order, with those values into ``weights``; returns how many there are. field[i, j] is at the
+    centre of cell (i, j), hence the half-cell shift of the grid coordinates."""
+    c, s = np.cos(theta), np.sin(theta)
     n = 0
     for p in range(count):
-        if values[p] > 0:
-            points[n, 0], points[n, 1] = points[p, 0], points[p, 1]
-            weights[n] = values[p]
+        fwd, left = points[p, 0], points[p, 1]
+        value = _field_at(field, (x + fwd * c - left * s) * inv_res - 0.5, (y + fwd * s + left * c) * inv_res - 0.5)
+        if value > 0:
+            points[n, 0], points[n, 1] = fwd, left
+            weights[n] = value
             n += 1
     return n
 
 
 @njit(cache=True, nogil=True)
-def _weighted_score(field, points, weights, x, y, theta, inv_res):
-    """The ``weights``-weighted sum of the field at ``points`` placed at pose (x, y, theta)."""
+def _rotate(points, theta, out):
+    """The products (fwd cos, left sin, fwd sin, left cos) of ``points`` at heading ``theta``, into ``out`` (4, K)."""
     c, s = np.cos(theta), np.sin(theta)
-    total = 0.0
     for p in range(points.shape[0]):
-        fwd, left = points[p, 0], points[p, 1]
-        value = _field_at(field, (x + fwd * c - left * s) * inv_res - 0.5, (y + fwd * s + left * c) * inv_res - 0.5)
+        out[0, p], out[1, p] = points[p, 0] * c, points[p, 1] * s
+        out[2, p], out[3, p] = points[p, 0] * s, points[p, 1] * c
+
+
+@njit(cache=True, nogil=True)
+def _grid_coords(offset, along, across, sign, inv_res, last, cells, fracs):
+    """Split the grid coordinates ``(offset + along -/+ across) * inv_res - 0.5`` (``sign`` -1 / +1; the half-cell
+    shift because field[i, j] is at the centre of cell (i, j)) into cells and fractions, as :func:`_field_at`
+    does; cell -1 where it is off [0, last). One translation along one axis, shared by every translation along
+    the other."""
+    for p in range(along.shape[0]):
+        if sign < 0:
+            g = (offset + along[p] - across[p]) * inv_res - 0.5
+        else:
+            g = (offset + along[p] + across[p]) * inv_res - 0.5
+        c = int(np.floor(g))
+        cells[p] = c if 0 <= c < last else -1
+        fracs[p] = g - c
+
+
+@njit(cache=True, nogil=True)
+def _weighted_score(field, rows, fys, cols, fxs, weights):
+    """The ``weights``-weighted sum of the field bilinearly interpolated (as :func:`_field_at`) at the points
+    whose grid cells and fractions :func:`_grid_coords` gave; 0 off the grid."""
+    total = 0.0
+    for p in range(weights.shape[0]):
+        i, j = rows[p], cols[p]
+        value = 0.0
+        if i >= 0 and j >= 0:
+            fx, fy = fxs[p], fys[p]
+            top = (1.0 - fx) * field[i, j] + fx * field[i, j + 1]
+            bottom = (1.0 - fx) * field[i + 1, j] + fx * field[i + 1, j + 1]
+            value = (1.0 - fy) * top + fy * bottom
         total += weights[p] * value
     return total
 
@@ -277,9 +298,20 @@ def _weighted_score(field, points, weights, x, y, theta, inv_res):
 @njit(cache=True, nogil=True)
 def _search(field, points, weights, x, y, theta, res, step_xy, step_th, half_xy, half_th, refinements,
             prior_xy, prior_th):
-    """Coarse-to-fine lattice search; returns the best offset (dx, dy, dtheta), its objective and the prediction's."""
+    """Coarse-to-fine lattice search; returns the best offset (dx, dy, dtheta), its objective and the prediction's.
+
+    Per heading, the points are rotated once and their grid rows (columns) computed once per translation along
+    y (x): a pose's score then costs the interpolation only."""
     inv_res = 1.0 / res
-    at_prediction = _weighted_score(field, points, weights, x, y, theta, inv_res)
+    last_row, last_col = field.shape[0] - 1, field.shape[1] - 1
+    k, side = points.shape[0], 2 * max(half_xy, 1) + 1
+    rotated = np.empty((4, k))
+    rows, cols = np.empty((side, k), dtype=np.int64), np.empty((side, k), dtype=np.int64)
+    fys, fxs = np.empty((side, k)), np.empty((side, k))
+    _rotate(points, theta, rotated)
+    _grid_coords(y, rotated[2], rotated[3], 1, inv_res, last_row, rows[0], fys[0])
+    _grid_coords(x, rotated[0], rotated[1], -1, inv_res, last_col, cols[0], fxs[0])
+    at_prediction = _weighted_score(field, rows[0], fys[0], cols[0], fxs[0], weights)
     best = at_prediction
     best_dx, best_dy, best_dth = 0.0, 0.0, 0.0
     for level in range(refinements + 1):
@@ -290,13 +322,22 @@ def _search(field, points, weights, x, y, theta, res, step_xy, step_th, half_xy,
         cx, cy, cth = best_dx, best_dy, best_dth
         for t in range(-half_th, half_th + 1):
             dth = cth + t * step_th
+            _rotate(points, theta + dth, rotated)
+            for a in range(-half_xy, half_xy + 1):
+                dy = cy + a * step_xy
+                _grid_coords(y + dy, rotated[2], rotated[3], 1, inv_res, last_row, rows[a + half_xy], fys[a + half_xy])
+            for b in range(-half_xy, half_xy + 1):
+                dx = cx + b * step_xy
+                _grid_coords(x + dx, rotated[0], rotated[1], -1, inv_res, last_col, cols[b + half_xy], fxs[b + half_xy])
             for a in range(-half_xy, half_xy + 1):
                 dy = cy + a * step_xy
                 for b in range(-half_xy, half_xy + 1):
                     if t == 0 and a == 0 and b == 0:
                         continue  # the centre: the prediction or the best so far, whose score is known
                     dx = cx + b * step_xy
-                    score = _weighted_score(field, points, weights, x + dx, y + dy, theta + dth, inv_res)
+                    score = _weighted_score(
+                        field, rows[a + half_xy], fys[a + half_xy], cols[b + half_xy], fxs[b + half_xy], weights
+                    )
                     score -= prior_xy * (dx * dx + dy * dy) + prior_th * dth * dth
                     if score > best:
                         best = score

@@ -19,7 +19,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
-from scipy import ndimage
 
 from symnav.planning.config import PlannerConfig
 
@@ -78,7 +77,8 @@ class Window:
 class CostMap:
     """Window arrays, ``[i, j]`` for map cell ``(window.i0 + i, window.j0 + j)``: ``classes`` (int8: FREE,
     INFLATED, LETHAL) and ``clearance`` (float64: cells from the centre to the nearest lethal cell's centre, 0 on
-    lethal cells, inf with none near)."""
+    lethal cells, inf where that is over the inflation radius + 1: the planner compares clearances with thresholds
+    up to the radius only)."""
 
     window: Window
     classes: np.ndarray
@@ -122,15 +122,14 @@ def build_costmap(
     """
     radius = cfg.inflation_radius_cells
     padded = window.grown(int(math.ceil(radius)), obstacle.shape)
-    lethal = obstacle[padded.slices] != 0
-    if extra is not None:
-        lethal |= extra[padded.slices] != 0
-    if clear_around is not None:
-        rows = np.arange(padded.i0, padded.i1)[:, None] + 0.5 - clear_around[0]
-        cols = np.arange(padded.j0, padded.j1)[None, :] + 0.5 - clear_around[1]
-        lethal &= rows**2 + cols**2 >= (cfg.agent_radius_m / cfg.res) ** 2
-    clearance = ndimage.distance_transform_edt(~lethal) if lethal.any() else np.full(lethal.shape, np.inf)
-    classes = np.where(lethal, LETHAL, np.where(clearance <= radius, INFLATED, FREE)).astype(np.int8)
+    ci, cj, clear_r2 = (0.0, 0.0, -math.inf) if clear_around is None else (
+        float(clear_around[0]), float(clear_around[1]), (cfg.agent_radius_m / cfg.res) ** 2
+    )  # fmt: skip
+    lethal = _lethal_cells(
+        obstacle, obstacle if extra is None else extra, padded.i0, padded.j0, padded.i1, padded.j1, ci, cj, clear_r2
+    )
+    clearance = _clearance(lethal, (radius + 1.0) ** 2)
+    classes = _classes(lethal, clearance, radius)
     inner = window.within(padded)
     return CostMap(
         window=window, classes=classes[inner], clearance=clearance[inner], inflation_cost=cfg.inflation_cost,
@@ -139,7 +138,56 @@ def build_costmap(
 
 
 @njit(cache=True, nogil=True)
-def _lethal(obstacle, extra, i, j, ci, cj, clear_r2):
+def _clearance(lethal, reach_sq):
+    """The Euclidean distance (cells, centre to centre) from each cell to the nearest ``lethal`` one where its
+    square is at most ``reach_sq``, inf beyond: ``distance_transform_edt(~lethal)`` cut off at the reach, at a cost
+    proportional to the lethal cells on the rim (those with a passable 4-neighbour), which alone stamp their disk:
+    the nearest lethal cell of a passable cell is one (its 4-neighbour toward that cell is nearer still)."""
+    h, w = lethal.shape
+    nearest_sq = np.full((h, w), np.inf)
+    r = int(math.floor(math.sqrt(reach_sq)))
+    for i in range(h):
+        for j in range(w):
+            if not lethal[i, j]:
+                continue
+            nearest_sq[i, j] = 0.0
+            rim = (
+                (i > 0 and not lethal[i - 1, j]) or (i + 1 < h and not lethal[i + 1, j])
+                or (j > 0 and not lethal[i, j - 1]) or (j + 1 < w and not lethal[i, j + 1])
+            )  # fmt: skip
+            if not rim:
+                continue
+            for a in range(max(i - r, 0), min(i + r + 1, h)):
+                for b in range(max(j - r, 0), min(j + r + 1, w)):
+                    d_sq = float((a - i) ** 2 + (b - j) ** 2)
+                    if d_sq <= reach_sq and d_sq < nearest_sq[a, b]:
+                        nearest_sq[a, b] = d_sq
+    return np.sqrt(nearest_sq)
+
+
+@njit(cache=True, nogil=True)
+def _lethal_cells(obstacle, extra, i0, j0, i1, j1, ci, cj, clear_r2):
+    """:func:`is_lethal` over the map cells [i0, i1) x [j0, j1)."""
+    lethal = np.empty((i1 - i0, j1 - j0), dtype=np.bool_)
+    for a in range(i1 - i0):
+        for b in range(j1 - j0):
+            lethal[a, b] = is_lethal(obstacle, extra, i0 + a, j0 + b, ci, cj, clear_r2)
+    return lethal
+
+
+@njit(cache=True, nogil=True)
+def _classes(lethal, clearance, radius):
+    """int8 LETHAL on ``lethal`` cells, else INFLATED where the clearance is at most ``radius``, else FREE."""
+    h, w = lethal.shape
+    classes = np.empty((h, w), dtype=np.int8)
+    for i in range(h):
+        for j in range(w):
+            classes[i, j] = LETHAL if lethal[i, j] else (INFLATED if clearance[i, j] <= radius else FREE)
+    return classes
+
+
+@njit(cache=True, nogil=True)
+def is_lethal(obstacle, extra, i, j, ci, cj, clear_r2):
     """Whether map cell (i, j) is an obstacle or a mark and lies outside the cleared disk around (ci, cj)."""
     solid = obstacle[i, j] != 0 or extra[i, j] != 0
     return solid and (i + 0.5 - ci) ** 2 + (j + 0.5 - cj) ** 2 >= clear_r2
@@ -149,12 +197,12 @@ def _lethal(obstacle, extra, i, j, ci, cj, clear_r2):
 def class_at(obstacle, extra, i, j, disk, ci, cj, clear_r2):
     """The class of map cell (i, j) in the current maps ``obstacle`` and ``extra``, inflated over ``disk``, with
     the cells whose centres lie within sqrt(clear_r2) of (ci, cj) cleared as :func:`build_costmap` clears them."""
-    if _lethal(obstacle, extra, i, j, ci, cj, clear_r2):
+    if is_lethal(obstacle, extra, i, j, ci, cj, clear_r2):
         return LETHAL
     h, w = obstacle.shape
     for k in range(disk.shape[0]):
         a, b = i + disk[k, 0], j + disk[k, 1]
-        if 0 <= a < h and 0 <= b < w and _lethal(obstacle, extra, a, b, ci, cj, clear_r2):
+        if 0 <= a < h and 0 <= b < w and is_lethal(obstacle, extra, a, b, ci, cj, clear_r2):
             return INFLATED
     return FREE
 

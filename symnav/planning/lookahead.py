@@ -63,6 +63,9 @@ def _aim_along(cost, clearance, i0, j0, y, x, radius, path, keep_cap):
 
 
 _CIRCLE_SAMPLES = 360  # directions tried for the short-term goal: one per degree
+_ANGLES = 2.0 * np.pi * np.arange(_CIRCLE_SAMPLES) / _CIRCLE_SAMPLES
+_CIRCLE = np.stack([np.sin(_ANGLES), np.cos(_ANGLES)], axis=1)  # (sin, cos) of each direction, looked up per step
+_CIRCLE.setflags(write=False)
 
 
 @njit(cache=True, nogil=True)
@@ -81,8 +84,7 @@ def _aim(cost, clearance, i0, j0, y, x, radius, path, along, keep):
         on_path = path[np.searchsorted(along, r, side="right") - 1]
         bar = cost[on_path[0], on_path[1]] + 0.5  # as far down the field as the path gets in r (interpolation slack)
         for k in range(_CIRCLE_SAMPLES):
-            angle = 2.0 * math.pi * k / _CIRCLE_SAMPLES
-            ys[k], xs[k] = y + r * math.sin(angle), x + r * math.cos(angle)
+            ys[k], xs[k] = y + r * _CIRCLE[k, 0], x + r * _CIRCLE[k, 1]
             values[k] = _bilinear(cost, ys[k] - i0 - 0.5, xs[k] - j0 - 0.5)
         for k in np.argsort(values):
             if not values[k] <= bar:

@@ -34,12 +34,14 @@ from symnav.planning.collision import CollisionMarks
 from symnav.planning.config import PlannerConfig
 from symnav.planning.controller import steer
 from symnav.planning.costmap import (
+    FREE,
     LETHAL,
     CostMap,
     Window,
     build_costmap,
     class_at,
     inflation_disk,
+    is_lethal,
 )
 from symnav.planning.geodesic import DistanceField, distance_field
 from symnav.planning.lookahead import short_term_goal_point
@@ -200,10 +202,10 @@ class Navigator:
                 f"obstacle must be the mapper's 2-D (M, M) obstacle grid, got {getattr(obstacle, 'shape', obstacle)}."
             )
         pose = np.asarray(pose, dtype=np.float64).reshape(-1)
-        if pose.shape != (3,) or not np.isfinite(pose).all():
+        if pose.shape != (3,) or not all(map(math.isfinite, pose.tolist())):
             raise SymnavError(f"pose must be a finite (x, y, theta) in the map frame, got {pose.tolist()}.")
         odometry = np.asarray(last_odometry, dtype=np.float64).reshape(-1)
-        if odometry.shape != (3,) or not np.isfinite(odometry).all():
+        if odometry.shape != (3,) or not all(map(math.isfinite, odometry.tolist())):
             raise SymnavError(f"last_odometry must be a finite (fwd, left, dtheta), got {odometry.tolist()}.")
         try:
             i, j = (int(v) for v in goal_cell)
@@ -233,7 +235,12 @@ def _path_worsened(path, classes, i0, j0, obstacle, extra, disk, ci, cj, clear_r
         i, j = path[k, 0], path[k, 1]
         if k > 0:
             along += math.hypot(i - path[k - 1, 0], j - path[k - 1, 1])
-        now, then = class_at(obstacle, extra, i, j, disk, ci, cj, clear_r2), classes[i - i0, j - j0]
-        if now > then and (along <= horizon or now == LETHAL):
+        then = classes[i - i0, j - j0]
+        if then == LETHAL:
+            continue
+        if then == FREE and along <= horizon:  # the only case where an inflated cell counts: look at the disk
+            if class_at(obstacle, extra, i, j, disk, ci, cj, clear_r2) != FREE:
+                return True
+        elif is_lethal(obstacle, extra, i, j, ci, cj, clear_r2):
             return True
     return False

@@ -70,4 +70,7 @@ def test_components_are_8_connected_curves_with_sizes():
     longest = curves.largest(3)
     assert [int(curves.sizes[k - 1]) for k in longest] == [9, 5, 3]
     assert curves.cells(int(longest[0])).tolist() == [[9, j] for j in range(2, 11)]
+    labels = curves.labels
+    assert labels.shape == mask.shape and np.array_equal(labels > 0, mask)
+    assert set(labels[9, 2:11].tolist()) == {int(longest[0])} and labels[11, 0] not in labels[1, 1:6]
     assert frontier_components(np.zeros((3, 3), bool)).count == 0

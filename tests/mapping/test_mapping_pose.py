@@ -6,7 +6,7 @@ import pytest
 from mapping_helpers import box_room, room_scene, run_mapper, start_of, to_map_frame, wall_depth
 
 from symnav.mapping import MapperConfig, ScanMatchConfig
-from symnav.mapping.pose import ScanMatcher
+from symnav.mapping.pose import ScanMatcher, _cell_centroids
 from symnav.mapping.projection import DepthProjector, register
 from symnav.sim import Action, SimConfig, Simulator
 from symnav.sim.camera import CameraConfig
@@ -114,3 +114,24 @@ def test_scan_matching_beats_odometry_over_noisy_episodes():
         f"scanmatch {np.round(final['scanmatch'], 3).tolist()}"
     )
     assert medians["scanmatch"] < 0.5 * medians["odometry"]
+
+
+def test_keypoints_are_the_centroids_per_egocentric_cell_in_row_major_order():
+    matcher = ScanMatcher(ScanMatchConfig(), (21, 21), RES, 3.25)
+    rng = np.random.default_rng(0)
+    points = np.stack([rng.uniform(-0.2, 5.3, 3000), rng.uniform(-5.3, 5.3, 3000)], axis=1)
+    obstacle = rng.random(3000) < 0.6
+    half = matcher._ego_counts.shape[1] // 2
+    cells: dict[tuple[int, int], list[np.ndarray]] = {}
+    for point, solid in zip(points, obstacle, strict=True):
+        a, b = int(point[0] / RES), int(np.floor(point[1] / RES)) + half
+        if solid and 0 <= a < matcher._ego_counts.shape[0] and 0 <= b < 2 * half:
+            cells.setdefault((a, b), []).append(point)
+    for _ in range(2):  # the buffers are left ready for the next frame
+        k = _cell_centroids(
+            points, obstacle, RES, matcher._ego_sums, matcher._ego_counts, matcher._ego_touched, matcher._keypoints
+        )
+        expected = [np.sum(cells[c], axis=0) / len(cells[c]) for c in sorted(cells)]
+        assert k == len(cells)
+        np.testing.assert_allclose(matcher._keypoints[:k], expected, rtol=0, atol=1e-12)
+        assert not matcher._ego_counts.any()

@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy import ndimage
 
 from symnav.planning import PlannerConfig, Window, build_costmap, distance_field
 from symnav.planning.costmap import FREE, INFLATED, LETHAL
@@ -117,3 +118,22 @@ def test_windows():
     assert window.shape == (21, 12) and window.local((5, 7)) == (4, 7)
     assert window.contains((21, 11)) and not window.contains((21, 12))
     assert Window(3, 4, 10, 12).within(window) == (slice(2, 9), slice(4, 12))
+
+
+@pytest.mark.parametrize("density", [0.0, 0.02, 0.3])
+def test_clearance_is_the_euclidean_distance_transform_within_its_reach(density):
+    rng = np.random.default_rng(3)
+    obstacle = rng.random((60, 80)) < density
+    obstacle[20:40, 30] = True  # a wall, so that thick and thin obstacles both occur
+    costmap = build_costmap(obstacle, Window(5, 5, 55, 75), CFG, clear_around=(30.5, 50.5))
+    padded = Window(5, 5, 55, 75).grown(math.ceil(R), obstacle.shape)
+    rows = np.arange(padded.i0, padded.i1)[:, None] + 0.5 - 30.5
+    cols = np.arange(padded.j0, padded.j1)[None, :] + 0.5 - 50.5
+    lethal = obstacle[padded.slices] & (rows**2 + cols**2 >= (CFG.agent_radius_m / CFG.res) ** 2)
+    exact = ndimage.distance_transform_edt(~lethal) if lethal.any() else np.full(lethal.shape, np.inf)
+    exact = exact[Window(5, 5, 55, 75).within(padded)]
+    near = exact <= R + 1.0
+    np.testing.assert_array_equal(costmap.clearance[near], exact[near])
+    assert np.isinf(costmap.clearance[~near]).all()
+    expected = np.where(exact == 0, LETHAL, np.where(exact <= R, INFLATED, FREE))
+    np.testing.assert_array_equal(costmap.classes, expected)

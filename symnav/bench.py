@@ -34,18 +34,21 @@ def bench_loop(steps: int = 1000, scenes: tuple[str, ...] = LOOP_SCENES) -> dict
     cfg = AgentConfig()
     warm = episodes(scenes[0])[0]
     run_episode(Explorer(load_scene(warm.scene), warm, cfg, 0), make_policy("fbe"), np.random.default_rng(0), 50)
-    rates, shares = [], []
+    rates, cpu_rates, shares = [], [], []
     for k, spec in enumerate(scenes):
         episode = episodes(spec)[0]
         explorer = Explorer(load_scene(episode.scene), episode, cfg, k)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         run_episode(explorer, make_policy("fbe"), np.random.default_rng(k), steps)
-        wall = time.perf_counter() - t0
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         rates.append(steps / wall)
+        cpu_rates.append(steps / cpu)
         shares.append({name: s / wall for name, s in explorer.seconds.items()})
     return {
         "loop_steps_per_s": statistics.median(rates),
         "loop_steps_per_s_runs": rates,
+        # steps per second of this process's own CPU time: what one idle core gives, less sensitive to other load
+        "loop_steps_per_cpu_s": statistics.median(cpu_rates),
         "loop_share": {name: statistics.median(s[name] for s in shares) for name in shares[0]},
         "loop_scenes": list(scenes),
     }
@@ -67,7 +70,7 @@ def run(nets: bool = False, train: bool = False, steps: int = 1000) -> dict:
 
 def format_table(figures: dict) -> str:
     lines = [f"loop: {figures['loop_steps_per_s']:.0f} steps/s on one core (median of "
-             f"{len(figures['loop_steps_per_s_runs'])} episodes)"]
+             f"{len(figures['loop_steps_per_s_runs'])} episodes; {figures['loop_steps_per_cpu_s']:.0f} per CPU second)"]
     lines += [f"  {name}: {share:.0%} of the wall time" for name, share in figures["loop_share"].items()]
     if "nets" in figures:
         from symnav.policy.bench import format_nets

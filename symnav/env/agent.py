@@ -56,7 +56,7 @@ class Explorer:
         self.status = NavStatus()
         self._odometry = np.zeros(3)
         self.true_path = [self.sim.pose.copy()]
-        self.estimated_path = [self.mapper.pose.copy()]
+        self.estimated_path = [self.mapper.pose]
 
     def context(self) -> DecisionContext:
         """What a global policy sees now (its 8 x G x G state is built only if asked for)."""
@@ -74,18 +74,17 @@ class Explorer:
             self.mapper.maps[0], self.mapper.pose, goal_cell, self._odometry
         )
         t1 = time.perf_counter()
-        before = self.sim.pose.copy()
         obs = self.sim.step(action)
         t2 = time.perf_counter()
         self._odometry = obs.odometry
-        self.mapper.update(obs.depth, obs.odometry, relative(before, self.sim.pose))
+        self.mapper.update(obs.depth, obs.odometry, relative(self.true_path[-1], self.sim.pose))
         t3 = time.perf_counter()
         self.seconds["plan"] += t1 - t0
         self.seconds["simulate"] += t2 - t1
         self.seconds["map"] += t3 - t2
         self.steps += 1
         self.true_path.append(self.sim.pose.copy())
-        self.estimated_path.append(self.mapper.pose.copy())
+        self.estimated_path.append(self.mapper.pose)  # Mapper.pose is already a copy
         return self.status
 
     def area_seen_m2(self) -> float:
@@ -93,7 +92,5 @@ class Explorer:
 
     def pose_error_m(self) -> float:
         """Distance between the estimated and the true position, both in the map (start) frame."""
-        m, res = self.cfg.mapper.map_size, self.cfg.mapper.res
-        start_in_map = np.array([(m // 2 + 0.5) * res, (m // 2 + 0.5) * res, 0.0])
-        true_in_map = compose(start_in_map, relative(self.true_path[0], self.sim.pose))
+        true_in_map = compose(self.cfg.mapper.start_pose(), relative(self.true_path[0], self.sim.pose))
         return float(np.hypot(*(true_in_map[:2] - self.mapper.pose[:2])))

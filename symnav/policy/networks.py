@@ -64,8 +64,8 @@ class NetConfig:
 
     ``widths`` are channels for the plain trunks (ans, fbe-rl) and fields (4 channels each) for the p4 trunks;
     ``pools[i]`` puts a 2x downsample (max pooling, or blur pooling in the p4 trunks) after conv layer ``i``;
-    ``leading_downsample`` puts a 2 x 2 max pooling before the first layer, for every network alike
-    (Neural-SLAM's ANS has it, the paper's code does not). ``padding_mode='circular'`` makes the trunks exactly
+    ``leading_pool`` is the size of a max pooling before the first layer (1: none), the same for every network
+    (Neural-SLAM's ANS pools by 2, the paper's code not at all). ``padding_mode='circular'`` makes the trunks exactly
     shift-equivariant for shifts by the total stride (for the translation analysis); 90-degree rotation
     exactness holds with ``'zeros'``. ``head_widths`` are the p4 fields of the s-ans-fc actor's 3 x 3 layers.
     ``sgpp_radii`` / ``sgpp_angles``: None picks the SGPP defaults.
@@ -74,7 +74,7 @@ class NetConfig:
     preset: str = "default"
     input_size: int = 240
     in_channels: int = 8
-    leading_downsample: bool = True
+    leading_pool: int = 2
     widths: tuple[int, ...] = (32, 64, 128, 64, 32)
     pools: tuple[bool, ...] = (True, True, True, False, False)
     kernel_size: int = 3
@@ -88,7 +88,7 @@ class NetConfig:
     sgpp_angles: int | None = None
 
     def __post_init__(self) -> None:
-        positive = [self.input_size, self.in_channels, self.kernel_size, self.blur_size, self.actor_hidden,
+        positive = [self.input_size, self.in_channels, self.leading_pool, self.kernel_size, self.blur_size, self.actor_hidden,
                     *self.widths, *self.critic_hidden, *self.head_widths]
         if not self.widths or min(positive) < 1:
             raise SymnavError(f"network config: sizes and widths must be positive, got {positive}; fix the config.")
@@ -139,13 +139,14 @@ def _config_value(key: str, value: object, default: object) -> object:
 def net_config(name: str, preset: str = "default") -> NetConfig:
     """The preset sizes of network ``name``.
 
-    - ``default`` (trains on two CPU cores): Neural-SLAM's ANS trunk with its leading 2 x 2 max pooling
-      (240 -> 120 -> 60 -> 30 -> 15); the p4 trunks get the same leading pooling (so every network sees the
-      same 120 x 120 input) and fields (16, 32, 64, 32, 8): the middle layers match ANS's parameter count (a
-      p4 field pair holds 4 x 9 weights), the last one matches ANS's 32 output channels, so every actor sees
-      15 x 15 x 32 = 7,200 features and the heads have the same size for all networks. Fully connected widths
-      of 128 keep every network's weights under 10 MB; forward+backward costs about 20 ms (ans) to 70 ms
-      (p4 trunks) a state on one core (``symnav bench --nets``); the paper's widths cost 0.5 s a state.
+    - ``default`` (trains in about an hour on two CPU cores): a leading 4 x 4 max pooling, then Neural-SLAM's
+      ANS trunk with two 2x poolings instead of three (240 -> 60 -> 30 -> 15: 80 cm cells of the whole map,
+      20 cm of the local crop, ample for goals on a 3 m grid, and a third of the cost of Neural-SLAM's 2 x 2
+      pooling); the p4 trunks get the same leading pooling (so every network sees the same 60 x 60 input) and
+      fields (16, 32, 64, 32, 8): the middle layers match ANS's parameter count (a p4 field pair holds 4 x 9
+      weights), the last one matches ANS's 32 output channels, so every actor sees 15 x 15 x 32 = 7,200
+      features and the heads have the same size for all networks. Fully connected widths of 128 keep every
+      network's weights under 10 MB (``symnav bench --nets`` gives the cost a state on one core).
     - ``paper``: the widths of the paper's code (reference.md, "The trunks"): no leading downsample, 30 x 30
       trunk output, ANS 28,800 -> 512 features, S-ANS fields (32, 64, 128, 64, 32) and 115,200 -> 512, critic
       512 -> 256, SGPP with 30 rings (the paper's 3,840 = 128 raw channels x 30 becomes 32 pooled fields x 30,
@@ -158,9 +159,10 @@ def net_config(name: str, preset: str = "default") -> NetConfig:
     arch = _architecture(name)
     p4 = arch.trunk == "p4"
     if preset == "default":
-        return NetConfig(preset=preset, widths=(16, 32, 64, 32, 8) if p4 else (32, 64, 128, 64, 32))
+        return NetConfig(preset=preset, leading_pool=4, widths=(16, 32, 64, 32, 8) if p4 else (32, 64, 128, 64, 32),
+                         pools=(True, True, False, False, False))
     if preset == "paper":
-        return NetConfig(preset=preset, leading_downsample=False, widths=(32, 64, 128, 64, 32), actor_hidden=512,
+        return NetConfig(preset=preset, leading_pool=1, widths=(32, 64, 128, 64, 32), actor_hidden=512,
                          critic_hidden=(512, 256), head_widths=(32, 32), sgpp_radii=30)
     if preset == "tiny":
         return NetConfig(preset=preset, input_size=64, widths=(4, 8, 2) if p4 else (8, 16, 8),
@@ -174,13 +176,15 @@ def _architecture(name: str) -> _Architecture:
     return ARCHITECTURES[name]
 
 
-def _leading_downsample(cfg: NetConfig) -> tuple[list[nn.Module], int]:
-    """The optional 2 x 2 max pooling of the state, the same for every network so that all see the same input
-    (Neural-SLAM's ANS has it; exact for rotations of an even map and for shifts by multiples of 2)."""
-    if not cfg.leading_downsample:
+def _leading_pool(cfg: NetConfig) -> tuple[list[nn.Module], int]:
+    """The optional ``k x k`` max pooling of the state, the same for every network so that all see the same input
+    (Neural-SLAM's ANS pools by 2; exact for rotations when ``k`` divides the map and for shifts by multiples
+    of ``k``)."""
+    k = cfg.leading_pool
+    if k == 1:
         return [], cfg.input_size
-    size = exact_output_size(cfg.input_size, 2, 2, 0, cfg.padding_mode == "circular", "leading max pooling")
-    return [nn.MaxPool2d(2)], size
+    size = exact_output_size(cfg.input_size, k, k, 0, cfg.padding_mode == "circular", "leading max pooling")
+    return [nn.MaxPool2d(k)], size
 
 
 def _append_blur_pool(layers: list[nn.Module], cfg: NetConfig, size: int) -> int:
@@ -195,7 +199,7 @@ class PlainTrunk(nn.Module):
     def __init__(self, cfg: NetConfig):
         super().__init__()
         circular = cfg.padding_mode == "circular"
-        layers, size = _leading_downsample(cfg)
+        layers, size = _leading_pool(cfg)
         channels = cfg.in_channels
         for width, pool in zip(cfg.widths, cfg.pools, strict=True):
             layers += [nn.Conv2d(channels, width, cfg.kernel_size, padding=cfg.kernel_size // 2,
@@ -216,7 +220,7 @@ class P4Trunk(nn.Module):
 
     def __init__(self, cfg: NetConfig):
         super().__init__()
-        layers, size = _leading_downsample(cfg)
+        layers, size = _leading_pool(cfg)
         fields = None
         for width, pool in zip(cfg.widths, cfg.pools, strict=True):
             conv_args = dict(kernel_size=cfg.kernel_size, padding_mode=cfg.padding_mode, in_size=size)

@@ -20,10 +20,14 @@ $(VENV)/.installed: pyproject.toml
 explore: setup
 	$(VENV)/bin/symnav explore --scene $(SCENE) --policy $(POLICY) --steps 1000 --seed 0 --out runs/explore
 
+# The report's browser test needs Debian's headless chromium (installed here if missing, as root); with
+# SYMNAV_REQUIRE_BROWSER=1 it fails rather than skips when there is none.
 test: setup
+	[ -x /usr/bin/chromium ] && [ -x /usr/bin/chromedriver ] || { apt-get update -q && \
+	  DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends chromium chromium-driver; }
 	$(VENV)/bin/symnav data fetch
 	$(VENV)/bin/ruff check symnav tests
-	$(VENV)/bin/pytest -q -n 2
+	SYMNAV_REQUIRE_BROWSER=1 $(VENV)/bin/pytest -q -n 2
 
 lint: setup
 	$(VENV)/bin/ruff check symnav tests

@@ -1,0 +1,1 @@
+"""Reproducing the paper's experiments: `symnav reproduce` and its one-page report."""

@@ -23,10 +23,10 @@ import numpy as np
 from tqdm import tqdm
 
 from symnav.config import from_dict, to_dict
-from symnav.env import AgentConfig, Explorer, run_episode
+from symnav.env import AgentConfig, EpisodeRecord, Explorer, run_episode
 from symnav.errors import SymnavError
 from symnav.io import atomic_write, atomic_write_json, ensure_writable_dir
-from symnav.policy import make_policy
+from symnav.policy import GlobalPolicy, make_policy
 from symnav.world import episodes, load_scene
 
 DDOF = 1
@@ -50,15 +50,26 @@ def episode_seed(seed: int, index: int) -> int:
     return int(np.random.SeedSequence([seed, index]).generate_state(1)[0])
 
 
-def _run_one(cfg_dict: dict, seed: int, index: int) -> dict:
-    cfg = from_dict(EvalConfig, cfg_dict)
+def replay(
+    cfg: EvalConfig, seed: int, index: int, policy: GlobalPolicy | None = None
+) -> tuple[Explorer, EpisodeRecord]:
+    """Episode ``index`` of run ``seed`` exactly as the evaluation runs it (deterministic), through ``policy``
+    when given (e.g. a wrapper of the configured policy that records its inputs); returns the finished explorer
+    (its maps, seen grid) and the episode record."""
     episode = episodes(cfg.scenes)[index]
-    policy = make_policy(cfg.policy, checkpoint=cfg.checkpoint, deterministic=cfg.deterministic or None)
+    if policy is None:
+        policy = make_policy(cfg.policy, checkpoint=cfg.checkpoint, deterministic=cfg.deterministic or None)
     explorer = Explorer(load_scene(episode.scene), episode, cfg.agent, episode_seed(seed, index))
     record = run_episode(explorer, policy, np.random.default_rng([seed, index, 1]), cfg.steps)
+    return explorer, record
+
+
+def _run_one(cfg_dict: dict, seed: int, index: int) -> dict:
+    cfg = from_dict(EvalConfig, cfg_dict)
+    explorer, record = replay(cfg, seed, index)
     return {
-        "scene": episode.scene,
-        "start": list(episode.start),
+        "scene": explorer.episode.scene,
+        "start": list(explorer.episode.start),
         "seed": seed,
         "index": index,
         "area_seen_m2": [[s, round(a, 4)] for s, a in record.area_seen_m2],

@@ -88,8 +88,8 @@ class NetConfig:
     sgpp_angles: int | None = None
 
     def __post_init__(self) -> None:
-        positive = [self.input_size, self.in_channels, self.leading_pool, self.kernel_size, self.blur_size, self.actor_hidden,
-                    *self.widths, *self.critic_hidden, *self.head_widths]
+        positive = [self.input_size, self.in_channels, self.leading_pool, self.kernel_size, self.blur_size,
+                    self.actor_hidden, *self.widths, *self.critic_hidden, *self.head_widths]
         if not self.widths or min(positive) < 1:
             raise SymnavError(f"network config: sizes and widths must be positive, got {positive}; fix the config.")
         if len(self.pools) != len(self.widths):

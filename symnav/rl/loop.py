@@ -13,8 +13,6 @@ random state; it records the derived seeds, and resuming checks that they derive
 from __future__ import annotations
 
 import contextlib
-import csv
-import io
 import math
 import time
 from collections.abc import Callable, Iterator
@@ -31,7 +29,6 @@ from tqdm import tqdm
 
 from symnav.config import to_dict
 from symnav.errors import SymnavError
-from symnav.io import atomic_write_bytes
 from symnav.policy.checkpoint import save_policy
 from symnav.policy.networks import NetConfig, build_global_policy
 from symnav.rl.checkpoint import (
@@ -42,6 +39,7 @@ from symnav.rl.checkpoint import (
     load_checkpoint,
     save_checkpoint,
 )
+from symnav.rl.curve import write_curve
 from symnav.rl.distributed import Ranks, close_ranks, init_ranks
 from symnav.rl.ppo import Batch, PPOConfig, minibatch_plan, ppo_update
 from symnav.rl.sampler import RolloutSampler
@@ -218,9 +216,11 @@ class _Trainer:
         finally:
             envs.close()
         if self.ranks.is_main:
-            self._write_curve()
-            extra = {"steps": self.state.steps, "run": self.identity}
-            save_policy(self.out / "policy", self.model, self.model.cfg, extra)
+            title = f"{self.run_spec.policy} on {self.run_spec.env.scenes}, seed {self.run_spec.seed}"
+            write_curve(self.out, self.state.curve, title)
+            extra = {"steps": self.state.steps, "budget_steps": self.rounds * self.round_steps,
+                     "wall_s": round(self.state.wall_s, 1), "run": self.identity}
+            write_curve(save_policy(self.out / "policy", self.model, self.model.cfg, extra), self.state.curve, title)
         return TrainResult(self.model, self.state, self.out, self.seconds)
 
     def _train(self, envs: gym.vector.VectorEnv) -> None:
@@ -303,14 +303,6 @@ class _Trainer:
             state=self.state,
             seeds=self._seeds_of_all_ranks(self.state.episode),
         )
-
-    def _write_curve(self) -> None:
-        text = io.StringIO()
-        rows = csv.writer(text, lineterminator="\n")
-        rows.writerow(["steps", "mean_episode_area_m2", "wall_s"])
-        rows.writerows([int(s), f"{a:.4f}", f"{w:.2f}"] for s, a, w in self.state.curve)
-        atomic_write_bytes(self.out / "curve.csv", text.getvalue().encode())
-
 
 def _check_episode_end(dones: torch.Tensor, ends: bool, decisions: int) -> None:
     """Every environment must end its episode exactly at the round's last decision (the loop relies on it)."""

@@ -54,6 +54,10 @@ def test_a_run_writes_checkpoint_logs_curve_and_export(tmp_path):
     assert float(rows[0]["wall_s"]) < float(rows[1]["wall_s"])
     assert any((out / "tb").glob("events.out.tfevents.*"))
     assert json.loads((out / "run.json").read_text())["ranks"] == 1
+    # The export is what ships: the budget, the wall time and the curve travel with the weights.
+    assert extra["budget_steps"] == 2 * ROUND and 0 < extra["wall_s"] <= float(rows[1]["wall_s"]) + 0.1
+    assert (out / "policy" / "curve.csv").read_text() == (out / "curve.csv").read_text()
+    assert (out / "policy" / "curve.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def test_the_same_run_gives_the_same_weights_and_another_seed_does_not(tmp_path):

@@ -86,15 +86,6 @@ class CostMap:
     inflation_cost: float
     res: float
 
-    @property
-    def lethal(self) -> np.ndarray:
-        return self.classes == LETHAL
-
-    @property
-    def speed(self) -> np.ndarray:
-        """Travel speed per cell (free 1, inflated 1 / inflation_cost) for the fast-marching solver."""
-        return np.where(self.classes == INFLATED, 1.0 / self.inflation_cost, 1.0)
-
     def class_of(self, cell: tuple[int, int]) -> int:
         return int(self.classes[self.window.local(cell)])
 

@@ -1,8 +1,9 @@
 """Geodesic distance fields on a cost map, and shortest paths down them (design doc, "Planner"; ANS plans with
 fast marching on the dilated obstacle map, reference.md "planner").
 
-:func:`distance_field` solves the eikonal equation from one source cell over a :class:`CostMap` window with
-scikit-fmm (second order, speed 1 on free cells and ``1 / inflation_cost`` on inflated ones, lethal cells masked):
+:func:`distance_field` solves the eikonal equation from one source cell over a :class:`CostMap` window by
+scikit-fmm's fast marching (second order, speed 1 on free cells and ``1 / inflation_cost`` on inflated ones, lethal
+cells masked; computed by :mod:`symnav.planning.marching`, bit for bit):
 ``cost[i, j]`` is the travel cost from the source in cells, equal to the geodesic length wherever the path stays on
 free cells (about 1 % above the Euclidean distance in open space). A field from the goal serves every agent cell,
 so the navigator solves it once per plan and each step only walks down it (:meth:`DistanceField.path_from`).
@@ -14,11 +15,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import numpy.ma as ma
-import skfmm
 from numba import njit
 
 from symnav.planning.costmap import LETHAL, CostMap
+from symnav.planning.marching import travel_time
 
 
 @dataclass(frozen=True, eq=False)
@@ -56,11 +56,8 @@ def distance_field(costmap: CostMap, source: tuple[int, int], limit: float = mat
     local = costmap.window.local(source)
     if not costmap.window.contains(source) or costmap.classes[local] == LETHAL:
         raise ValueError(f"source cell {source} must be a passable cell of the window {costmap.window}")
-    phi = np.ones(costmap.classes.shape)
-    phi[local] = 0.0
-    narrow = limit if math.isfinite(limit) else 0.0  # skfmm: 0 = no narrow band
-    travel = skfmm.travel_time(ma.MaskedArray(phi, costmap.lethal), costmap.speed, dx=1.0, order=2, narrow=narrow)
-    return DistanceField(costmap=costmap, source=source, cost=ma.filled(travel.astype(np.float64), np.inf))
+    cost = travel_time(costmap.classes, local, costmap.inflation_cost, limit)
+    return DistanceField(costmap=costmap, source=source, cost=cost)
 
 
 _STEPS = np.array([(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (-1, 1), (1, -1), (1, 1)], dtype=np.int64)

@@ -137,3 +137,23 @@ def test_clearance_is_the_euclidean_distance_transform_within_its_reach(density)
     assert np.isinf(costmap.clearance[~near]).all()
     expected = np.where(exact == 0, LETHAL, np.where(exact <= R, INFLATED, FREE))
     np.testing.assert_array_equal(costmap.classes, expected)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_field_is_scikit_fmm_bit_for_bit(seed):
+    """symnav.planning.marching reimplements skfmm.travel_time (order 2, lethal cells masked): same values."""
+    skfmm, ma = pytest.importorskip("skfmm"), np.ma
+    rng = np.random.default_rng(seed)
+    obstacle = rng.random((int(rng.integers(30, 120)), int(rng.integers(30, 120)))) < [0.0, 0.005, 0.02][seed % 3]
+    obstacle[rng.integers(obstacle.shape[0]), : obstacle.shape[1] // 2] = True
+    costmap = build_costmap(obstacle, Window.whole(obstacle.shape), CFG)
+    passable = np.argwhere(costmap.classes != LETHAL)
+    source = tuple(int(v) for v in passable[rng.integers(len(passable))])
+    for limit in (math.inf, float(rng.uniform(10.0, 200.0))):
+        phi = np.ones(obstacle.shape)
+        phi[source] = 0.0
+        speed = np.where(costmap.classes == INFLATED, 1.0 / CFG.inflation_cost, 1.0)
+        narrow = limit if math.isfinite(limit) else 0.0
+        expected = skfmm.travel_time(ma.MaskedArray(phi, costmap.classes == LETHAL), speed, order=2, narrow=narrow)
+        expected = ma.filled(expected.astype(np.float64), np.inf)
+        np.testing.assert_array_equal(distance_field(costmap, source, limit).cost, expected)

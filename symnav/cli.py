@@ -117,6 +117,14 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_reproduce(args: argparse.Namespace) -> int:
+    from symnav.experiments.reproduce import reproduce
+
+    report = reproduce(args.benchmark, args.out, args.set, workers=args.workers)
+    print(f"wrote {report}, {Path(args.out) / 'results.json'} and {Path(args.out) / 'figures'}/")
+    return 0
+
+
 def _agent_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-noise", action="store_true", help="turn actuation and odometry noise off")
     p.add_argument("--pose-mode", choices=["oracle", "odometry", "scanmatch"])
@@ -174,6 +182,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="initialisation seed when no --checkpoint is given")
     p.add_argument("--out", required=True)
     p.set_defaults(run=cmd_invariance)
+
+    p = sub.add_parser("reproduce", help="the paper's experiments from a benchmark file, ending in report.html")
+    p.add_argument("benchmark", help="benchmark YAML file, e.g. benchmarks/paper.yaml")
+    p.add_argument("--out", default="results/paper", help="output folder (re-run the same command to resume)")
+    p.add_argument("--workers", type=int, help="parallel evaluation workers (default: one per CPU core)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override one setting")
+    p.set_defaults(run=cmd_reproduce)
 
     p = sub.add_parser("data", help="fetch or list the real floor maps (Matterport3D, S3DIS)")
     p.add_argument("data_command", choices=["fetch", "list"])

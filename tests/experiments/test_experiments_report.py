@@ -4,21 +4,16 @@ from __future__ import annotations
 
 import base64
 import io
-import os
 import re
-import shutil
 from html.parser import HTMLParser
-from pathlib import Path
 
 import imageio.v3 as iio
 import numpy as np
 import pytest
+from browser_helpers import not_blank
 from matplotlib.figure import Figure
 
 from symnav.experiments.report import EN_DASH, Image, Section, Table, render_report, write_report
-
-CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
-CHROMEDRIVER = shutil.which("chromedriver") or "/usr/bin/chromedriver"
 
 
 def _png(fig: Figure) -> bytes:
@@ -186,46 +181,6 @@ def test_report_rejects_ragged_rows_and_non_png():
         Image("x", b"GIF89a...")
 
 
-@pytest.fixture
-def chromium_driver():
-    """Headless Debian chromium through Selenium; skipped only where it is missing and SYMNAV_REQUIRE_BROWSER unset."""
-    required = bool(os.environ.get("SYMNAV_REQUIRE_BROWSER"))
-    missing = [p for p in (CHROMIUM, CHROMEDRIVER) if not Path(p).exists()]
-    try:
-        from selenium import webdriver
-        from selenium.webdriver.chrome.service import Service
-    except ImportError:
-        missing.append("the selenium package (pip install -e '.[dev]')")
-    if missing:
-        reason = (
-            f"no headless browser: {', '.join(missing)} missing "
-            "(apt-get install chromium chromium-driver; `make test` does it)"
-        )
-        if required:
-            pytest.fail(f"SYMNAV_REQUIRE_BROWSER is set but {reason}")
-        pytest.skip(reason)
-    options = webdriver.ChromeOptions()
-    options.binary_location = CHROMIUM
-    flags = ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--window-size=1280,2000")
-    for flag in flags:
-        options.add_argument(flag)
-    driver = webdriver.Chrome(service=Service(executable_path=CHROMEDRIVER), options=options)
-    driver.set_page_load_timeout(120)
-    driver.set_script_timeout(60)
-    try:
-        yield driver
-    finally:
-        driver.quit()
-
-
-def _not_blank(png: bytes, min_colours: int, min_ink: float) -> tuple[int, float]:
-    rgb = iio.imread(png)[..., :3].reshape(-1, 3)
-    colours = len(np.unique(rgb, axis=0))
-    ink = float(np.mean(np.any(rgb < 240, axis=1)))  # fraction of pixels that are not (near) white
-    assert colours >= min_colours and ink >= min_ink, (colours, ink)
-    return colours, ink
-
-
 def test_report_renders_in_headless_chromium(tmp_path, chromium_driver):
     from selenium.webdriver.common.by import By
     from selenium.webdriver.support.ui import WebDriverWait
@@ -271,7 +226,7 @@ def test_report_renders_in_headless_chromium(tmp_path, chromium_driver):
     assert all(name.startswith("data:") for name in fetched), fetched
 
     # The page is not blank: text, zebra rows and a colour map give many colours and plenty of non-white pixels.
-    _not_blank(driver.get_screenshot_as_png(), min_colours=200, min_ink=0.02)
+    not_blank(driver.get_screenshot_as_png(), min_colours=200, min_ink=0.02)
     for el in driver.find_elements(By.CSS_SELECTOR, "img.figure"):
         driver.execute_script("arguments[0].scrollIntoView();", el)
-        _not_blank(el.screenshot_as_png, min_colours=50, min_ink=0.05)
+        not_blank(el.screenshot_as_png, min_colours=50, min_ink=0.05)

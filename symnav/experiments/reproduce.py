@@ -1,0 +1,259 @@
+"""``symnav reproduce BENCHMARK.yaml --out DIR``: the paper's experiments in one resumable command (design doc,
+"Evaluation").
+
+Stages, each skipping what is done: train every run of the file (:mod:`symnav.experiments.runs`; a finished run is
+kept), evaluate every (policy, test split) pair in parallel workers (episode by episode, so a kill loses only the
+episodes in flight), sample evaluation states and analyse the critics and symmetries on them, draw the paths and
+layouts, then write ``DIR/report.html`` (one self-contained page), ``DIR/results.json`` (every evaluation record)
+and the figures as PNG files in ``DIR/figures``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+from collections.abc import Callable
+from datetime import datetime, timezone
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from symnav.config import to_dict
+from symnav.errors import SymnavError
+from symnav.eval.evaluate import replay
+from symnav.eval.invariance import critic_rotation_analysis, save_heatmap
+from symnav.experiments import figures, tables
+from symnav.experiments.report import Image, Section, Table, write_report
+from symnav.experiments.runs import (
+    Contender,
+    contenders,
+    eval_config,
+    evaluate_all,
+    train_missing,
+    trained_steps,
+    training_runs,
+)
+from symnav.experiments.spec import BenchmarkSpec, load_benchmark
+from symnav.experiments.states import cached_states
+from symnav.experiments.symmetry import symmetry_table
+from symnav.io import atomic_write_bytes, atomic_write_json, ensure_writable_dir
+from symnav.policy.checkpoint import load_policy
+from symnav.world import episodes, load_scene
+
+DEPARTURES = """\
+2.5-D worlds: 2-D floor maps whose obstacles are prisms from the floor to 2.5 m, rendered exactly by ray casting, \
+instead of Habitat meshes; furniture blocks rays a real camera would see over.
+
+Procedural buildings stand in for Gibson as the training domain; MP3D and S3DIS floors are the real test domains, \
+so the in-distribution column is procedural-small/test where the paper's is Gibson.
+
+An analytic depth projection with correlative scan matching replaces the learned mapper and pose estimator, and a \
+deterministic local controller replaces the learned local policy.
+
+The goal of a learned policy is the centre of a cell of the 16 x 16 grid over the local 240 x 240 window (as \
+Neural-SLAM's ANS), where the paper's code scales the cell onto the whole pooled map.
+
+Networks: the default preset pools the 240 x 240 state by 4 x 4 first and has narrower layers than the paper's \
+code (so that training fits two CPU cores); a 3-tap blur instead of the paper's 4-tap one and orientation pooling \
+before the semi-global polar pooling, so that S-ANS's critic is exactly invariant; a ReLU between the actor's two \
+fully connected layers for every network; our own s-ans-fc, a fully convolutional p4 actor, is not in the paper.
+
+Training: PPO with 4 environments on CPU for the budget given below (the paper trains for millions of frames on \
+GPUs); the rotation spread is the population standard deviation over the K rotations (the paper's Eq. 5 is not \
+self-consistent)."""
+
+
+def reproduce(path: str | Path, out: str | Path, overrides: list[str] | None = None, workers: int | None = None,
+              progress: bool = True) -> Path:
+    """Run (or finish) benchmark file ``path`` into ``out``; returns the report's path."""
+    spec = load_benchmark(path, overrides)
+    out = _claim(out, spec)
+    train_missing(spec, progress)
+    results = evaluate_all(spec, out, workers=workers, progress=progress)
+    analysis = _analyse(spec, out)
+    sections = _sections(spec, Path(path), out, results, analysis, overrides or [])
+    records = [{"label": c.label, "policy": c.policy, "trained_on": c.domain, "training_seed": c.seed,
+                "test": test, **result} for (c, test), result in results.items()]
+    atomic_write_bytes(out / "results.json", json.dumps(records, separators=(",", ":")).encode())
+    return write_report(out / "report.html", f"symnav reproduce: {spec.name}", sections,
+                        subtitle=f"T={spec.steps}, {spec.seeds} runs, written {_now()}")
+
+
+def _claim(out: str | Path, spec: BenchmarkSpec) -> Path:
+    """``out``, refused if it holds another benchmark's results (its ``benchmark.json`` differs)."""
+    out = ensure_writable_dir(out)
+    marker, identity = out / "benchmark.json", to_dict(spec)
+    if marker.exists() and json.loads(marker.read_text()) != identity:
+        raise SymnavError(f"output folder '{out}' holds a different benchmark (its benchmark.json differs); pass "
+                          f"another --out or delete that folder.")
+    atomic_write_json(marker, identity)
+    return out
+
+
+def _now() -> str:
+    return datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+
+
+def _cached_json(path: Path, compute: Callable[..., dict], *args: object, **kwargs: object) -> dict:
+    """``compute(*args, **kwargs)``, kept in the JSON file ``path`` (computed only if the file is missing)."""
+    if not path.is_file():
+        atomic_write_json(path, compute(*args, **kwargs))
+    return json.loads(path.read_text())
+
+
+def _model(spec: BenchmarkSpec, contender: Contender) -> torch.nn.Module:
+    return load_policy(contender.checkpoint(spec), expected_name=contender.policy)[0].eval()
+
+
+def _analyse(spec: BenchmarkSpec, out: Path) -> dict:
+    """Per Table 2 test set: the critic analysis of every critic policy and the symmetry table of every network,
+    on states of the evaluation episodes of ``analysis.states_from``."""
+    a, t2 = spec.analysis, spec.table2
+    source = contenders(spec, a.states_from, t2.trained_on)[0]
+    critic: dict[str, dict] = {}
+    symmetry: dict[str, dict] = {}
+    for test in t2.tests:
+        folder = out / "analysis" / test.replace(":", "_")
+        count = min(a.episodes, len(episodes(test)))
+        states = cached_states(folder / "states.safetensors", eval_config(spec, source, test), list(range(count)),
+                               a.states)
+        critic[test] = {}
+        for c in (c for p in a.critic_policies for c in contenders(spec, p, t2.trained_on)):
+            result = _cached_json(folder / f"critic-{c.policy}.json", critic_rotation_analysis, _model(spec, c),
+                                  states["states"], a.rotations)
+            heatmap = folder / f"critic-{c.policy}.png"
+            if not heatmap.is_file():
+                save_heatmap(heatmap, np.asarray(result["cosine_similarity"]), f"{c.policy} on {test}: "
+                             f"{result['cosine_similarity_mean_off_diagonal']:.2f} off the diagonal")
+            critic[test][c.label] = result
+        models = {c.label: _model(spec, c) for p in a.symmetry_policies for c in contenders(spec, p, t2.trained_on)}
+        symmetry[test] = _cached_json(folder / "symmetry.json", symmetry_table, models, states["states"],
+                                      states["frontiers"], degrees=a.angle_deg)
+    return {"critic": critic, "symmetry": symmetry}
+
+
+def _curves(spec: BenchmarkSpec, results: tables.Results, labelled: list[tuple[str, Contender]],
+            test: str) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """Per contender the (runs, steps) mean area curves on ``test``."""
+    series, steps = {}, None
+    for name, c in labelled:
+        records = results[(c, test)]["episodes"]
+        steps = np.array([s for s, _ in records[0]["area_seen_m2"]])
+        runs = [np.mean([[a for _, a in r["area_seen_m2"]] for r in records if r["seed"] == seed], axis=0)
+                for seed in range(spec.seeds)]
+        series[name] = np.array(runs)
+    return series, steps
+
+
+def _save_png(out: Path, name: str, png: bytes, title: str, caption: str = "") -> Image:
+    path = ensure_writable_dir(out / "figures") / name
+    if not (path.is_file() and path.read_bytes() == png):
+        atomic_write_bytes(path, png)
+    return Image(title, png, caption)
+
+
+def _paths(spec: BenchmarkSpec, out: Path) -> bytes:
+    """The path figure: the explored map and trajectory of each policy on the chosen episodes (run 0)."""
+    cached = out / "figures" / "paths.png"
+    if cached.is_file():
+        return cached.read_bytes()
+    p, trained_on = spec.paths, spec.table2.trained_on
+    rows = []
+    for index in p.episodes:
+        row = []
+        for c in (contenders(spec, name, trained_on)[0] for name in p.policies):
+            explorer, record = replay(eval_config(spec, c, p.scenes), 0, index)
+            row.append((f"{c.label}, {p.scenes} #{index}", explorer.scene, explorer.sim.seen.copy(),
+                        record.true_path[:, :2], record.final_area_m2))
+        rows.append(row)
+    return figures.path_grid(rows)
+
+
+def _layouts(spec: BenchmarkSpec) -> bytes:
+    """Sample layouts of every domain: the first distinct scenes of each split."""
+    domains = {}
+    for split in spec.paths.layouts:
+        names = list(dict.fromkeys(e.scene for e in episodes(split)))[: spec.paths.layouts_per_domain]
+        domains[split] = [load_scene(name) for name in names]
+    return figures.layouts(domains)
+
+
+def _machine() -> str:
+    return (f"{platform.platform()}, {os.cpu_count()} CPU cores ({platform.processor() or platform.machine()}), "
+            f"Python {platform.python_version()}, torch {torch.__version__}, "
+            f"{'CUDA ' + torch.version.cuda if torch.cuda.is_available() else 'no GPU'}")
+
+
+def _sections(spec: BenchmarkSpec, path: Path, out: Path, results: tables.Results, analysis: dict,
+              overrides: list[str]) -> list[Section]:
+    t2, ab, ap = spec.table2, spec.ablation, spec.appendix
+    first = {p: contenders(spec, p, t2.trained_on)[0] for p in {*t2.policies, *ab.policies}}
+    command = " ".join(["symnav reproduce", str(path), "--out", str(out), *(f"--set {o}" for o in overrides)])
+
+    budgets = []
+    for run, scenes in training_runs(spec, with_scenes=True):
+        meta = json.loads((run.folder(spec) / "policy" / "config.json").read_text())["extra"]
+        budgets.append([run.label, scenes, f"{trained_steps(spec, run):,}",
+                        f"{meta.get('wall_s', float('nan')) / 3600:.2f}", str(meta["run"]["envs"])])
+    setup = Section("Set-up", text=f"Command, run on {_machine()}.\n\nEvery area is the mean over a split's "
+                    f"episodes of the area seen at T={spec.steps} (m2), as mean ± standard deviation (ddof 1) over "
+                    f"{spec.seeds} runs (evaluation seeds); noise {'on' if spec.agent.sim.noise else 'off'}, "
+                    f"pose from {spec.agent.mapper.pose_mode}.",
+                    code=command + "\n\n" + path.read_text(),
+                    tables=[Table("Training runs", ["run", "trained on", "steps", "wall time (h)", "environments"],
+                                  budgets)])
+
+    rows = [(p, [first[p]]) for p in t2.policies]
+    rows += [(f"{p} (training seeds {', '.join(str(c.seed) for c in group)})", group)
+             for p in t2.policies if len(group := contenders(spec, p, t2.trained_on, all_seeds=True)) > 1]
+    table2 = tables.area_table(
+        f"Area seen at T={spec.steps} (m2), trained on {t2.trained_on} (the paper's Table 2)", rows, list(t2.tests),
+        results, paper=tables.paper_table2_column([name for name, _ in rows]),
+        note="paper: trained on Gibson, tested on Gibson / MP3D. A row over training seeds gives the mean ± std of "
+             "the seeds' means.")
+
+    chains = []
+    ablation = [p for p in ("s-ans", "e-ans", "g-ans", "ans") if p in first]
+    ood = [p for p in ("s-ans", "ans", "fbe") if p in first]
+    for test in t2.tests:
+        if len(ablation) > 1:
+            chains.append(tables.ordering(results, [(p, first[p]) for p in ablation], test))
+        if len(ood) > 1 and not test.startswith(t2.trained_on):
+            chains.append(tables.ordering(results, [(p, first[p]) for p in ood], test))
+    orderings = Section("The paper's orderings", text="\n\n".join(chains))
+
+    curve_images = []
+    for test in t2.tests:
+        series, steps = _curves(spec, results, [(p, first[p]) for p in ab.policies], test)
+        name = f"ablation-{test.replace('/', '-').replace(':', '_')}.png"
+        curve_images.append(_save_png(out, name, figures.coverage_curves(series, steps, f"Area seen on {test}"),
+                                      f"Area against step on {test}", "mean over runs, band: one standard deviation"))
+    ablation_section = Section("Ablation: area against time", images=curve_images, tables=[tables.area_table(
+        "Area at T (m2)", [(p, [first[p]]) for p in ab.policies], list(t2.tests), results)])
+
+    appendix_rows = [(f"{p} trained on {domain}", contenders(spec, p, domain)[:1])
+                     for domain in (ap.trained_on, t2.trained_on) for p in ap.policies]
+    appendix = Section(f"Appendix: trained on {ap.trained_on}", tables=[tables.area_table(
+        f"Area seen at T={spec.steps} (m2)", appendix_rows, list(ap.tests), results,
+        paper={f"{p} trained on {ap.trained_on}": str(v) for p, v in tables.PAPER_MP3D_TRAINED.items()},
+        note="paper: trained on MP3D, tested on MP3D.")])
+
+    heatmaps = [Image(f"{label} on {test}", (out / "analysis" / test.replace(":", "_") /
+                                             f"critic-{label.split('@')[0]}.png").read_bytes())
+                for test in t2.tests for label in analysis["critic"][test]]
+    critic = Section("Critic invariance (the paper's appendix)", tables=tables.critic_tables(
+        analysis["critic"], list(t2.tests)), images=heatmaps)
+    symmetry = Section("Symmetries measured (the paper's Table 1)", tables=[
+        tables.symmetry_table(analysis["symmetry"][test], test, spec.analysis.angle_deg) for test in t2.tests])
+
+    pictures = Section("Paths and layouts", images=[
+        _save_png(out, "paths.png", _paths(spec, out), f"Paths on {spec.paths.scenes}",
+                  "explored map (blue), obstacles, true trajectory (red), start (green), area in the corner"),
+        _save_png(out, "layouts.png", _layouts(spec), "Sample layouts of each domain",
+                  "navigable cells white, obstacles dark grey")])
+    departures = Section("Where symnav departs from the paper", text=DEPARTURES)
+    return [setup, Section("Table 2", tables=[table2]), orderings, ablation_section, appendix, critic, symmetry,
+            pictures, departures]
+

@@ -1,0 +1,169 @@
+"""The benchmark file of ``symnav reproduce`` (``benchmarks/paper.yaml``): what to train, evaluate and analyse.
+
+Every section is a typed dataclass filled by :func:`symnav.config.load_config`, so a misspelt key or a value of the
+wrong type is one clear error before anything runs. Trained policies are named ``POLICY@DOMAIN#SEED`` in tables
+(``s-ans@procedural-small#0``); a training run lives in ``<train_dir>/<domain>/<policy>-seed<seed>``, the folder
+``scripts/train_all.sh`` and ``symnav train`` write, so runs trained beforehand are reused.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from symnav.config import load_config
+from symnav.env import AgentConfig, EnvConfig
+from symnav.errors import SymnavError
+from symnav.policy import LEARNED, POLICIES
+from symnav.rl.ppo import PPOConfig
+from symnav.world.specs import SPLITS
+
+
+@dataclass(frozen=True)
+class TrainingRun:
+    """One learned policy trained on ``domain`` with every seed of ``seeds``, on the split ``scenes`` (empty: the
+    domain's train split, ``<domain>/train``)."""
+
+    policy: str
+    domain: str = "procedural-small"
+    seeds: tuple[int, ...] = (0,)
+    scenes: str = ""
+
+    @property
+    def train_scenes(self) -> str:
+        return self.scenes or f"{self.domain}/train"
+
+
+@dataclass(frozen=True)
+class TrainingSpec:
+    """The training budget and settings shared by every run (the same budget for all) and where runs live."""
+
+    steps: int = 500_000
+    envs: int = 4
+    train_dir: str = "runs/train"
+    runs: tuple[TrainingRun, ...] = ()
+    ppo: PPOConfig = field(default_factory=PPOConfig)
+    env: EnvConfig = field(default_factory=EnvConfig)  # its ``scenes`` is each run's train split
+
+
+@dataclass(frozen=True)
+class Table2Spec:
+    """The paper's Table 2: policies (learned ones from ``trained_on``, seed 0) on in- and out-of-domain tests;
+    the learned ones trained with several seeds also get a row over training seeds."""
+
+    policies: tuple[str, ...] = ("fbe", "fbe-rl", "ans", "s-ans", "s-ans-fc", "frontier", "random")
+    trained_on: str = "procedural-small"
+    tests: tuple[str, ...] = ("procedural-small/test", "mp3d/test", "s3dis/all")
+
+
+@dataclass(frozen=True)
+class AblationSpec:
+    """The paper's ablation figure: area against step for these policies on every Table 2 test set."""
+
+    policies: tuple[str, ...] = ("ans", "s-ans", "e-ans", "g-ans")
+
+
+@dataclass(frozen=True)
+class AppendixSpec:
+    """The paper's appendix: the same networks trained on another domain, tested beside the Table 2 ones."""
+
+    policies: tuple[str, ...] = ("ans", "s-ans")
+    trained_on: str = "mp3d"
+    tests: tuple[str, ...] = ("mp3d/test", "procedural-small/test")
+
+
+@dataclass(frozen=True)
+class AnalysisSpec:
+    """Table 3 (critic rotation spread, feature similarity) and Table 1 measured, over evaluation states.
+
+    States are recorded from the evaluation episodes of ``states_from`` (re-run exactly: an evaluation is
+    deterministic per seed and episode) on the first ``episodes`` episodes of every Table 2 test set, run 0,
+    ``states`` of them evenly spaced; every network is analysed on the same states."""
+
+    critic_policies: tuple[str, ...] = ("ans", "s-ans")
+    symmetry_policies: tuple[str, ...] = ("ans", "s-ans", "e-ans", "g-ans", "fbe-rl", "s-ans-fc")
+    rotations: int = 24
+    angle_deg: float = 30.0
+    states_from: str = "fbe"
+    episodes: int = 8
+    states: int = 64
+
+
+@dataclass(frozen=True)
+class PathsSpec:
+    """The path figure: explored map and trajectory of each policy on the same episodes (run 0)."""
+
+    scenes: str = "mp3d/test"
+    episodes: tuple[int, ...] = (0, 1, 2, 3)
+    policies: tuple[str, ...] = ("ans", "s-ans")
+    layouts: tuple[str, ...] = ("procedural-small/train", "procedural-large/test", "mp3d/test", "s3dis/all")
+    layouts_per_domain: int = 4
+
+
+@dataclass(frozen=True)
+class BenchmarkSpec:
+    """A whole ``symnav reproduce`` benchmark; ``steps`` (T), ``seeds`` (runs) and ``agent`` hold everywhere."""
+
+    name: str = "paper"
+    steps: int = 1000
+    seeds: int = 5
+    agent: AgentConfig = field(default_factory=AgentConfig)
+    training: TrainingSpec = field(default_factory=TrainingSpec)
+    table2: Table2Spec = field(default_factory=Table2Spec)
+    ablation: AblationSpec = field(default_factory=AblationSpec)
+    appendix: AppendixSpec = field(default_factory=AppendixSpec)
+    analysis: AnalysisSpec = field(default_factory=AnalysisSpec)
+    paths: PathsSpec = field(default_factory=PathsSpec)
+
+    def __post_init__(self) -> None:
+        if self.steps < 1 or self.seeds < 1:
+            raise SymnavError(f"benchmark '{self.name}': steps {self.steps} and seeds {self.seeds} must be "
+                              f"positive (the paper: steps 1000, seeds 5).")
+        if self.analysis.rotations < 2:
+            raise SymnavError(f"benchmark '{self.name}': analysis.rotations {self.analysis.rotations} is too few; "
+                              f"use at least 2 (the paper: 24).")
+        named = (*self.table2.policies, *self.ablation.policies, *self.appendix.policies, *self.paths.policies,
+                 *self.analysis.critic_policies, *self.analysis.symmetry_policies, self.analysis.states_from,
+                 *(run.policy for run in self.training.runs))
+        for policy in named:
+            if policy not in POLICIES:
+                raise SymnavError(f"benchmark '{self.name}' names policy '{policy}', which is unknown; use one of "
+                                  f"{sorted(POLICIES)}.")
+        splits = (*self.table2.tests, *self.appendix.tests, self.paths.scenes, *self.paths.layouts,
+                  *(run.train_scenes for run in self.training.runs))
+        for split in splits:
+            if split not in SPLITS and ":" not in split:
+                raise SymnavError(f"benchmark '{self.name}' names split '{split}', which does not exist; use one "
+                                  f"of {sorted(SPLITS)} or a scene spec such as procedural:small:0.")
+
+    def check_trained(self) -> None:
+        """Every learned policy the tables and figures name has a training run (SymnavError otherwise)."""
+        t2, ap, a = self.table2, self.appendix, self.analysis
+        named = (*t2.policies, *self.ablation.policies, *self.paths.policies, *a.critic_policies,
+                 *a.symmetry_policies, a.states_from)
+        for policy, domain in [(p, t2.trained_on) for p in named] + [(p, d) for p in ap.policies
+                                                                      for d in (ap.trained_on, t2.trained_on)]:
+            if policy in LEARNED:
+                self.trained(policy, domain)
+
+    def trained(self, policy: str, domain: str) -> tuple[int, ...]:
+        """The training seeds of learned ``policy`` on ``domain``; SymnavError if the file trains none."""
+        seeds = tuple(s for run in self.training.runs if (run.policy, run.domain) == (policy, domain)
+                      for s in run.seeds)
+        if not seeds:
+            raise SymnavError(f"benchmark '{self.name}' evaluates '{policy}' trained on {domain} but its training "
+                              f"section has no such run; add '{{policy: {policy}, domain: {domain}}}' to "
+                              f"training.runs.")
+        return seeds
+
+
+def load_benchmark(path: str | Path, overrides: list[str] | None = None) -> BenchmarkSpec:
+    """The benchmark of YAML file ``path`` (plus ``key.sub=value`` overrides); SymnavError if it is not one."""
+    if not Path(path).is_file():
+        raise SymnavError(f"benchmark file '{path}' does not exist; pass a YAML file such as "
+                          f"benchmarks/paper.yaml.")
+    spec = load_config(BenchmarkSpec, path, overrides)
+    spec.check_trained()
+    return spec
+
+

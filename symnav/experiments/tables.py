@@ -1,0 +1,102 @@
+"""The report's tables, with the paper's published numbers beside ours (reference.md, "Published numbers").
+
+Every area cell is ``mean ± std`` over the evaluation runs (seeds) of the mean area at T=1000 over the split's
+episodes (ddof 1, the paper's protocol); a row over training seeds gives the mean and standard deviation of the
+training seeds' means.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from symnav.experiments.report import Table
+from symnav.experiments.runs import Contender
+
+Results = dict[tuple[Contender, str], dict]
+
+# Table 2 of the paper, trained on Gibson: (Gibson, MP3D) area at T=1000 in m2.
+PAPER_TABLE2 = {"fbe": (26.5, 69.6), "fbe-rl": (28.2, 63.0), "ans": (32.9, 76.3), "s-ans": (33.7, 84.4)}
+# The appendix: trained on MP3D, tested on MP3D.
+PAPER_MP3D_TRAINED = {"ans": 80.8, "s-ans": 86.2}
+# The appendix: critic rotation spread (K = 24) and mean off-diagonal cosine similarity, (Gibson, MP3D).
+PAPER_SPREAD = {"ans": (0.115, 0.160), "s-ans": (0.078, 0.084)}
+PAPER_COSINE = {"ans": (0.06, 0.07), "s-ans": (0.40, 0.55)}
+
+
+def mean_std(values: list[float]) -> str:
+    """``mean ± std`` (ddof 1; a single value alone)."""
+    if len(values) == 1:
+        return f"{values[0]:.1f}"
+    return f"{np.mean(values):.1f} ± {np.std(values, ddof=1):.1f}"
+
+
+def cell(results: Results, contender: Contender, test: str) -> str:
+    """One evaluation as ``mean ± std`` over its runs."""
+    summary = results[(contender, test)]["summary"]
+    return f"{summary['mean']:.1f} ± {summary['std']:.1f}"
+
+
+def area_table(title: str, rows: list[tuple[str, list[Contender]]], tests: list[str], results: Results,
+               paper: dict[str, str] | None = None, note: str = "") -> Table:
+    """Rows ``(name, contenders)``: one contender gives its mean ± std over runs, several (training seeds) the
+    mean ± std over their means; ``paper`` adds a column of published numbers by row name (an en dash where it
+    has none)."""
+    columns = ["policy", *tests] + (["paper"] if paper is not None else [])
+    body = []
+    for name, group in rows:
+        if len(group) == 1:
+            cells = [cell(results, group[0], test) for test in tests]
+        else:
+            cells = [mean_std([results[(c, test)]["summary"]["mean"] for c in group]) for test in tests]
+        body.append([name, *cells] + ([paper.get(name)] if paper is not None else []))
+    return Table(title, columns, body, note=note)
+
+
+def paper_table2_column(names: list[str]) -> dict[str, str]:
+    """The paper's Table 2 (Gibson / MP3D) for rows named after a policy (``ans``, ``ans (training seeds ...)``)."""
+    published = {policy: f"{g} / {m}" for policy, (g, m) in PAPER_TABLE2.items()}
+    return {name: published[name.split(" ")[0]] for name in names if name.split(" ")[0] in published}
+
+
+def critic_tables(analysis: dict[str, dict[str, dict]], tests: list[str]) -> list[Table]:
+    """Table 3: ``analysis[test][label]`` of :func:`symnav.eval.invariance.critic_rotation_analysis`, the rotation
+    spread and the feature similarity each beside the paper's (Gibson / MP3D)."""
+    labels = list(next(iter(analysis.values())))
+    out = []
+    for key, paper, title, fmt, note in (
+        ("rotation_std", PAPER_SPREAD, "Critic rotation spread (the paper's Table 3)", "{:.4f}",
+         "Mean over states of the population standard deviation of the value over K rotations of the state."),
+        ("cosine_similarity_mean_off_diagonal", PAPER_COSINE, "Critic feature similarity over rotations", "{:.3f}",
+         "The mean off the diagonal of the K x K cosine-similarity matrix of the critic's features."),
+    ):
+        body = []
+        for label in labels:
+            published = paper.get(label.split("@")[0])
+            body.append([label, *(fmt.format(analysis[t][label][key]) for t in tests),
+                         None if published is None else "{} / {}".format(*published)])
+        out.append(Table(title, ["critic", *tests, "paper (Gibson / MP3D)"], body,
+                         note=note + " States from the evaluation episodes of each test set."))
+    return out
+
+
+def symmetry_table(table: dict[str, dict[str, dict[str, float]]], test: str, degrees: float) -> Table:
+    """Table 1 measured: ``table[label][transform]`` of :func:`symnav.experiments.symmetry.symmetry_table`."""
+    transforms = list(next(iter(table.values())))
+    names = {"rot90": "90 degrees", "rotate": f"{degrees:g} degrees", "shift": "shift by a goal cell"}
+    columns = ["network"] + [f"actor, {names[t]}" for t in transforms] + [f"critic, {names[t]}" for t in transforms]
+    body = [[label, *(f"{row[t]['actor_change']:.3g}" for t in transforms),
+             *(f"{row[t]['critic_change']:.3g}" for t in transforms)] for label, row in table.items()]
+    return Table(f"Symmetries measured (the paper's Table 1 as numbers), states of {test}", columns, body,
+                 note="Actor: total-variation distance between the goal distribution of the transformed state and "
+                      "the transformed goal distribution (0: equivariant). Critic: mean |V(g s) - V(s)| over mean "
+                      "|V(s)| (0: invariant). Cells moved in from outside the window carry no probability, so "
+                      "the resampled rotation and the shift are never exactly 0; compare networks.")
+
+
+def ordering(results: Results, chain: list[tuple[str, Contender]], test: str) -> str:
+    """Whether the means on ``test`` fall in the order of ``chain`` (highest first), as one sentence."""
+    means = [(name, results[(c, test)]["summary"]["mean"]) for name, c in chain]
+    text = " > ".join(name for name, _ in chain)
+    measured = ", ".join(f"{name} {m:.1f}" for name, m in means)
+    holds = all(a[1] > b[1] for a, b in zip(means, means[1:], strict=False))
+    return f"{text} on {test}: {'holds' if holds else 'does not hold'} ({measured} m2)."

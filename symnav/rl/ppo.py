@@ -31,10 +31,13 @@ class PPOConfig:
     """PPO settings (reference.md, "RL" row), adapted to training on a CPU.
 
     From OccAnt's ANS: ``lr`` 2.5e-4, ``gae_lambda`` 0.95 and ``rollout`` 20 decisions. From Neural-SLAM:
-    ``clip`` 0.2, ``epochs`` 4, ``entropy_coef`` 1e-3, ``value_coef`` 0.5, ``max_grad_norm`` 0.5, ``gamma``
-    0.99. Those systems run 36-72 environments; a CPU runs a handful, so a rollout of 20 decisions in 4
-    environments is 80 samples and ``minibatches`` 2 gives minibatches of 40 (the size of reference.md's CPU
-    estimate) instead of habitat's 2-4 minibatches of several hundred. The value loss is
+    ``clip`` 0.2, ``epochs`` 4, ``value_coef`` 0.5, ``max_grad_norm`` 0.5, ``gamma`` 0.99. Those systems run
+    36-72 environments; a CPU runs a handful, so a rollout of 20 decisions in 4 environments is 80 samples and
+    ``minibatches`` 2 gives minibatches of 40 (the size of reference.md's CPU estimate) instead of habitat's 2-4
+    minibatches of several hundred. ``entropy_coef`` is 0.01, PPO's setting for discrete actions (Schulman et al.
+    2017, Atari), not Neural-SLAM's 1e-3: with batches this small, ANS trained with 1e-3 collapsed within 250k
+    steps onto four fixed goal cells whatever the state (entropy 5.5 -> 1.5, area unchanged; docs/training.md).
+    The value loss is
     ``0.5 (return - value)^2`` (unclipped), ``adam_eps`` 1e-5 as habitat-baselines, the learning rate constant.
     """
 
@@ -42,7 +45,7 @@ class PPOConfig:
     clip: float = 0.2
     epochs: int = 4
     minibatches: int = 2
-    entropy_coef: float = 1e-3
+    entropy_coef: float = 0.01
     value_coef: float = 0.5
     max_grad_norm: float = 0.5
     gamma: float = 0.99

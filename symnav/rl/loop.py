@@ -1,7 +1,7 @@
 """The PPO training loop: episode rounds of rollouts and updates, checkpoints, logs (design doc, "Training").
 
 Every episode has the same ``episode_steps / decision_period`` decisions (40), so all environments of all ranks
-end together and the run proceeds in *episode rounds*: reset every environment, then ``40 / rollout`` (2)
+end together and the run proceeds in *episode rounds*: reset every environment, then ``40 / rollout`` (1)
 rollouts each followed by one PPO update, then a checkpoint. At the start of round ``e`` the environments, the
 torch generator (action sampling) and the numpy generator (minibatch plans) of rank ``r`` are re-seeded from
 ``SeedSequence([seed, r, e])``. A run killed at any moment therefore resumes from its last checkpoint and
@@ -135,7 +135,7 @@ def _validate(run: TrainRun, steps: int) -> None:
     if run.decisions_per_episode % run.ppo.rollout:
         raise SymnavError(
             f"an episode of {run.decisions_per_episode} decisions does not split into rollouts of "
-            f"ppo.rollout={run.ppo.rollout}; pass a rollout that divides it (20 for 1000-step episodes)."
+            f"ppo.rollout={run.ppo.rollout}; pass a rollout that divides it (40 or 20 for 1000-step episodes)."
         )
     if (run.ppo.rollout * run.envs) % run.ppo.minibatches:
         raise SymnavError(

@@ -28,20 +28,19 @@ STAT_NAMES = ("policy_loss", "value_loss", "entropy", "approx_kl", "clip_fractio
 
 @dataclass(frozen=True)
 class PPOConfig:
-    """PPO settings (reference.md, "RL" row), adapted to training on a CPU.
+    """PPO settings (reference.md, "RL" row), adapted to training on a CPU (docs/training.md, "Settings").
 
-    From OccAnt's ANS: ``lr`` 2.5e-4, ``gae_lambda`` 0.95 and ``rollout`` 20 decisions. From Neural-SLAM:
-    ``clip`` 0.2, ``epochs`` 4, ``value_coef`` 0.5, ``max_grad_norm`` 0.5, ``gamma`` 0.99. Those systems run
-    36-72 environments; a CPU runs a handful, so a rollout of 20 decisions in 4 environments is 80 samples and
-    ``minibatches`` 2 gives minibatches of 40 (the size of reference.md's CPU estimate) instead of habitat's 2-4
-    minibatches of several hundred. ``entropy_coef`` is 0.01, PPO's setting for discrete actions (Schulman et al.
-    2017, Atari), not Neural-SLAM's 1e-3: with batches this small, ANS trained with 1e-3 collapsed within 250k
-    steps onto four fixed goal cells whatever the state (entropy 5.5 -> 1.5, area unchanged; docs/training.md).
-    The value loss is
+    From Neural-SLAM: ``clip`` 0.2, ``epochs`` 4, ``value_coef`` 0.5, ``max_grad_norm`` 0.5, ``gamma`` 0.99 and
+    ``rollout`` 40 decisions (a whole 1000-step episode, so no rollout ends mid-episode); from OccAnt's ANS
+    ``gae_lambda`` 0.95. Those systems update on 720 (OccAnt, lr 2.5e-4) to 2,880 samples (Neural-SLAM, lr
+    2.5e-5); 4 CPU environments give 160, in ``minibatches`` 2 of 80, so ``lr`` is 1e-4, between the two, and
+    ``entropy_coef`` 0.01, PPO's setting for discrete actions (Schulman et al. 2017), not their 1e-3: with
+    minibatches of 40, lr 2.5e-4 and entropy 1e-3 (or 0.01), ANS drifted onto four fixed goal cells whatever the
+    state (entropy 5.5 -> 1.5 within 250k steps) while its area did not change. The value loss is
     ``0.5 (return - value)^2`` (unclipped), ``adam_eps`` 1e-5 as habitat-baselines, the learning rate constant.
     """
 
-    lr: float = 2.5e-4
+    lr: float = 1e-4
     clip: float = 0.2
     epochs: int = 4
     minibatches: int = 2
@@ -50,7 +49,7 @@ class PPOConfig:
     max_grad_norm: float = 0.5
     gamma: float = 0.99
     gae_lambda: float = 0.95
-    rollout: int = 20
+    rollout: int = 40
     adam_eps: float = 1e-5
 
     def __post_init__(self) -> None:

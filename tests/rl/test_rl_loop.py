@@ -104,7 +104,7 @@ def test_a_folder_of_another_run_is_refused(tmp_path):
     train(tmp_path / "out", standin_run(), ROUND)
     with pytest.raises(SymnavError, match=r"holds a different run \(envs: 2 there, 4 here\)"):
         train(tmp_path / "out", standin_run(envs=4), ROUND)
-    with pytest.raises(SymnavError, match=r"ppo.lr: 0.00025 there, 0.001 here"):
+    with pytest.raises(SymnavError, match=r"ppo.lr: 0.0001 there, 0.001 here"):
         run = standin_run()
         train(tmp_path / "out", replace(run, ppo=replace(run.ppo, lr=1e-3)), ROUND)
 

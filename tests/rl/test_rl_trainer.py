@@ -12,7 +12,8 @@ from symnav.rl.trainer import train
 
 def test_train_fbe_rl_on_a_procedural_scene_writes_a_loadable_policy(tmp_path):
     result = train("fbe-rl", "procedural:small:0", 1000, envs=1, seed=0, out=tmp_path, progress=False)
-    assert (result.state.episode, result.state.updates, result.state.steps) == (1, 2, 1000)
+    # one episode round, one update (rollout 40)
+    assert (result.state.episode, result.state.updates, result.state.steps) == (1, 1, 1000)
     (row,) = list(csv.DictReader((tmp_path / "curve.csv").open()))
     assert int(row["steps"]) == 1000 and 5.0 < float(row["mean_episode_area_m2"]) < 300.0
     model, _, extra = load_policy(tmp_path / "policy", expected_name="fbe-rl")

@@ -10,6 +10,7 @@ from the previous estimated cell to the new one.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -85,11 +86,9 @@ class Mapper:
         scan = self._projector.project(depth)
         self._estimator.step(scan, odometry, true_delta)
         self._register(scan)
-        previous = self.agent_cell
-        self.agent_cell = self._cell_of(self._estimator.pose)
-        self._clear_location(previous)
-        self._mark_location(self.agent_cell)
-        _draw_line(self.maps[VISITED], previous[0], previous[1], self.agent_cell[0], self.agent_cell[1])
+        (i0, j0), (i1, j1) = self.agent_cell, self._cell_of(self._estimator.pose)
+        self.agent_cell = (i1, j1)
+        _move_marks(self.maps[LOCATION], self.maps[VISITED], i0, j0, i1, j1)
 
     def _register(self, scan: Scan) -> None:
         new_obstacles = register(scan, self._estimator.pose, self.cfg.res, self.maps[OBSTACLE], self.maps[EXPLORED])
@@ -98,19 +97,24 @@ class Mapper:
     def _cell_of(self, pose: np.ndarray) -> tuple[int, int]:
         """The map cell of a pose, clamped to the map so that the marks stay on it."""
         last = self.cfg.map_size - 1
-        i = int(np.floor(pose[1] / self.cfg.res))
-        j = int(np.floor(pose[0] / self.cfg.res))
+        x, y, _ = pose.tolist()
+        i = math.floor(y / self.cfg.res)
+        j = math.floor(x / self.cfg.res)
         return min(max(i, 0), last), min(max(j, 0), last)
 
-    def _location_block(self, cell: tuple[int, int]) -> tuple[slice, slice]:
-        i, j = cell
-        return slice(max(i - 1, 0), i + 2), slice(max(j - 1, 0), j + 2)
-
     def _mark_location(self, cell: tuple[int, int]) -> None:
-        self.maps[LOCATION][self._location_block(cell)] = 1.0
+        i, j = cell
+        self.maps[LOCATION][max(i - 1, 0) : i + 2, max(j - 1, 0) : j + 2] = 1.0
 
-    def _clear_location(self, cell: tuple[int, int]) -> None:
-        self.maps[LOCATION][self._location_block(cell)] = 0.0
+
+@njit(cache=True, nogil=True)
+def _move_marks(location, visited, i0, j0, i1, j1):
+    """One step's marks in one call: the 3 x 3 location block moves from cell (i0, j0) to (i1, j1) and the visited
+    channel gains the line between them."""
+    rows, cols = location.shape
+    location[max(i0 - 1, 0) : min(i0 + 2, rows), max(j0 - 1, 0) : min(j0 + 2, cols)] = 0.0
+    location[max(i1 - 1, 0) : min(i1 + 2, rows), max(j1 - 1, 0) : min(j1 + 2, cols)] = 1.0
+    _draw_line(visited, i0, j0, i1, j1)
 
 
 @njit(cache=True, nogil=True)

@@ -22,7 +22,7 @@ from symnav.sim.motion import wrap_angle
 
 def heading_error(pose: np.ndarray, point: tuple[float, float]) -> float:
     """The angle (radians, in [-pi, pi), positive = to the left) from the heading of ``pose`` to ``point``."""
-    x, y, theta = (float(v) for v in pose)
+    x, y, theta = pose.tolist()
     return wrap_angle(math.atan2(point[1] - y, point[0] - x) - theta)
 
 
@@ -33,7 +33,7 @@ def steer(
     turn increases theta."""
     error = heading_error(pose, point)
     side = Action.TURN_LEFT if error > 0 else Action.TURN_RIGHT
-    overshot = {side, last} == {Action.TURN_LEFT, Action.TURN_RIGHT} and abs(error) < turn
+    overshot = last not in (side, Action.FORWARD, None) and abs(error) < turn  # right after a turn the other way
     if abs(error) <= (keep if last == Action.FORWARD else align) or overshot:
         return Action.FORWARD
     return side

@@ -145,14 +145,15 @@ class DepthCamera:
         self.cfg = cfg
         self.offsets = cfg.column_offsets()
         self.slopes = cfg.row_slopes()
+        w = cfg.width
+        self._hits = ColumnHits(np.empty(w), np.empty(w), np.empty(w), np.empty(w, np.int64), np.empty(w, np.int64))
 
     def cast(self, obstacle: np.ndarray, res: float, pose: np.ndarray) -> ColumnHits:
-        """One grid traversal per image column from the camera at ``pose`` (x, y, theta)."""
-        w = self.cfg.width
-        hits = ColumnHits(np.empty(w), np.empty(w), np.empty(w), np.empty(w, np.int64), np.empty(w, np.int64))
+        """One grid traversal per image column from the camera at ``pose`` (x, y, theta). The hits are the
+        camera's buffers: the next :meth:`cast` overwrites them."""
         x, y, theta = float(pose[0]), float(pose[1]), float(pose[2])
-        _cast_columns(obstacle, res, x, y, theta, self.offsets, self.cfg.max_depth_m, hits)
-        return hits
+        _cast_columns(obstacle, res, x, y, theta, self.offsets, self.cfg.max_depth_m, self._hits)
+        return self._hits
 
     def shade(self, hits: ColumnHits, rng: np.random.Generator | None = None) -> np.ndarray:
         """The depth image of ``hits``; with ``depth_noise_std`` > 0 every return is scaled by 1 + std N(0, 1)

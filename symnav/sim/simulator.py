@@ -113,7 +113,7 @@ class Simulator:
             fwd += real[0] - measured[0]
             left += real[1] - measured[1]
             dtheta += real[2] - measured[2]
-        x, y, theta = (float(v) for v in self.pose)
+        x, y, theta = self.pose.tolist()
         dx = fwd * math.cos(theta) - left * math.sin(theta)
         dy = fwd * math.sin(theta) + left * math.cos(theta)
         contact = first_contact(self.scene.obstacle, self.scene.res, x, y, dx, dy, self.cfg.agent_radius_m)

@@ -1,16 +1,33 @@
-"""Print a Markdown table of every results.json under a folder: split, policy, mean +- std over the seeds."""
+"""Print a Markdown table of every results.json under a folder: split, policy, mean +- std over the seeds.
 
+With ``--against POLICY`` a last column says, per split, whether each policy's mean exceeds POLICY's by more than
+the sum of both standard deviations (the learned policies' test against random, issue 4).
+"""
+
+import argparse
 import json
-import sys
 from pathlib import Path
 
+parser = argparse.ArgumentParser()
+parser.add_argument("folder")
+parser.add_argument("--against", help="policy to compare every other one with, e.g. random")
+args = parser.parse_args()
+
 rows = []
-for path in sorted(Path(sys.argv[1]).rglob("results.json")):
+for path in sorted(Path(args.folder).rglob("results.json")):
     res = json.loads(path.read_text())
     cfg, summary = res["config"], res["summary"]
     rows.append((cfg["scenes"], cfg["policy"], summary["mean"], summary["std"], len(summary["per_seed_mean"]),
                  len(res["episodes"])))
-print("| split | policy | area at T=1000 (m2), mean +- std over seeds | seeds | episodes |")
-print("|---|---|---|---|---|")
+base = {split: (mean, std) for split, policy, mean, std, _, _ in rows if policy == args.against}
+extra = f" | beats {args.against} by > sum of stds" if args.against else ""
+print(f"| split | policy | area at T=1000 (m2), mean +- std over seeds | seeds | episodes{extra} |")
+print("|---|---|---|---|---|" + ("---|" if args.against else ""))
 for split, policy, mean, std, seeds, n in rows:
-    print(f"| {split} | {policy} | {mean:.1f} +- {std:.1f} | {seeds} | {n} |")
+    verdict = ""
+    if args.against and split in base and policy != args.against:
+        margin = mean - base[split][0] - (std + base[split][1])
+        verdict = f" | {'yes' if margin > 0 else 'no'} ({margin:+.1f})"
+    elif args.against:
+        verdict = " | "
+    print(f"| {split} | {policy} | {mean:.1f} +- {std:.1f} | {seeds} | {n}{verdict} |")

@@ -112,6 +112,10 @@ def _analyse(spec: BenchmarkSpec, out: Path) -> dict:
     on states of the evaluation episodes of ``analysis.states_from``."""
     a, t2 = spec.analysis, spec.table2
     source = contenders(spec, a.states_from, t2.trained_on)[0]
+    critics = [c for p in a.critic_policies for c in contenders(spec, p, t2.trained_on)]
+    models = {c.label: _model(spec, c) for p in {*a.critic_policies, *a.symmetry_policies}
+              for c in contenders(spec, p, t2.trained_on)}
+    symmetric = {c.label: models[c.label] for p in a.symmetry_policies for c in contenders(spec, p, t2.trained_on)}
     critic: dict[str, dict] = {}
     symmetry: dict[str, dict] = {}
     for test in t2.tests:
@@ -120,16 +124,15 @@ def _analyse(spec: BenchmarkSpec, out: Path) -> dict:
         states = cached_states(folder / "states.safetensors", eval_config(spec, source, test), list(range(count)),
                                a.states)
         critic[test] = {}
-        for c in (c for p in a.critic_policies for c in contenders(spec, p, t2.trained_on)):
-            result = _cached_json(folder / f"critic-{c.policy}.json", critic_rotation_analysis, _model(spec, c),
+        for c in critics:
+            result = _cached_json(folder / f"critic-{c.policy}.json", critic_rotation_analysis, models[c.label],
                                   states["states"], a.rotations)
             heatmap = folder / f"critic-{c.policy}.png"
             if not heatmap.is_file():
                 save_heatmap(heatmap, np.asarray(result["cosine_similarity"]), f"{c.policy} on {test}: "
                              f"{result['cosine_similarity_mean_off_diagonal']:.2f} off the diagonal")
             critic[test][c.label] = result
-        models = {c.label: _model(spec, c) for p in a.symmetry_policies for c in contenders(spec, p, t2.trained_on)}
-        symmetry[test] = _cached_json(folder / "symmetry.json", symmetry_table, models, states["states"],
+        symmetry[test] = _cached_json(folder / "symmetry.json", symmetry_table, symmetric, states["states"],
                                       states["frontiers"], degrees=a.angle_deg)
     return {"critic": critic, "symmetry": symmetry}
 
@@ -193,7 +196,7 @@ def _sections(spec: BenchmarkSpec, path: Path, out: Path, results: tables.Result
     command = " ".join(["symnav reproduce", str(path), "--out", str(out), *(f"--set {o}" for o in overrides)])
 
     budgets = []
-    for run, scenes in training_runs(spec, with_scenes=True):
+    for run, scenes in training_runs(spec):
         meta = json.loads((run.folder(spec) / "policy" / "config.json").read_text())["extra"]
         budgets.append([run.label, scenes, f"{trained_steps(spec, run):,}",
                         f"{meta.get('wall_s', float('nan')) / 3600:.2f}", str(meta["run"]["envs"])])

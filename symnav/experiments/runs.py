@@ -58,10 +58,9 @@ def evaluations(spec: BenchmarkSpec) -> list[tuple[Contender, str]]:
     return list(dict.fromkeys(pairs))
 
 
-def training_runs(spec: BenchmarkSpec, with_scenes: bool = False) -> list:
-    """Every training run of the benchmark file (with its train split when ``with_scenes``)."""
-    runs = [(Contender(run.policy, run.domain, s), run.train_scenes) for run in spec.training.runs for s in run.seeds]
-    return runs if with_scenes else [c for c, _ in runs]
+def training_runs(spec: BenchmarkSpec) -> list[tuple[Contender, str]]:
+    """Every training run of the benchmark file, with its train split."""
+    return [(Contender(run.policy, run.domain, s), run.train_scenes) for run in spec.training.runs for s in run.seeds]
 
 
 def trained_steps(spec: BenchmarkSpec, run: Contender) -> int:
@@ -77,7 +76,7 @@ def train_missing(spec: BenchmarkSpec, progress: bool = True) -> None:
     from symnav.rl.trainer import train
 
     t = spec.training
-    for run, scenes in training_runs(spec, with_scenes=True):
+    for run, scenes in training_runs(spec):
         if trained_steps(spec, run) >= t.steps:
             continue
         print(f"training {run.label} on {scenes} for {t.steps} steps into {run.folder(spec)}")

@@ -17,7 +17,7 @@ PAPER = Path(__file__).resolve().parents[2] / "benchmarks" / "paper.yaml"
 def test_the_committed_benchmark_is_the_papers_protocol():
     spec = load_benchmark(PAPER)
     assert (spec.steps, spec.seeds, spec.training.steps, spec.analysis.rotations) == (1000, 5, 500_000, 24)
-    runs = [c.label for c in training_runs(spec)]
+    runs = [c.label for c, _ in training_runs(spec)]
     assert {"ans@procedural-small#2", "s-ans@procedural-small#2", "ans@mp3d#0", "s-ans@mp3d#0"} <= set(runs)
     pairs = {(c.label, test) for c, test in evaluations(spec)}
     for test in ("procedural-small/test", "mp3d/test", "s3dis/all"):

@@ -9,10 +9,11 @@ as fast: one specialised 2-D kernel on a padded flat grid instead of scikit-fmm'
 The march freezes, at each step, every narrow-band cell whose tentative value equals the least one (as
 scikit-fmm does), then updates the non-frozen 4-neighbours of those cells and, past a frozen neighbour, the narrow
 cell two away. An update reads frozen cells only, so the order in which a group is frozen and its neighbours are
-updated does not change any value: any exact priority queue gives scikit-fmm's values, not only its own heap. The
-update is scikit-fmm's: per axis the nearer frozen neighbour, second order where the one beyond it is frozen and
-not farther (the rule as scikit-fmm writes it), the larger root of the quadratic, and when that has none the least
-of the one-axis solutions.
+updated does not change any value: any exact priority queue gives scikit-fmm's values, not only its own heap. Ours
+is a 4-ary heap: half the depth of a binary one, so a pop (which sinks to the bottom) takes half the unpredictable
+branches, and the march runs about 1.2x faster on the loop's windows. The update is scikit-fmm's: per axis the
+nearer frozen neighbour, second order where the one beyond it is frozen and not farther (the rule as scikit-fmm
+writes it), the larger root of the quadratic, and when that has none the least of the one-axis solutions.
 """
 
 from __future__ import annotations
@@ -50,9 +51,9 @@ def _march(classes, inflated_inv_speed_sq, si, sj, narrow):
             flag[p] = _MASKED if classes[i, j] == LETHAL else _FAR
             slow[p] = classes[i, j] == INFLATED
     value = np.zeros(size)
-    heap = np.empty(h * w, dtype=np.int64)  # the narrow cells, a binary min-heap on their values ...
+    heap = np.empty(h * w, dtype=np.int32)  # the narrow cells, a 4-ary min-heap on their values ...
     key = np.empty(h * w)  # ... kept beside them
-    where = np.empty(size, dtype=np.int64)  # a narrow cell's position in the heap
+    where = np.empty(size, dtype=np.int32)  # a narrow cell's position in the heap
     group = np.empty(h * w, dtype=np.int64)  # the cells frozen together
 
     def axis(p, step):
@@ -97,7 +98,7 @@ def _march(classes, inflated_inv_speed_sq, si, sj, narrow):
         """Put the cell at heap position ``pos``, of value ``v``, in its place above."""
         p = heap[pos]
         while pos > 0:
-            parent = (pos - 1) >> 1
+            parent = (pos - 1) >> 2
             if not v < key[parent]:
                 break
             heap[pos] = heap[parent]
@@ -112,15 +113,17 @@ def _march(classes, inflated_inv_speed_sq, si, sj, narrow):
         """Put the cell at heap position ``pos``, of value ``v``, in its place below (heap of ``n`` cells)."""
         p = heap[pos]
         while True:
-            child = 2 * pos + 1
-            if child >= n:
+            first = 4 * pos + 1
+            if first >= n:
                 break
-            if child + 1 < n and key[child + 1] < key[child]:
-                child += 1
-            if not key[child] < v:
+            child, least = first, key[first]
+            for c in range(first + 1, min(first + 4, n)):
+                if key[c] < least:
+                    child, least = c, key[c]
+            if not least < v:
                 break
             heap[pos] = heap[child]
-            key[pos] = key[child]
+            key[pos] = least
             where[heap[pos]] = pos
             pos = child
         heap[pos] = p

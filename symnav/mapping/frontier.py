@@ -4,7 +4,9 @@ exploration"; Yamauchi 1997, the paper's FBE baseline, Sec. 4.2).
 A frontier cell is an explored, obstacle-free cell with an unexplored 4-neighbour; cells beyond the grid's border
 count as explored, so the border itself is no frontier. Frontier cells are grouped into 8-connected curves.
 Both functions work on the bounding box of what can matter (explored cells, frontier cells), so their cost grows
-with the explored area rather than with the map.
+with the explored area rather than with the map; the box, the rim and the curves' labels are numba loops (one pass
+each, no temporary grids), which the FBE policy's decisions over the whole 961 x 961 map spend most of their time
+in otherwise.
 """
 
 from __future__ import annotations
@@ -12,12 +14,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 from scipy import ndimage
 
 from symnav.errors import SymnavError
 
 _FOUR = ndimage.generate_binary_structure(2, 1)
-_EIGHT = ndimage.generate_binary_structure(2, 2)
 
 
 def frontier_mask(obstacle: np.ndarray, explored: np.ndarray, min_unknown_cells: int = 1) -> np.ndarray:
@@ -33,27 +35,34 @@ def frontier_mask(obstacle: np.ndarray, explored: np.ndarray, min_unknown_cells:
             "pass two channels of one map."
         )
     mask = np.zeros(explored.shape, dtype=bool)
-    box = _bounding_box(explored > 0.5, pad=1)
+    box = _bounding_box(explored, pad=1)
     if box is None:
         return mask
-    unknown = ~(explored[box] > 0.5)
+    rows, cols = box
+    padded = np.zeros((rows.stop - rows.start + 2, cols.stop - cols.start + 2), dtype=bool)  # beyond: known
+    unknown = padded[1:-1, 1:-1]
+    np.logical_not(np.greater(explored[box], 0.5, out=unknown), out=unknown)
     if min_unknown_cells > 1:
         labels, count = ndimage.label(unknown, _FOUR)
         small = np.bincount(labels.ravel(), minlength=count + 1) < min_unknown_cells
         small[0] = False
         unknown &= ~small[labels]
-    mask[box] = _next_to_unknown(unknown) & ~unknown & ~(obstacle[box] > 0.5)
+    mask[box] = _rim(padded, obstacle, rows.start, cols.start)
     return mask
 
 
-def _next_to_unknown(unknown: np.ndarray) -> np.ndarray:
-    """The cells with an unknown 4-neighbour (cells beyond the grid count as known): the 4-connected dilation
-    of ``unknown`` less its centre, done as four shifted ORs, several times faster than ``binary_dilation``."""
-    out = np.zeros_like(unknown)
-    out[1:] |= unknown[:-1]
-    out[:-1] |= unknown[1:]
-    out[:, 1:] |= unknown[:, :-1]
-    out[:, :-1] |= unknown[:, 1:]
+@njit(cache=True, nogil=True)
+def _rim(padded, obstacle, i0, j0):
+    """The known cells of ``padded[1:-1, 1:-1]`` (True = unknown, the rim of ``padded`` counts as known) that are
+    no obstacle (``obstacle`` > 0.5) and have an unknown 4-neighbour; ``padded[1, 1]`` is cell (i0, j0) of the
+    whole grid ``obstacle``, which is taken whole (not as a view of the box) so that the compiler vectorises the
+    branch-free loop."""
+    h, w = padded.shape[0] - 2, padded.shape[1] - 2
+    out = np.empty((h, w), dtype=np.bool_)
+    for i in range(h):
+        for j in range(w):
+            near = padded[i, j + 1] | padded[i + 2, j + 1] | padded[i + 1, j] | padded[i + 1, j + 2]
+            out[i, j] = near & (not padded[i + 1, j + 1]) & (not obstacle[i0 + i, j0 + j] > 0.5)
     return out
 
 
@@ -97,18 +106,91 @@ def frontier_components(mask: np.ndarray) -> FrontierComponents:
     if box is None:
         empty = np.zeros((0, 0), dtype=np.int32)
         return FrontierComponents(local=empty, sizes=np.zeros(0, dtype=np.int64), shape=mask.shape)
-    local, count = ndimage.label(mask[box], _EIGHT)
-    sizes = np.bincount(local.ravel(), minlength=count + 1)[1:]
+    local, sizes = _curves(mask[box])
     return FrontierComponents(local=local, sizes=sizes, shape=mask.shape, box=box)
 
 
-def _bounding_box(mask: np.ndarray, pad: int) -> tuple[slice, slice] | None:
-    """The smallest box holding every True cell of ``mask``, grown by ``pad`` cells within the grid."""
-    rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
-    if len(rows) == 0:
-        return None
+@njit(cache=True, nogil=True)
+def _curves(mask):
+    """``ndimage.label(mask, 8-connected)`` and the sizes of the labels: the labels number the components in the
+    raster order of their first cells, as scipy's do. One raster pass with union-find over the labels of the
+    already scanned 8-neighbours, then one that resolves each provisional label to its component's number."""
     h, w = mask.shape
-    return (
-        slice(max(rows[0] - pad, 0), min(rows[-1] + pad + 1, h)),
-        slice(max(cols[0] - pad, 0), min(cols[-1] + pad + 1, w)),
-    )
+    local = np.zeros((h, w), dtype=np.int32)
+    parent = np.empty(h * w + 1, dtype=np.int32)  # provisional label -> a smaller one of its component
+    count = 0
+    for i in range(h):
+        for j in range(w):
+            if not mask[i, j]:
+                continue
+            label = 0
+            for a, b in ((i - 1, j - 1), (i - 1, j), (i - 1, j + 1), (i, j - 1)):
+                if a < 0 or b < 0 or b >= w or local[a, b] == 0:
+                    continue
+                other = _root(parent, local[a, b])
+                if label == 0:
+                    label = other
+                elif other != label:  # two components meet: the later one joins the earlier
+                    label, other = min(label, other), max(label, other)
+                    parent[other] = label
+            if label == 0:
+                count += 1
+                parent[count] = label = count
+            local[i, j] = label
+    number = np.zeros(count + 1, dtype=np.int32)
+    sizes = np.zeros(count, dtype=np.int64)
+    components = 0
+    for i in range(h):
+        for j in range(w):
+            if local[i, j] == 0:
+                continue
+            root = _root(parent, local[i, j])
+            if number[root] == 0:
+                components += 1
+                number[root] = components
+            local[i, j] = number[root]
+            sizes[number[root] - 1] += 1
+    return local, sizes[:components]
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _root(parent, label):
+    """The root of provisional ``label``, halving the path to it on the way."""
+    while parent[label] != label:
+        parent[label] = parent[parent[label]]
+        label = parent[label]
+    return label
+
+
+def _bounding_box(grid: np.ndarray, pad: int) -> tuple[slice, slice] | None:
+    """The smallest box holding every cell of ``grid`` above 0.5 (every True cell of a mask), grown by ``pad``
+    cells within the grid."""
+    r0, r1, c0, c1 = _box(grid)
+    if r0 < 0:
+        return None
+    h, w = grid.shape
+    return slice(max(r0 - pad, 0), min(r1 + pad, h)), slice(max(c0 - pad, 0), min(c1 + pad, w))
+
+
+@njit(cache=True, nogil=True)
+def _box(grid):
+    """The rows [r0, r1) and columns [c0, c1) of the cells above 0.5; r0 = -1 if there is none. Two reductions
+    over each row, both of which the compiler vectorises: whether it has such a cell, and if so which columns."""
+    h, w = grid.shape
+    r0, r1 = -1, -1
+    columns = np.zeros(w, dtype=np.bool_)
+    for i in range(h):
+        hit = False
+        for j in range(w):
+            hit |= grid[i, j] > 0.5
+        if not hit:
+            continue
+        if r0 < 0:
+            r0 = i
+        r1 = i + 1
+        for j in range(w):
+            columns[j] |= grid[i, j] > 0.5
+    if r0 < 0:
+        return -1, -1, 0, 0
+    found = np.flatnonzero(columns)
+    return r0, r1, found[0], found[-1] + 1

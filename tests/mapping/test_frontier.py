@@ -74,3 +74,34 @@ def test_components_are_8_connected_curves_with_sizes():
     assert labels.shape == mask.shape and np.array_equal(labels > 0, mask)
     assert set(labels[9, 2:11].tolist()) == {int(longest[0])} and labels[11, 0] not in labels[1, 1:6]
     assert frontier_components(np.zeros((3, 3), bool)).count == 0
+
+
+def _reference_mask(obstacle, explored):
+    """The definition on the whole grid with NumPy: explored, free, an unexplored 4-neighbour inside the grid."""
+    unknown = ~(np.asarray(explored) > 0.5)
+    near = np.zeros_like(unknown)
+    near[1:] |= unknown[:-1]
+    near[:-1] |= unknown[1:]
+    near[:, 1:] |= unknown[:, :-1]
+    near[:, :-1] |= unknown[:, 1:]
+    return near & ~unknown & ~(np.asarray(obstacle) > 0.5)
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_the_numba_mask_and_curves_match_numpy_and_scipy_on_random_maps(seed):
+    from scipy import ndimage
+
+    rng = np.random.default_rng(seed)
+    shape = tuple(int(v) for v in rng.integers(1, 70, size=2))
+    explored = np.zeros((shape[0] + 4, shape[1] + 6), np.float32)
+    i, j, h, w = rng.integers(0, 20, size=4)
+    explored[i : i + h + 1, j : j + w + 1] = 1.0
+    explored[rng.random(explored.shape) < 0.1] = 0.0
+    obstacle = (rng.random(explored.shape) < 0.2).astype(np.float32)
+    for ob, ex in ((obstacle, explored), (obstacle[2:-2, 1:-5:2], explored[2:-2, 1:-5:2]), (obstacle > 0, explored > 0)):
+        mask = frontier_mask(ob, ex)
+        np.testing.assert_array_equal(mask, _reference_mask(ob, ex))
+        curves = frontier_components(mask)
+        expected, count = ndimage.label(mask, ndimage.generate_binary_structure(2, 2))
+        np.testing.assert_array_equal(curves.labels, expected)  # numbered in raster order, as scipy numbers them
+        np.testing.assert_array_equal(curves.sizes, np.bincount(expected.ravel(), minlength=count + 1)[1:])

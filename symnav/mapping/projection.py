@@ -11,7 +11,9 @@ scan matcher's range, are kept for matching only (:mod:`symnav.mapping.pose`).
 The points are registered straight into the global map: each one is rotated and translated by the pose estimate
 and binned to its map cell. This is exact (one quantisation, at the map cell) where building the egocentric grid
 first and warping it onto the map quantises twice and resamples, and it is faster (one pass over the pixels, no
-image warp). The obstacle and explored channels are sticky, as in ANS: a cell once seen stays set.
+image warp). The obstacle and explored channels are sticky, as in ANS: a cell once seen stays set, so the order of
+the points does not matter and a point equal to the last one of its image column (all the pixels of a wall face
+in one column have one depth: most of a frame) reuses that one's cell.
 """
 
 from __future__ import annotations
@@ -29,15 +31,17 @@ from symnav.sim.camera import CameraConfig
 class Scan:
     """One frame's valid points in the agent frame.
 
-    ``points`` (N, 2) float64 are (forward, left) metres; ``obstacle`` (N,) bool marks the points in the obstacle
-    height band and ``in_range`` (N,) bool those within the vision range, the ones that are mapped (the others,
-    up to the projector's ``match_range_m``, serve the scan matcher only). All are views of the projector's
-    buffers: the next :meth:`DepthProjector.project` overwrites them.
+    ``points`` (N, 2) float64 are (forward, left) metres, in the pixels' row-major order; ``obstacle`` (N,) bool
+    marks the points in the obstacle height band, ``in_range`` (N,) bool those within the vision range, the ones
+    that are mapped (the others, up to the projector's ``match_range_m``, serve the scan matcher only), and
+    ``column`` (N,) int64 is each point's image column. All are views of the projector's buffers: the next
+    :meth:`DepthProjector.project` overwrites them.
     """
 
     points: np.ndarray
     obstacle: np.ndarray
     in_range: np.ndarray
+    column: np.ndarray
 
 
 class DepthProjector:
@@ -60,6 +64,7 @@ class DepthProjector:
         self._points = np.empty((n, 2), dtype=np.float64)
         self._obstacle = np.empty(n, dtype=np.bool_)
         self._in_range = np.empty(n, dtype=np.bool_)
+        self._column = np.empty(n, dtype=np.int64)
 
     def project(self, depth: np.ndarray) -> Scan:
         if depth.shape != self.shape:
@@ -70,8 +75,9 @@ class DepthProjector:
         n = _project(
             depth, self._ray_right, self._ray_down, self._camera_height, self._max_depth, self._range,
             self._keep_range, self._band[0], self._band[1], self._points, self._obstacle, self._in_range,
+            self._column,
         )
-        return Scan(self._points[:n], self._obstacle[:n], self._in_range[:n])
+        return Scan(self._points[:n], self._obstacle[:n], self._in_range[:n], self._column[:n])
 
 
 def register(
@@ -83,7 +89,7 @@ def register(
     """
     new_cells = np.empty((len(scan.points), 2), dtype=np.int64)
     k = _register(
-        scan.points, scan.obstacle, scan.in_range, float(pose[0]), float(pose[1]), float(pose[2]), res,
+        scan.points, scan.obstacle, scan.in_range, scan.column, float(pose[0]), float(pose[1]), float(pose[2]), res,
         obstacle_map, explored_map, new_cells,
     )
     return new_cells[:k]
@@ -91,7 +97,7 @@ def register(
 
 @njit(cache=True, nogil=True)
 def _project(depth, ray_right, ray_down, camera_height, max_depth, vision_range, keep_range, band_lo, band_hi,
-             points, obstacle, in_range):
+             points, obstacle, in_range, column):
     rows, cols = depth.shape
     range_sq = vision_range * vision_range
     keep_sq = keep_range * keep_range
@@ -111,24 +117,38 @@ def _project(depth, ray_right, ray_down, camera_height, max_depth, vision_range,
             points[n, 1] = left
             obstacle[n] = band_lo <= height <= band_hi
             in_range[n] = dist_sq <= range_sq
+            column[n] = u
             n += 1
     return n
 
 
 @njit(cache=True, nogil=True)
-def _register(points, obstacle, in_range, x, y, theta, res, obstacle_map, explored_map, new_cells):
+def _register(points, obstacle, in_range, column, x, y, theta, res, obstacle_map, explored_map, new_cells):
     rows, cols = obstacle_map.shape
     c, s = np.cos(theta), np.sin(theta)
+    width = 0
+    for p in range(column.shape[0]):
+        width = max(width, column[p] + 1)
+    last = np.full((width, 2), np.nan)  # per image column: its last point (forward, left) ...
+    cell = np.empty((width, 2), dtype=np.int64)  # ... and that point's cell, -1 off the map
     k = 0
     for p in range(points.shape[0]):
         if not in_range[p]:
             continue
-        fwd, left = points[p, 0], points[p, 1]
-        j = int(np.floor((x + fwd * c - left * s) / res))
-        i = int(np.floor((y + fwd * s + left * c) / res))
-        if i < 0 or i >= rows or j < 0 or j >= cols:
-            continue
-        explored_map[i, j] = 1.0
+        fwd, left, u = points[p, 0], points[p, 1], column[p]
+        if fwd == last[u, 0] and left == last[u, 1]:
+            i, j = cell[u, 0], cell[u, 1]
+            if i < 0:
+                continue
+        else:
+            j = int(np.floor((x + fwd * c - left * s) / res))
+            i = int(np.floor((y + fwd * s + left * c) / res))
+            last[u, 0], last[u, 1] = fwd, left
+            if i < 0 or i >= rows or j < 0 or j >= cols:
+                cell[u, 0] = -1
+                continue
+            cell[u, 0], cell[u, 1] = i, j
+            explored_map[i, j] = 1.0
         if obstacle[p] and obstacle_map[i, j] == 0.0:
             obstacle_map[i, j] = 1.0
             new_cells[k, 0] = i

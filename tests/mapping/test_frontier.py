@@ -98,7 +98,8 @@ def test_the_numba_mask_and_curves_match_numpy_and_scipy_on_random_maps(seed):
     explored[i : i + h + 1, j : j + w + 1] = 1.0
     explored[rng.random(explored.shape) < 0.1] = 0.0
     obstacle = (rng.random(explored.shape) < 0.2).astype(np.float32)
-    for ob, ex in ((obstacle, explored), (obstacle[2:-2, 1:-5:2], explored[2:-2, 1:-5:2]), (obstacle > 0, explored > 0)):
+    views = (obstacle[2:-2, 1:-5:2], explored[2:-2, 1:-5:2])  # strided, as the frontier policy's windows
+    for ob, ex in ((obstacle, explored), views, (obstacle > 0, explored > 0)):
         mask = frontier_mask(ob, ex)
         np.testing.assert_array_equal(mask, _reference_mask(ob, ex))
         curves = frontier_components(mask)

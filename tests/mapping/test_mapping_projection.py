@@ -83,3 +83,33 @@ def test_wrong_depth_shape_is_a_clear_error():
     mapper = Mapper(MapperConfig(map_size=101, pose_mode="odometry"), CAMERA)
     with pytest.raises(SymnavError, match="depth image has shape"):
         mapper.reset(np.ones((64, 64), np.float32))
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_register_equals_binning_every_point_on_random_frames(seed):
+    """The column cache (a point equal to its column's last one reuses its cell) changes nothing: same channels and
+    the same newly set obstacle cells as binning each point on its own, off-map points included."""
+    rng = np.random.default_rng(seed)
+    depth = rng.uniform(0.3, 6.0, (CAMERA.height, CAMERA.width)).astype(np.float32)
+    walls = rng.random(CAMERA.width) < 0.6  # columns whose lower rows read one wall depth, as a wall face does
+    depth[40:, walls] = rng.uniform(0.3, 4.0, int(walls.sum())).astype(np.float32)
+    depth[rng.random(depth.shape) < 0.05] = CAMERA.max_depth_m
+    scan = DepthProjector(CAMERA, 3.25, (0.2, 1.5), match_range_m=5.0).project(depth)
+    size = 81  # small enough that far points fall off the map
+    pose = np.array([rng.uniform(1.0, 3.0), rng.uniform(1.0, 3.0), rng.uniform(-np.pi, np.pi)])
+    obstacle, explored = np.zeros((size, size), np.float32), np.zeros((size, size), np.float32)
+    obstacle[rng.random(obstacle.shape) < 0.05] = 1.0
+    expected_obstacle, expected_explored = obstacle.copy(), explored.copy()
+    new = register(scan, pose, RES, obstacle, explored)
+    c, s = np.cos(pose[2]), np.sin(pose[2])
+    fwd, left = scan.points[:, 0], scan.points[:, 1]
+    j = np.floor((pose[0] + fwd * c - left * s) / RES).astype(np.int64)
+    i = np.floor((pose[1] + fwd * s + left * c) / RES).astype(np.int64)
+    keep = scan.in_range & (i >= 0) & (i < size) & (j >= 0) & (j < size)
+    expected_explored[i[keep], j[keep]] = 1.0
+    hits = keep & scan.obstacle
+    fresh = {(a, b) for a, b in zip(i[hits].tolist(), j[hits].tolist(), strict=True) if expected_obstacle[a, b] == 0}
+    expected_obstacle[i[hits], j[hits]] = 1.0
+    np.testing.assert_array_equal(obstacle, expected_obstacle)
+    np.testing.assert_array_equal(explored, expected_explored)
+    assert len(new) == len(fresh) and set(map(tuple, new.tolist())) == fresh

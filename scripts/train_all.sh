@@ -12,6 +12,6 @@ run() {  # run DOMAIN POLICY SEED
   "$SYMNAV" train --policy "$2" --scenes "$1/train" --steps "$STEPS" --envs 4 --seed "$3" \
     --out "runs/train/$1/$2-seed$3"
 }
-for policy in ans s-ans-fc s-ans fbe-rl e-ans g-ans; do run procedural-small "$policy" 0; done
+for policy in s-ans-fc s-ans ans fbe-rl e-ans g-ans; do run procedural-small "$policy" 0; done
 for seed in 1 2; do for policy in ans s-ans; do run procedural-small "$policy" "$seed"; done; done
 for policy in ans s-ans; do run mp3d "$policy" 0; done

@@ -26,7 +26,7 @@ from symnav.config import from_dict, to_dict
 from symnav.env import AgentConfig, EpisodeRecord, Explorer, run_episode
 from symnav.errors import SymnavError
 from symnav.io import atomic_write, atomic_write_json, ensure_writable_dir
-from symnav.policy import GlobalPolicy, make_policy
+from symnav.policy import GlobalPolicy, make_policy, weights_sha256
 from symnav.world import episodes, load_scene
 
 DDOF = 1
@@ -98,6 +98,12 @@ def summarise(records: list[dict], seeds: int) -> dict:
     }
 
 
+def _identity(cfg: EvalConfig, cfg_dict: dict) -> dict:
+    """What makes two evaluations the same: the config, and for a learned policy the SHA-256 of its weights."""
+    digest = weights_sha256(cfg.policy, cfg.checkpoint)
+    return cfg_dict if digest is None else {**cfg_dict, "weights_sha256": digest}
+
+
 def evaluate(cfg: EvalConfig, out: str | Path, workers: int | None = None, progress: bool = True) -> dict:
     """Run (or finish) the evaluation ``cfg`` into ``out`` and return the results."""
     if cfg.seeds <= 0:
@@ -106,15 +112,17 @@ def evaluate(cfg: EvalConfig, out: str | Path, workers: int | None = None, progr
     make_policy(cfg.policy, checkpoint=cfg.checkpoint, deterministic=cfg.deterministic or None)  # fail early
     out = ensure_writable_dir(out)
     cfg_dict = to_dict(cfg)
+    identity = _identity(cfg, cfg_dict)
     config_path, log_path = out / "config.json", out / "episodes.jsonl"
     if config_path.exists():
-        if json.loads(config_path.read_text()) != cfg_dict:
-            raise SymnavError(
-                f"output folder '{out}' holds a different evaluation (its config.json differs); "
-                "pass another --out or delete that folder."
-            )
+        stored = json.loads(config_path.read_text())
+        if stored != identity:
+            what = ("an evaluation of other weights of this policy (retrained since?)"
+                    if {**stored, "weights_sha256": None} == {**identity, "weights_sha256": None}
+                    else "a different evaluation (its config.json differs)")
+            raise SymnavError(f"output folder '{out}' holds {what}; pass another --out or delete that folder.")
     else:
-        atomic_write_json(config_path, cfg_dict)
+        atomic_write_json(config_path, identity)
     done = _read_log(log_path)
     jobs = [(cfg_dict, s, i) for s in range(cfg.seeds) for i in range(len(split)) if (s, i) not in done]
     workers = max(1, min(workers or os.cpu_count() or 1, len(jobs) or 1))
@@ -128,7 +136,7 @@ def evaluate(cfg: EvalConfig, out: str | Path, workers: int | None = None, progr
             bar.update()
             bar.set_postfix(area=f"{np.mean([r['final_area_m2'] for r in done.values()]):.1f}")
     records = [done[(s, i)] for s in range(cfg.seeds) for i in range(len(split))]
-    results = {"config": cfg_dict, "episodes": records, "summary": summarise(records, cfg.seeds)}
+    results = {"config": identity, "episodes": records, "summary": summarise(records, cfg.seeds)}
     atomic_write_json(out / "results.json", results)
     return results
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import os
 import platform
+import shutil
 from collections.abc import Callable
 from datetime import datetime, timezone
 from pathlib import Path
@@ -30,6 +31,7 @@ from symnav.experiments.runs import (
     Contender,
     contenders,
     eval_config,
+    eval_folder,
     evaluate_all,
     train_missing,
     trained_steps,
@@ -39,7 +41,7 @@ from symnav.experiments.spec import BenchmarkSpec, load_benchmark
 from symnav.experiments.states import cached_states
 from symnav.experiments.symmetry import symmetry_table
 from symnav.io import atomic_write_bytes, atomic_write_json, ensure_writable_dir
-from symnav.policy.checkpoint import load_policy
+from symnav.policy.checkpoint import load_policy, weights_digest
 from symnav.world import episodes, load_scene
 
 DEPARTURES = """\
@@ -71,6 +73,7 @@ def reproduce(path: str | Path, out: str | Path, overrides: list[str] | None = N
     spec = load_benchmark(path, overrides)
     out = _claim(out, spec)
     train_missing(spec, progress)
+    _forget_retrained(spec, out)
     results = evaluate_all(spec, out, workers=workers, progress=progress)
     analysis = _analyse(spec, out)
     sections = _sections(spec, Path(path), out, results, analysis, overrides or [])
@@ -90,6 +93,27 @@ def _claim(out: str | Path, spec: BenchmarkSpec) -> Path:
                           f"another --out or delete that folder.")
     atomic_write_json(marker, identity)
     return out
+
+
+def _forget_retrained(spec: BenchmarkSpec, out: Path) -> None:
+    """Delete what ``out`` holds from networks whose weights changed since the last run (``out/weights.json``
+    keeps each run's SHA-256): their evaluations, their critic analyses, and the symmetry tables and path figure,
+    which include every network. An evaluation folder would refuse the new weights anyway (``evaluate``)."""
+    marker = out / "weights.json"
+    now = {run.label: weights_digest(run.checkpoint(spec)) for run, _ in training_runs(spec)
+           if trained_steps(spec, run) > 0}
+    before = json.loads(marker.read_text()) if marker.is_file() else {}
+    retrained = [run for run, _ in training_runs(spec)
+                 if run.label in before and before[run.label] != now.get(run.label)]
+    for run in retrained:
+        shutil.rmtree(eval_folder(out, run), ignore_errors=True)
+    if retrained:
+        policies = {run.policy for run in retrained}
+        stale = [f for f in (out / "analysis").glob("*/*") if f.suffix in (".json", ".png")
+                 and (f.stem == "symmetry" or f.stem.removeprefix("critic-") in policies)]
+        for path in [*stale, out / "figures" / "paths.png"]:
+            path.unlink(missing_ok=True)
+    atomic_write_json(marker, now)
 
 
 def _now() -> str:

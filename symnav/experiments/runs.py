@@ -89,8 +89,10 @@ def eval_config(spec: BenchmarkSpec, contender: Contender, test: str) -> EvalCon
                       checkpoint=contender.checkpoint(spec), agent=spec.agent)
 
 
-def eval_folder(out: Path, contender: Contender, test: str) -> Path:
-    return out / "eval" / contender.label.replace("#", "-seed").replace("@", "-") / test.replace(":", "_")
+def eval_folder(out: Path, contender: Contender, test: str | None = None) -> Path:
+    """The folder of ``contender``'s evaluation on ``test`` (without ``test``: of all its evaluations)."""
+    folder = out / "eval" / contender.label.replace("#", "-seed").replace("@", "-")
+    return folder if test is None else folder / test.replace(":", "_")
 
 
 def evaluate_all(spec: BenchmarkSpec, out: Path, workers: int | None = None,

@@ -46,4 +46,16 @@ def make_policy(name: str, **options) -> GlobalPolicy:
     return factory(**options)
 
 
-__all__ = ["GRID", "LEARNED", "POLICIES", "DecisionContext", "GlobalPolicy", "goal_cell", "make_policy"]
+def weights_sha256(name: str, checkpoint: str | None = None) -> str | None:
+    """The SHA-256 of the weights policy ``name`` runs with (``checkpoint``, else the shipped ones); None for a
+    policy without weights. Evaluations record it, so that results of retrained weights never mix."""
+    if name not in LEARNED:
+        return None
+    from symnav.policy.checkpoint import weights_digest
+    from symnav.policy.learned import shipped_checkpoint
+
+    return weights_digest(checkpoint or shipped_checkpoint(name))
+
+
+__all__ = ["GRID", "LEARNED", "POLICIES", "DecisionContext", "GlobalPolicy", "goal_cell", "make_policy",
+           "weights_sha256"]

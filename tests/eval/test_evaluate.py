@@ -38,3 +38,25 @@ def test_refuses_a_folder_of_another_run(tmp_path):
     with pytest.raises(SymnavError, match="different evaluation"):
         evaluate(config(seeds=1, steps=30, scenes="procedural:small:4"), tmp_path, workers=1, progress=False)
     assert json.loads((tmp_path / "config.json").read_text())["steps"] == 25
+
+
+def test_refuses_a_folder_of_other_weights(tmp_path):
+    """Retrained weights in the same checkpoint folder never resume (or mix with) the old weights' episodes."""
+    torch = pytest.importorskip("torch")
+    from symnav.policy.checkpoint import save_policy
+    from symnav.policy.networks import build_global_policy
+
+    def save(seed):
+        torch.manual_seed(seed)
+        model = build_global_policy("s-ans-fc")
+        save_policy(tmp_path / "weights", model, model.cfg)
+
+    save(0)
+    cfg = config(policy="s-ans-fc", checkpoint=str(tmp_path / "weights"), seeds=1, steps=25,
+                 scenes="procedural:small:4")
+    first = evaluate(cfg, tmp_path / "out", workers=1, progress=False)
+    assert len(first["config"]["weights_sha256"]) == 64
+    assert evaluate(cfg, tmp_path / "out", workers=1, progress=False) == first
+    save(1)
+    with pytest.raises(SymnavError, match="other weights of this policy"):
+        evaluate(cfg, tmp_path / "out", workers=1, progress=False)

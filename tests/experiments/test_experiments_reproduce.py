@@ -1,5 +1,5 @@
 """``symnav reproduce`` end to end on a tiny benchmark: training, evaluation, analyses, figures, report in Chromium,
-and a second run that redoes nothing."""
+a second run that redoes nothing, and one after retraining that redoes what the new weights change."""
 
 from __future__ import annotations
 
@@ -97,3 +97,26 @@ def test_a_second_run_redoes_nothing_and_another_benchmark_is_refused(tiny_repor
     assert {p: p.stat().st_mtime_ns for p in watched} == before
     with pytest.raises(SymnavError, match="holds a different benchmark"):
         reproduce(spec, root / "out", ["seeds=3"], workers=1, progress=False)
+
+
+@pytest.mark.slow
+def test_retrained_weights_are_evaluated_and_analysed_again(tiny_report):
+    import torch
+
+    from symnav.policy.checkpoint import load_policy, save_policy, weights_digest
+
+    root, spec, _ = tiny_report
+    export = root / "train" / "procedural-small" / "ans-seed0" / "policy"
+    model, cfg, extra = load_policy(export)
+    with torch.no_grad():
+        for parameter in model.parameters():
+            parameter.mul_(-1.0)
+    save_policy(export, model, cfg, extra)  # as a finished retraining would leave it
+    untouched = sorted((root / "out" / "eval" / "fbe").rglob("episodes.jsonl"))
+    before = {p: p.stat().st_mtime_ns for p in untouched}
+    reproduce(spec, root / "out", workers=1, progress=False)
+    records = json.loads((root / "out" / "results.json").read_text())
+    retrained = [r for r in records if r["label"] == "ans@procedural-small#0"]
+    assert len(retrained) == 2 and all(r["config"]["weights_sha256"] == weights_digest(export) for r in retrained)
+    assert {p: p.stat().st_mtime_ns for p in untouched} == before
+    assert json.loads((root / "out" / "weights.json").read_text())["ans@procedural-small#0"] == weights_digest(export)

@@ -4,7 +4,7 @@ PY := $(VENV)/bin/python
 # The CPU build of torch; on a machine with a CUDA GPU, `make TORCH=torch setup` takes the default build.
 TORCH ?= torch==2.13.0
 SCENE ?= procedural:small:0
-POLICY ?= fbe
+POLICY ?= s-ans-fc
 
 .PHONY: setup explore test lint
 

@@ -86,6 +86,10 @@ def _aim(cost, clearance, i0, j0, y, x, radius, path, along, keep):
         for k in range(_CIRCLE_SAMPLES):
             ys[k], xs[k] = y + r * _CIRCLE[k, 0], x + r * _CIRCLE[k, 1]
             values[k] = _bilinear(cost, ys[k] - i0 - 0.5, xs[k] - j0 - 0.5)
+        k = np.argmin(values)  # a unique least value comes first in any sort: most steps need no sort
+        unique = values[k] <= bar and np.count_nonzero(values == values[k]) == 1
+        if unique and segment_clear(clearance, i0, j0, y, x, ys[k], xs[k], keep[n - 1]):
+            return ys[k], xs[k]
         for k in np.argsort(values):
             if not values[k] <= bar:
                 break

@@ -112,7 +112,7 @@ class ScanMatcher:
         """Correct the odometry prediction ``predicted`` (map-frame pose) with ``scan``: its obstacle points reduced
         to their centroid per egocentric cell, those the field supports weighted by it."""
         cfg = self.cfg
-        x, y, theta = (float(v) for v in predicted)
+        x, y, theta = predicted.tolist()
         k = _cell_centroids(
             scan.points, scan.obstacle, self.res, self._ego_sums, self._ego_counts, self._ego_touched, self._keypoints
         )

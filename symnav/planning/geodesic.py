@@ -46,8 +46,7 @@ class DistanceField:
         if not math.isfinite(self.at(cell)):
             return np.zeros((0, 2), dtype=np.int64)
         window = self.costmap.window
-        local = _descend(self.cost, cell[0] - window.i0, cell[1] - window.j0)
-        return local + np.array([window.i0, window.j0], dtype=np.int64)
+        return _descend(self.cost, cell[0] - window.i0, cell[1] - window.j0, window.i0, window.j0)
 
 
 def distance_field(costmap: CostMap, source: tuple[int, int], limit: float = math.inf) -> DistanceField:
@@ -64,8 +63,9 @@ _STEPS = np.array([(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (-1, 1), (1, -1),
 
 
 @njit(cache=True, nogil=True)
-def _descend(cost, i, j):
-    """Steepest descent over 8-neighbours from (i, j) to the field's zero; returns the visited cells."""
+def _descend(cost, i, j, i0, j0):
+    """Steepest descent over 8-neighbours from window cell (i, j) to the field's zero; returns the visited cells
+    as map cells (the window's cell (0, 0) is map cell (i0, j0))."""
     h, w = cost.shape
     out = np.empty((256, 2), dtype=np.int64)
     n = 0
@@ -74,7 +74,7 @@ def _descend(cost, i, j):
             grown = np.empty((2 * n, 2), dtype=np.int64)
             grown[:n] = out
             out = grown
-        out[n, 0], out[n, 1] = i, j
+        out[n, 0], out[n, 1] = i0 + i, j0 + j
         n += 1
         here = cost[i, j]
         if here <= 0.0:

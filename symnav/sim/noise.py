@@ -107,14 +107,16 @@ class MotionNoise:
         return _to_body(self.sensor[action].sample(rng, n), 1.0)
 
 
+_MEASURED_COMMANDS = {
+    Action.FORWARD: (MEASURED_FORWARD_M, 0.0, 0.0),
+    Action.TURN_LEFT: (0.0, 0.0, math.radians(MEASURED_TURN_DEG)),
+    Action.TURN_RIGHT: (0.0, 0.0, -math.radians(MEASURED_TURN_DEG)),
+}
+
+
 def measured_command(action: Action) -> tuple[float, float, float]:
     """The body-frame motion the mixtures of ``action`` were measured for (fwd, left, dtheta_rad)."""
-    turn = math.radians(MEASURED_TURN_DEG)
-    return {
-        Action.FORWARD: (MEASURED_FORWARD_M, 0.0, 0.0),
-        Action.TURN_LEFT: (0.0, 0.0, turn),
-        Action.TURN_RIGHT: (0.0, 0.0, -turn),
-    }[action]
+    return _MEASURED_COMMANDS[action]
 
 
 class NoiseStream:

@@ -124,7 +124,10 @@ class Simulator:
             fwd, left = share * fwd, share * left
         achieved = np.array([fwd, left, dtheta])
         self.pose = compose(self.pose, achieved)
-        odometry = achieved + self.noise.sensor(action) if self.noise is not None else achieved
+        odometry = achieved
+        if self.noise is not None:
+            e_fwd, e_left, e_theta = self.noise.sensor(action)
+            odometry = np.array([fwd + e_fwd, left + e_left, dtheta + e_theta])
         return Observation(self._observe(), odometry, collided)
 
     def area_seen_m2(self) -> float:

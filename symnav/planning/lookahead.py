@@ -69,10 +69,11 @@ _CIRCLE.setflags(write=False)
 
 
 @njit(cache=True, nogil=True)
-def _aim(cost, clearance, i0, j0, y, x, radius, path, along, keep):
+def _aim(cost, clearance, i0, j0, y, x, radius, path, along, keep, shortcut=True):
     """The module's rule. (y, x) and the result are map positions in cells; ``path`` the first window cells of the
     path (``along`` its length, ending at the target or 1.5 radii on), ``keep[k]`` the clearance (cells) a
-    segment must keep to stand in for the path up to cell k."""
+    segment must keep to stand in for the path up to cell k. ``shortcut=False`` sorts every circle value even
+    when a unique least one would come first anyway (the tests' reference)."""
     n = path.shape[0]
     ty, tx = path[n - 1, 0] + i0 + 0.5, path[n - 1, 1] + j0 + 0.5
     at_target = cost[path[n - 1, 0], path[n - 1, 1]] == 0.0 and along[n - 1] <= radius
@@ -87,7 +88,7 @@ def _aim(cost, clearance, i0, j0, y, x, radius, path, along, keep):
             ys[k], xs[k] = y + r * _CIRCLE[k, 0], x + r * _CIRCLE[k, 1]
             values[k] = _bilinear(cost, ys[k] - i0 - 0.5, xs[k] - j0 - 0.5)
         k = np.argmin(values)  # a unique least value comes first in any sort: most steps need no sort
-        unique = values[k] <= bar and np.count_nonzero(values == values[k]) == 1
+        unique = shortcut and values[k] <= bar and np.count_nonzero(values == values[k]) == 1
         if unique and segment_clear(clearance, i0, j0, y, x, ys[k], xs[k], keep[n - 1]):
             return ys[k], xs[k]
         for k in np.argsort(values):

@@ -3,45 +3,12 @@ and the result is the rule's, on random fields and on symmetric ones whose circl
 
 import numpy as np
 import pytest
-from numba import njit
 
 from symnav.planning import PlannerConfig, Window, build_costmap, distance_field
-from symnav.planning.costmap import segment_clear
-from symnav.planning.lookahead import _CIRCLE, _CIRCLE_SAMPLES, _aim, _bilinear
+from symnav.planning.lookahead import _aim
 
 CFG = PlannerConfig()
 R_CAP = CFG.inflation_radius_cells + 1e-6  # the clearance a segment keeps at most (as short_term_goal_point)
-
-
-@njit
-def _aim_sorted(cost, clearance, i0, j0, y, x, radius, path, along, keep):
-    """The rule as written before the shortcut: every circle value sorted."""
-    n = path.shape[0]
-    ty, tx = path[n - 1, 0] + i0 + 0.5, path[n - 1, 1] + j0 + 0.5
-    at_target = cost[path[n - 1, 0], path[n - 1, 1]] == 0.0 and along[n - 1] <= radius
-    if at_target and segment_clear(clearance, i0, j0, y, x, ty, tx, keep[n - 1]):
-        return ty, tx
-    values, ys, xs = np.empty(_CIRCLE_SAMPLES), np.empty(_CIRCLE_SAMPLES), np.empty(_CIRCLE_SAMPLES)
-    r = radius
-    while r >= 1.0:
-        on_path = path[np.searchsorted(along, r, side="right") - 1]
-        bar = cost[on_path[0], on_path[1]] + 0.5
-        for k in range(_CIRCLE_SAMPLES):
-            ys[k], xs[k] = y + r * _CIRCLE[k, 0], x + r * _CIRCLE[k, 1]
-            values[k] = _bilinear(cost, ys[k] - i0 - 0.5, xs[k] - j0 - 0.5)
-        for k in np.argsort(values):
-            if not values[k] <= bar:
-                break
-            if segment_clear(clearance, i0, j0, y, x, ys[k], xs[k], keep[n - 1]):
-                return ys[k], xs[k]
-        r /= 2.0
-    for k in range(n - 1, 0, -1):
-        if along[k] <= radius and segment_clear(
-            clearance, i0, j0, y, x, path[k, 0] + i0 + 0.5, path[k, 1] + j0 + 0.5, keep[k]
-        ):
-            return path[k, 0] + i0 + 0.5, path[k, 1] + j0 + 0.5
-    k = min(1, n - 1)
-    return path[k, 0] + i0 + 0.5, path[k, 1] + j0 + 0.5
 
 
 @pytest.mark.parametrize("seed", range(6))
@@ -67,7 +34,7 @@ def test_the_short_term_goal_is_the_sorted_rules_own(seed):
         # at cell centres (ties on symmetric fields) and off them
         y, x = (start[0] + 0.5, start[1] + 0.5) if checked % 2 else tuple(np.array(start) + rng.uniform(0, 1, 2))
         rest = (y, x, radius, path[:reach], along[:reach], keep[:reach])
-        assert _aim(*args, *rest) == _aim_sorted(*args, *rest)
+        assert _aim(*args, *rest) == _aim(*args, *rest, False)
         checked += 1
     assert checked > 20
 
@@ -78,4 +45,4 @@ def test_tied_least_values_keep_the_sorts_order():
     cost, clearance = np.full((40, 40), 5.0), np.full((40, 40), 10.0)
     path, along, keep = np.array([[20, 20], [20, 21]]), np.array([0.0, 1.0]), np.array([5.0, 5.0])
     args = (cost, clearance, 0, 0, 20.5, 20.5, 10.0, path, along, keep)
-    assert _aim(*args) == _aim_sorted(*args)
+    assert _aim(*args) == _aim(*args, False)

@@ -71,7 +71,7 @@ def reproduce(path: str | Path, out: str | Path, overrides: list[str] | None = N
               progress: bool = True) -> Path:
     """Run (or finish) benchmark file ``path`` into ``out``; returns the report's path."""
     spec = load_benchmark(path, overrides)
-    out = _claim(out, spec)
+    out = claim(out, spec)
     train_missing(spec, progress)
     _forget_retrained(spec, out)
     results = evaluate_all(spec, out, workers=workers, progress=progress)
@@ -84,7 +84,7 @@ def reproduce(path: str | Path, out: str | Path, overrides: list[str] | None = N
                         subtitle=f"T={spec.steps}, {spec.seeds} runs, written {_now()}")
 
 
-def _claim(out: str | Path, spec: BenchmarkSpec) -> Path:
+def claim(out: str | Path, spec: BenchmarkSpec) -> Path:
     """``out``, refused if it holds another benchmark's results (its ``benchmark.json`` differs)."""
     out = ensure_writable_dir(out)
     marker, identity = out / "benchmark.json", to_dict(spec)

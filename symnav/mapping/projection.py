@@ -34,14 +34,15 @@ class Scan:
     ``points`` (N, 2) float64 are (forward, left) metres, in the pixels' row-major order; ``obstacle`` (N,) bool
     marks the points in the obstacle height band, ``in_range`` (N,) bool those within the vision range, the ones
     that are mapped (the others, up to the projector's ``match_range_m``, serve the scan matcher only), and
-    ``column`` (N,) int64 is each point's image column. All are views of the projector's buffers: the next
-    :meth:`DepthProjector.project` overwrites them.
+    ``column`` (N,) int64 is each point's image column, of ``width`` columns. The arrays are views of the
+    projector's buffers: the next :meth:`DepthProjector.project` overwrites them.
     """
 
     points: np.ndarray
     obstacle: np.ndarray
     in_range: np.ndarray
     column: np.ndarray
+    width: int
 
 
 class DepthProjector:
@@ -77,7 +78,7 @@ class DepthProjector:
             self._keep_range, self._band[0], self._band[1], self._points, self._obstacle, self._in_range,
             self._column,
         )
-        return Scan(self._points[:n], self._obstacle[:n], self._in_range[:n], self._column[:n])
+        return Scan(self._points[:n], self._obstacle[:n], self._in_range[:n], self._column[:n], self.shape[1])
 
 
 def register(
@@ -89,8 +90,8 @@ def register(
     """
     new_cells = np.empty((len(scan.points), 2), dtype=np.int64)
     k = _register(
-        scan.points, scan.obstacle, scan.in_range, scan.column, float(pose[0]), float(pose[1]), float(pose[2]), res,
-        obstacle_map, explored_map, new_cells,
+        scan.points, scan.obstacle, scan.in_range, scan.column, scan.width, float(pose[0]), float(pose[1]),
+        float(pose[2]), res, obstacle_map, explored_map, new_cells,
     )
     return new_cells[:k]
 
@@ -123,12 +124,9 @@ def _project(depth, ray_right, ray_down, camera_height, max_depth, vision_range,
 
 
 @njit(cache=True, nogil=True)
-def _register(points, obstacle, in_range, column, x, y, theta, res, obstacle_map, explored_map, new_cells):
+def _register(points, obstacle, in_range, column, width, x, y, theta, res, obstacle_map, explored_map, new_cells):
     rows, cols = obstacle_map.shape
     c, s = np.cos(theta), np.sin(theta)
-    width = 0
-    for p in range(column.shape[0]):
-        width = max(width, column[p] + 1)
     last = np.full((width, 2), np.nan)  # per image column: its last point (forward, left) ...
     cell = np.empty((width, 2), dtype=np.int64)  # ... and that point's cell, -1 off the map
     k = 0

@@ -9,19 +9,23 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from symnav.io import atomic_write, atomic_write_bytes
+from symnav.io import atomic_write_bytes
 
 CSV, PNG = "curve.csv", "curve.png"
 
 
-def write_curve(folder: Path, curve: list[list[float]], title: str) -> None:
-    """``curve`` rows ``[steps, mean area of the round's episodes (m2), wall seconds]`` into ``folder``."""
+def write_curve(curve: list[list[float]], title: str, *folders: Path) -> None:
+    """``curve`` rows ``[steps, mean area of the round's episodes (m2), wall seconds]`` into each of ``folders``
+    (the plot is drawn once)."""
     text = io.StringIO()
     rows = csv.writer(text, lineterminator="\n")
     rows.writerow(["steps", "mean_episode_area_m2", "wall_s"])
     rows.writerows([int(s), f"{a:.4f}", f"{w:.2f}"] for s, a, w in curve)
-    atomic_write_bytes(folder / CSV, text.getvalue().encode())
-    atomic_write(folder / PNG, lambda tmp: _plot(curve, title).savefig(tmp, format="png"))
+    png = io.BytesIO()
+    _plot(curve, title).savefig(png, format="png")
+    for folder in folders:
+        atomic_write_bytes(folder / CSV, text.getvalue().encode())
+        atomic_write_bytes(folder / PNG, png.getvalue())
 
 
 def _plot(curve: list[list[float]], title: str) -> Figure:

@@ -217,10 +217,10 @@ class _Trainer:
             envs.close()
         if self.ranks.is_main:
             title = f"{self.run_spec.policy} on {self.run_spec.env.scenes}, seed {self.run_spec.seed}"
-            write_curve(self.out, self.state.curve, title)
             extra = {"steps": self.state.steps, "budget_steps": self.rounds * self.round_steps,
                      "wall_s": round(self.state.wall_s, 1), "run": self.identity}
-            write_curve(save_policy(self.out / "policy", self.model, self.model.cfg, extra), self.state.curve, title)
+            policy = save_policy(self.out / "policy", self.model, self.model.cfg, extra)
+            write_curve(self.state.curve, title, self.out, policy)
         return TrainResult(self.model, self.state, self.out, self.seconds)
 
     def _train(self, envs: gym.vector.VectorEnv) -> None:

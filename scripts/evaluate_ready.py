@@ -1,0 +1,34 @@
+"""Run the evaluations of a benchmark file whose policies are ready, without training anything.
+
+``symnav reproduce`` trains first and evaluates after. On a machine whose training leaves a core idle (PPO's update
+is single-threaded), this script fills the same evaluation folders beside the training: classical policies and
+every finished run, one worker, in the order of the tables. ``symnav reproduce`` later finds them done (evaluations
+resume episode by episode and are tied to their weights).
+
+    nohup .venv/bin/python scripts/evaluate_ready.py benchmarks/paper.yaml results/paper > runs/eval_ready.log 2>&1 &
+"""
+
+from __future__ import annotations
+
+import sys
+
+from symnav.eval.evaluate import evaluate
+from symnav.experiments.reproduce import claim
+from symnav.experiments.runs import eval_config, eval_folder, evaluations, trained_steps
+from symnav.experiments.spec import load_benchmark
+
+
+def main(benchmark: str, out: str, workers: int = 1) -> None:
+    spec = load_benchmark(benchmark)
+    folder = claim(out, spec)
+    for contender, test in evaluations(spec):
+        if contender.domain is not None and trained_steps(spec, contender) < spec.training.steps:
+            print(f"skipping {contender.label} on {test}: not trained yet", flush=True)
+            continue
+        evaluate(eval_config(spec, contender, test), eval_folder(folder, contender, test), workers=workers,
+                 progress=False)
+        print(f"done {contender.label} on {test}", flush=True)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1], sys.argv[2], *(int(a) for a in sys.argv[3:]))

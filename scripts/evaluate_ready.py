@@ -2,8 +2,9 @@
 
 ``symnav reproduce`` trains first and evaluates after. On a machine whose training leaves a core idle (PPO's update
 is single-threaded), this script fills the same evaluation folders beside the training: classical policies and
-every finished run, one worker, in the order of the tables. ``symnav reproduce`` later finds them done (evaluations
-resume episode by episode and are tied to their weights).
+every finished run, one worker, in the order of the tables, looking again every few minutes for runs that have
+finished since, until every evaluation is done. ``symnav reproduce`` later finds them done (evaluations resume
+episode by episode and are tied to their weights).
 
     nohup .venv/bin/python scripts/evaluate_ready.py benchmarks/paper.yaml results/paper > runs/eval_ready.log 2>&1 &
 """
@@ -11,6 +12,7 @@ resume episode by episode and are tied to their weights).
 from __future__ import annotations
 
 import sys
+import time
 
 from symnav.eval.evaluate import evaluate
 from symnav.experiments.reproduce import claim
@@ -18,16 +20,19 @@ from symnav.experiments.runs import eval_config, eval_folder, evaluations, train
 from symnav.experiments.spec import load_benchmark
 
 
-def main(benchmark: str, out: str, workers: int = 1) -> None:
+def main(benchmark: str, out: str, workers: int = 1, wait_s: int = 300) -> None:
     spec = load_benchmark(benchmark)
     folder = claim(out, spec)
-    for contender, test in evaluations(spec):
-        if contender.domain is not None and trained_steps(spec, contender) < spec.training.steps:
-            print(f"skipping {contender.label} on {test}: not trained yet", flush=True)
-            continue
-        evaluate(eval_config(spec, contender, test), eval_folder(folder, contender, test), workers=workers,
-                 progress=False)
-        print(f"done {contender.label} on {test}", flush=True)
+    waiting = evaluations(spec)
+    while waiting:
+        ready = [(c, test) for c, test in waiting if c.domain is None or trained_steps(spec, c) >= spec.training.steps]
+        for contender, test in ready:
+            evaluate(eval_config(spec, contender, test), eval_folder(folder, contender, test), workers=workers,
+                     progress=False)
+            print(f"done {contender.label} on {test}", flush=True)
+        waiting = [pair for pair in waiting if pair not in ready]
+        if waiting and not ready:
+            time.sleep(wait_s)
 
 
 if __name__ == "__main__":

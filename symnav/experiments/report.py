@@ -74,14 +74,19 @@ class Image:
 
 @dataclass
 class Section:
-    """One part of the report: ``text`` is plain text (paragraphs separated by blank lines), ``code`` is shown
-    verbatim in a preformatted block."""
+    """One part of the report: ``text`` is plain text (paragraphs separated by blank lines), ``images`` are laid
+    out ``columns`` to a row, ``code`` is shown verbatim in a preformatted block."""
 
     title: str
     text: str = ""
     tables: list[Table] = field(default_factory=list)
     images: list[Image] = field(default_factory=list)
     code: str = ""
+    columns: int = 1
+
+    def __post_init__(self) -> None:
+        if self.columns < 1:
+            raise ValueError(f"section '{self.title}': columns is {self.columns}, not a positive number")
 
 
 CSS = """
@@ -107,6 +112,8 @@ table.results tbody tr:nth-child(even) { background: #f7f9fc; }
 table.results td.num { text-align: right; font-variant-numeric: tabular-nums; }
 .note { color: #5a6375; font-size: .88rem; margin: 0 0 1rem; }
 figure { margin: 1rem 0 1.5rem; }
+.gallery { display: grid; gap: 0 1rem; }
+.gallery figure img.figure { width: 100%; }
 figure img.figure { display: block; max-width: 100%; height: auto; border: 1px solid #e3e7ee; }
 figcaption { color: #5a6375; font-size: .9rem; margin-top: .35rem; }
 figcaption strong { color: #1d2330; }
@@ -209,8 +216,12 @@ def render_report(title: str, sections: list[Section], subtitle: str = "") -> st
         out += _paragraphs(section.text)
         for k, table in enumerate(section.tables, start=1):
             out += _render_table(table, f"{slug}-table-{k}")
-        for k, image in enumerate(section.images, start=1):
-            out += _render_image(image, f"{slug}-figure-{k}")
+        if section.images:
+            grid = f"grid-template-columns: repeat({section.columns}, minmax(0, 1fr))"
+            out.append(f'<div class="gallery" style="{grid}">')
+            for k, image in enumerate(section.images, start=1):
+                out += _render_image(image, f"{slug}-figure-{k}")
+            out.append("</div>")
         if section.code:
             out.append(f'<pre class="code"><code>{_esc(section.code.rstrip())}</code></pre>')
         out.append("</section>")

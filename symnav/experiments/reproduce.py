@@ -257,7 +257,7 @@ def _sections(spec: BenchmarkSpec, path: Path, out: Path, results: tables.Result
         name = f"ablation-{test.replace('/', '-').replace(':', '_')}.png"
         curve_images.append(_save_png(out, name, figures.coverage_curves(series, steps, f"Area seen on {test}"),
                                       f"Area against step on {test}", "mean over runs, band: one standard deviation"))
-    ablation_section = Section("Ablation: area against time", images=curve_images, tables=[tables.area_table(
+    ablation_section = Section("Ablation: area against time", images=curve_images, columns=2, tables=[tables.area_table(
         "Area at T (m2)", [(p, [first[p]]) for p in ab.policies], list(t2.tests), results)])
 
     appendix_rows = [(f"{p} trained on {domain}", contenders(spec, p, domain)[:1])
@@ -271,7 +271,7 @@ def _sections(spec: BenchmarkSpec, path: Path, out: Path, results: tables.Result
                                              f"critic-{label.split('@')[0]}.png").read_bytes())
                 for test in t2.tests for label in analysis["critic"][test]]
     critic = Section("Critic invariance (the paper's appendix)", tables=tables.critic_tables(
-        analysis["critic"], list(t2.tests)), images=heatmaps)
+        analysis["critic"], list(t2.tests)), images=heatmaps, columns=len(spec.analysis.critic_policies))
     symmetry = Section("Symmetries measured (the paper's Table 1)", tables=[
         tables.symmetry_table(analysis["symmetry"][test], test, spec.analysis.angle_deg) for test in t2.tests])
 

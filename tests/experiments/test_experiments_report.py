@@ -71,7 +71,9 @@ def benchmark_sections() -> tuple[str, list[Section]]:
         Section(
             title="Speed",
             tables=[speed],
-            images=[Image("Area seen over time", line_plot_png(), caption="Mean over episodes.")],
+            images=[Image("Area seen over time", line_plot_png(), caption="Mean over episodes."),
+                    Image("Map again", map_png())],
+            columns=2,
             code="symnav reproduce --out runs/paper\nmapper:\n  map_size: 961  # <default> & more",
         ),
     ]
@@ -165,8 +167,8 @@ def test_report_html_is_escaped_self_contained_and_embeds_the_pngs(tmp_path):
 
     # Images: data URIs that decode to exactly the PNG bytes given, with the title as alt text.
     imgs = [a for tag, a in parsed.tags if tag == "img"]
-    given = [sections[0].images[0], sections[1].images[0]]
-    assert len(imgs) == 2
+    given = [im for s in sections for im in s.images]
+    assert len(imgs) == len(given) == 3
     for img, image in zip(imgs, given, strict=True):
         prefix = "data:image/png;base64,"
         assert img["src"].startswith(prefix)
@@ -179,6 +181,8 @@ def test_report_rejects_ragged_rows_and_non_png():
         Table("t", ["a", "b"], [[1, 2], [3]])
     with pytest.raises(ValueError, match="not PNG"):
         Image("x", b"GIF89a...")
+    with pytest.raises(ValueError, match="columns is 0"):
+        Section("s", columns=0)
 
 
 def test_report_renders_in_headless_chromium(tmp_path, chromium_driver):
@@ -220,6 +224,11 @@ def test_report_renders_in_headless_chromium(tmp_path, chromium_driver):
     for (complete, width, height), image in zip(states, images, strict=True):
         png_h, png_w = iio.imread(image.png).shape[:2]
         assert complete and width > 0 and (width, height) == (png_w, png_h)
+
+    # A section of two columns shows its two figures side by side, each within half the page.
+    first, second = driver.find_elements(By.CSS_SELECTOR, "section#speed figure")
+    assert first.location["y"] == second.location["y"] and second.location["x"] > first.location["x"]
+    assert first.size["width"] + second.size["width"] <= driver.find_element(By.TAG_NAME, "main").size["width"]
 
     # Nothing was fetched from anywhere but the page itself and its data URIs.
     fetched = driver.execute_script("return performance.getEntriesByType('resource').map(e => e.name);")

@@ -42,6 +42,15 @@ class Table:
                     f"table '{self.title}': row {k} has {len(row)} cells but there are {len(self.columns)} columns"
                 )
 
+    def markdown(self) -> str:
+        """The table as GitHub Markdown: its title in bold, the header, the rows and its note (for a README)."""
+        def row(cells: list[str]) -> str:
+            return "| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |"
+
+        lines = [f"**{self.title}**", "", row(self.columns), "|" + "---|" * len(self.columns)]
+        lines += [row([self.format_cell(v) for v in values]) for values in self.rows]
+        return "\n".join(lines + (["", self.note] if self.note else []))
+
     def format_cell(self, value: Cell) -> str:
         if value is None:
             return EN_DASH

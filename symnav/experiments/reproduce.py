@@ -4,8 +4,8 @@
 Stages, each skipping what is done: train every run of the file (:mod:`symnav.experiments.runs`; a finished run is
 kept), evaluate every (policy, test split) pair in parallel workers (episode by episode, so a kill loses only the
 episodes in flight), sample evaluation states and analyse the critics and symmetries on them, draw the paths and
-layouts, then write ``DIR/report.html`` (one self-contained page), ``DIR/results.json`` (every evaluation record)
-and the figures as PNG files in ``DIR/figures``.
+layouts, then write ``DIR/report.html`` (one self-contained page), ``DIR/results.json`` (every evaluation record),
+``DIR/tables.md`` (the area tables in Markdown) and the figures as PNG files in ``DIR/figures``.
 """
 
 from __future__ import annotations
@@ -67,6 +67,10 @@ GPUs); the rotation spread is the population standard deviation over the K rotat
 self-consistent)."""
 
 
+# The sections whose tables are also written as Markdown to DIR/tables.md, for a README.
+MARKDOWN_SECTIONS = ("Table 2", "Ablation", "Appendix")
+
+
 def reproduce(path: str | Path, out: str | Path, overrides: list[str] | None = None, workers: int | None = None,
               progress: bool = True) -> Path:
     """Run (or finish) benchmark file ``path`` into ``out``; returns the report's path."""
@@ -80,6 +84,8 @@ def reproduce(path: str | Path, out: str | Path, overrides: list[str] | None = N
     records = [{"label": c.label, "policy": c.policy, "trained_on": c.domain, "training_seed": c.seed,
                 "test": test, **result} for (c, test), result in results.items()]
     atomic_write_bytes(out / "results.json", json.dumps(records, separators=(",", ":")).encode())
+    main = [t for section in sections if section.title.startswith(MARKDOWN_SECTIONS) for t in section.tables]
+    atomic_write_bytes(out / "tables.md", ("\n\n".join(t.markdown() for t in main) + "\n").encode())
     return write_report(out / "report.html", f"symnav reproduce: {spec.name}", sections,
                         subtitle=f"T={spec.steps}, {spec.seeds} runs, written {_now()}")
 

@@ -176,6 +176,14 @@ def test_report_html_is_escaped_self_contained_and_embeds_the_pngs(tmp_path):
         assert img["alt"] == image.title
 
 
+def test_table_as_markdown_escapes_bars_and_keeps_the_note():
+    table = Table("Area <m2>", ["policy", "a|b"], [["s-ans", 71.94], ["fbe", None]], note="mean ± std")
+    assert table.markdown().splitlines() == [
+        "**Area <m2>**", "", "| policy | a\\|b |", "|---|---|", "| s-ans | 71.9 |", f"| fbe | {EN_DASH} |", "",
+        "mean ± std",
+    ]
+
+
 def test_report_rejects_ragged_rows_and_non_png():
     with pytest.raises(ValueError, match="row 1 has 1 cells"):
         Table("t", ["a", "b"], [[1, 2], [3]])

@@ -57,6 +57,10 @@ def test_results_hold_every_evaluation_of_the_tables(tiny_report):
         assert len(r["episodes"]) == 2 and len(r["summary"]["per_seed_mean"]) == 2
         assert 0 < r["summary"]["mean"] < 200 and r["episodes"][0]["area_seen_m2"][-1][0] == 100
     assert (root / "out" / "figures" / "paths.png").is_file() and report.stat().st_size > 50_000
+    markdown = (root / "out" / "tables.md").read_text()
+    assert markdown.startswith("**Area seen at T=100 (m2), trained on procedural-small (the paper's Table 2)**")
+    assert "| policy | procedural:small:1 | procedural:small:2 | paper |" in markdown
+    assert "**Area at T (m2)**" in markdown and "ans trained on other" in markdown
 
 
 @pytest.mark.slow

@@ -104,8 +104,3 @@ def weights_digest(directory: str | Path) -> str:
     """The SHA-256 of a checkpoint's weights as its config records it (``load_policy`` checks the two agree)."""
     return _read_config(Path(directory))["weights_sha256"]
 
-
-def checkpoint_policy_name(directory: str | Path) -> str:
-    """The policy name recorded in a checkpoint, without loading its weights."""
-    return _read_config(Path(directory))["policy"]
-

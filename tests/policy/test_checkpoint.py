@@ -5,7 +5,7 @@ import pytest
 import torch
 
 from symnav.errors import SymnavError
-from symnav.policy.checkpoint import checkpoint_policy_name, load_policy, save_policy
+from symnav.policy.checkpoint import load_policy, save_policy
 from symnav.policy.networks import build_global_policy, net_config
 
 
@@ -33,7 +33,6 @@ def test_round_trip(tmp_path):
     assert sorted(p.name for p in (tmp_path / "ckpt").iterdir()) == ["config.json", "model.safetensors"]
     loaded, cfg, meta = load_policy(tmp_path / "ckpt", expected_name="s-ans")
     assert cfg == model.cfg and meta == extra and loaded.name == "s-ans"
-    assert checkpoint_policy_name(tmp_path / "ckpt") == "s-ans"
     for key, value in model.state_dict().items():
         assert torch.equal(loaded.state_dict()[key], value)
     x = torch.rand(2, 8, 64, 64)

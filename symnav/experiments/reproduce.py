@@ -26,6 +26,7 @@ from symnav.errors import SymnavError
 from symnav.eval.evaluate import replay
 from symnav.eval.invariance import critic_rotation_analysis, save_heatmap
 from symnav.experiments import figures, tables
+from symnav.experiments.goals import goal_table
 from symnav.experiments.report import Image, Section, Table, write_report
 from symnav.experiments.runs import (
     Contender,
@@ -103,8 +104,9 @@ def claim(out: str | Path, spec: BenchmarkSpec) -> Path:
 
 def _forget_retrained(spec: BenchmarkSpec, out: Path) -> None:
     """Delete what ``out`` holds from networks whose weights changed since the last run (``out/weights.json``
-    keeps each run's SHA-256): their evaluations, their critic analyses, and the symmetry tables and path figure,
-    which include every network. An evaluation folder would refuse the new weights anyway (``evaluate``)."""
+    keeps each run's SHA-256): their evaluations, their critic analyses, and the symmetry and goal tables and the
+    path figure, which include every network. An evaluation folder would refuse the new weights anyway
+    (``evaluate``)."""
     marker = out / "weights.json"
     now = {run.label: weights_digest(run.checkpoint(spec)) for run, _ in training_runs(spec)
            if trained_steps(spec, run) > 0}
@@ -116,7 +118,7 @@ def _forget_retrained(spec: BenchmarkSpec, out: Path) -> None:
     if retrained:
         policies = {run.policy for run in retrained}
         stale = [f for f in (out / "analysis").glob("*/*") if f.suffix in (".json", ".png")
-                 and (f.stem == "symmetry" or f.stem.removeprefix("critic-") in policies)]
+                 and (f.stem in ("symmetry", "goals") or f.stem.removeprefix("critic-") in policies)]
         for path in [*stale, out / "figures" / "paths.png"]:
             path.unlink(missing_ok=True)
     atomic_write_json(marker, now)
@@ -138,8 +140,8 @@ def _model(spec: BenchmarkSpec, contender: Contender) -> torch.nn.Module:
 
 
 def _analyse(spec: BenchmarkSpec, out: Path) -> dict:
-    """Per Table 2 test set: the critic analysis of every critic policy and the symmetry table of every network,
-    on states of the evaluation episodes of ``analysis.states_from``."""
+    """Per Table 2 test set: the critic analysis of every critic policy, and the symmetry table and the goal choice
+    of every network, on states of the evaluation episodes of ``analysis.states_from``."""
     a, t2 = spec.analysis, spec.table2
     source = contenders(spec, a.states_from, t2.trained_on)[0]
     critics = [c for p in a.critic_policies for c in contenders(spec, p, t2.trained_on)]
@@ -148,6 +150,7 @@ def _analyse(spec: BenchmarkSpec, out: Path) -> dict:
     symmetric = {c.label: models[c.label] for p in a.symmetry_policies for c in contenders(spec, p, t2.trained_on)}
     critic: dict[str, dict] = {}
     symmetry: dict[str, dict] = {}
+    goals: dict[str, dict] = {}
     for test in t2.tests:
         folder = out / "analysis" / test.replace(":", "_")
         count = min(a.episodes, len(episodes(test)))
@@ -164,7 +167,8 @@ def _analyse(spec: BenchmarkSpec, out: Path) -> dict:
             critic[test][c.label] = result
         symmetry[test] = _cached_json(folder / "symmetry.json", symmetry_table, symmetric, states["states"],
                                       states["frontiers"], degrees=a.angle_deg)
-    return {"critic": critic, "symmetry": symmetry}
+        goals[test] = _cached_json(folder / "goals.json", goal_table, symmetric, states["states"], states["frontiers"])
+    return {"critic": critic, "symmetry": symmetry, "goals": goals}
 
 
 def _curves(spec: BenchmarkSpec, results: tables.Results, labelled: list[tuple[str, Contender]],
@@ -280,6 +284,8 @@ def _sections(spec: BenchmarkSpec, path: Path, out: Path, results: tables.Result
         analysis["critic"], list(t2.tests)), images=heatmaps, columns=len(spec.analysis.critic_policies))
     symmetry = Section("Symmetries measured (the paper's Table 1)", tables=[
         tables.symmetry_table(analysis["symmetry"][test], test, spec.analysis.angle_deg) for test in t2.tests])
+    goal_choice = Section("What the actors learned to choose", tables=[
+        tables.goal_choice_table(analysis["goals"][test], test) for test in t2.tests])
 
     pictures = Section("Paths and layouts", images=[
         _save_png(out, "paths.png", _paths(spec, out), f"Paths on {spec.paths.scenes}",
@@ -288,5 +294,5 @@ def _sections(spec: BenchmarkSpec, path: Path, out: Path, results: tables.Result
                   "navigable cells white, obstacles dark grey")])
     departures = Section("Where symnav departs from the paper", text=DEPARTURES)
     return [setup, Section("Table 2", tables=[table2]), orderings, ablation_section, appendix, critic, symmetry,
-            pictures, departures]
+            goal_choice, pictures, departures]
 

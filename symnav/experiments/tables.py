@@ -93,6 +93,19 @@ def symmetry_table(table: dict[str, dict[str, dict[str, float]]], test: str, deg
                       "the resampled rotation and the shift are never exactly 0; compare networks.")
 
 
+def goal_choice_table(table: dict[str, dict[str, float]], test: str) -> Table:
+    """What the actors choose: ``table[label]`` of :func:`symnav.experiments.goals.goal_statistics`."""
+    body = [[label, f"{row['entropy']:.2f}", f"{row['mass_explored']:.3f}", f"{row['share_explored']:.3f}",
+             f"{row['state_tv']:.3f}", f"{row['favourite']:.3f}"] for label, row in table.items()]
+    columns = ["network", "goal entropy (uniform 5.55)", "mass on explored cells", "share of explored cells",
+               "TV between states", "favourite cell"]
+    return Table(f"Goal choice of each actor, states of {test}", columns, body,
+                 note="Mass on explored cells: the probability on goal cells more than half explored; a uniform "
+                      "actor puts the share of such cells there, an explorer much less. TV between states: 0 means "
+                      "the same goals whatever the state. Favourite cell: the mean probability of the cell most "
+                      "likely on average. fbe-rl may only choose frontier cells, which are explored by definition.")
+
+
 def ordering(results: Results, chain: list[tuple[str, Contender]], test: str) -> str:
     """Whether the means on ``test`` fall in the order of ``chain`` (highest first), as one sentence."""
     means = [(name, results[(c, test)]["summary"]["mean"]) for name, c in chain]

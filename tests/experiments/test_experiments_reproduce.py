@@ -83,6 +83,8 @@ def test_the_report_renders_in_chromium(tiny_report, chromium_driver):
         "return Array.from(document.images).map(i => [i.complete, i.naturalWidth, i.naturalHeight]);")
     # two ablation curves, two critic heat maps per test set, paths, layouts
     assert len(images) == 2 + 4 + 2 and all(ok and w > 0 and h > 0 for ok, w, h in images)
+    goal_tables = driver.find_elements(By.CSS_SELECTOR, "#what-the-actors-learned-to-choose table.results")
+    assert [len(t.find_elements(By.CSS_SELECTOR, "tbody tr")) for t in goal_tables] == [2, 2]
     orderings = driver.find_element(By.ID, "the-paper-s-orderings").text
     for test in ("procedural:small:1", "procedural:small:2"):  # one verdict per ordering and test set, with numbers
         assert f"s-ans > ans on {test}: " in orderings and f"s-ans > ans > fbe on {test}: " in orderings
@@ -116,6 +118,8 @@ def test_retrained_weights_are_evaluated_and_analysed_again(tiny_report):
         for parameter in model.parameters():
             parameter.mul_(-1.0)
     save_policy(export, model, cfg, extra)  # as a finished retraining would leave it
+    goals = root / "out" / "analysis" / "procedural_small_1" / "goals.json"
+    goals_before = json.loads(goals.read_text())
     untouched = sorted((root / "out" / "eval" / "fbe").rglob("episodes.jsonl"))
     before = {p: p.stat().st_mtime_ns for p in untouched}
     reproduce(spec, root / "out", workers=1, progress=False)
@@ -123,4 +127,7 @@ def test_retrained_weights_are_evaluated_and_analysed_again(tiny_report):
     retrained = [r for r in records if r["label"] == "ans@procedural-small#0"]
     assert len(retrained) == 2 and all(r["config"]["weights_sha256"] == weights_digest(export) for r in retrained)
     assert {p: p.stat().st_mtime_ns for p in untouched} == before
+    goals_after = json.loads(goals.read_text())  # the goal table was made again, with the new weights
+    assert goals_after["ans@procedural-small#0"] != goals_before["ans@procedural-small#0"]
+    assert goals_after["s-ans@procedural-small#0"] == goals_before["s-ans@procedural-small#0"]
     assert json.loads((root / "out" / "weights.json").read_text())["ans@procedural-small#0"] == weights_digest(export)

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+import torch
 from tqdm import tqdm
 
 from symnav.config import from_dict, to_dict
@@ -60,8 +61,21 @@ def replay(
     if policy is None:
         policy = make_policy(cfg.policy, checkpoint=cfg.checkpoint, deterministic=cfg.deterministic or None)
     explorer = Explorer(load_scene(episode.scene), episode, cfg.agent, episode_seed(seed, index))
-    record = run_episode(explorer, policy, np.random.default_rng([seed, index, 1]), cfg.steps)
+    with _one_torch_thread():
+        record = run_episode(explorer, policy, np.random.default_rng([seed, index, 1]), cfg.steps)
     return explorer, record
+
+
+@contextmanager
+def _one_torch_thread() -> Iterator[None]:
+    """Run an episode on one torch thread: a decision is one small forward pass, and episodes run in parallel as
+    processes. Two threads beside other work made that pass 3-6 times slower here (the outputs are the same)."""
+    previous = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(previous)
 
 
 def _run_one(cfg_dict: dict, seed: int, index: int) -> dict:
@@ -76,12 +90,6 @@ def _run_one(cfg_dict: dict, seed: int, index: int) -> dict:
         "final_area_m2": round(record.final_area_m2, 4),
         "final_pose_error_m": record.pose_error_m,
     }
-
-
-def _worker_init() -> None:
-    import torch
-
-    torch.set_num_threads(1)
 
 
 def _star(job: tuple[dict, int, int]) -> dict:
@@ -147,7 +155,7 @@ def _mapped(jobs: list, workers: int) -> Iterator[Iterator[dict]]:
     if workers == 1:
         yield map(_star, jobs)
         return
-    with mp.get_context("spawn").Pool(workers, initializer=_worker_init) as pool:
+    with mp.get_context("spawn").Pool(workers) as pool:
         yield pool.imap_unordered(_star, jobs, chunksize=1)
 
 

@@ -39,11 +39,13 @@ def coverage_curves(series: dict[str, np.ndarray], steps: np.ndarray, title: str
 
 def path_grid(rows: list[list[tuple[str, Scene, np.ndarray, np.ndarray, float]]]) -> bytes:
     """A grid of explored maps: ``rows[i][j] = (title, scene, seen, true_path_xy, area_m2)``, one row per episode
-    and one column per method, the area written in the corner."""
-    fig = Figure(figsize=(4.2 * len(rows[0]), 4.2 * len(rows)), dpi=90)
-    axes = fig.subplots(len(rows), len(rows[0]), squeeze=False)
-    for axes_row, row in zip(axes, rows, strict=True):
-        box = crop_box(np.logical_or.reduce([seen for _, _, seen, _, _ in row]) | row[0][1].navigable, margin=10)
+    and one column per method, the area written in the corner; each row as tall as its floor's aspect needs."""
+    boxes = [crop_box(np.logical_or.reduce([seen for _, _, seen, _, _ in row]) | row[0][1].navigable, margin=10)
+             for row in rows]
+    heights = [(b[0].stop - b[0].start) / (b[1].stop - b[1].start) for b in boxes]
+    fig = Figure(figsize=(4.2 * len(rows[0]), sum(4.2 * h + 0.4 for h in heights)), dpi=90, layout="constrained")
+    axes = fig.subplots(len(rows), len(rows[0]), squeeze=False, gridspec_kw={"height_ratios": heights})
+    for axes_row, row, box in zip(axes, rows, boxes, strict=True):
         for ax, (title, scene, seen, path, area) in zip(axes_row, row, strict=True):
             res = scene.res
             extent = (box[1].start * res, box[1].stop * res, box[0].start * res, box[0].stop * res)
@@ -55,7 +57,6 @@ def path_grid(rows: list[list[tuple[str, Scene, np.ndarray, np.ndarray, float]]]
             ax.set_title(title, fontsize=9)
             ax.set_xticks([])
             ax.set_yticks([])
-    fig.tight_layout()
     return png_bytes(fig)
 
 

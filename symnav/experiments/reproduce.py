@@ -252,14 +252,19 @@ def _sections(spec: BenchmarkSpec, path: Path, out: Path, results: tables.Result
              "the seeds' means.")
 
     chains = []
-    ablation = [p for p in ("s-ans", "e-ans", "g-ans", "ans") if p in first]
-    ood = [p for p in ("s-ans", "ans", "fbe") if p in first]
+    # every training seed where Table 2 evaluates them all (evaluations), else the first
+    groups = {p: contenders(spec, p, t2.trained_on, all_seeds=p in t2.policies) for p in first}
+    ablation = [(p, groups[p]) for p in ("s-ans", "e-ans", "g-ans", "ans") if p in groups]
+    ood = [(p, groups[p]) for p in ("s-ans", "ans", "fbe") if p in groups]
     for test in t2.tests:
         if len(ablation) > 1:
-            chains.append(tables.ordering(results, [(p, first[p]) for p in ablation], test))
+            chains.append(tables.ordering(results, ablation, test))
         if len(ood) > 1 and not test.startswith(t2.trained_on):
-            chains.append(tables.ordering(results, [(p, first[p]) for p in ood], test))
-    orderings = Section("The paper's orderings", text="\n\n".join(chains))
+            chains.append(tables.ordering(results, ood, test))
+    orderings = Section("The paper's orderings", text="\n\n".join([
+        "A step a > b is clear when the difference of the means exceeds the sum of the two standard deviations "
+        "(over evaluation runs; over training seeds for a network trained with several), reversed when it falls "
+        "below minus that sum, and within noise otherwise.", *chains]))
 
     curve_images = []
     for test in t2.tests:

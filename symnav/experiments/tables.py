@@ -23,17 +23,18 @@ PAPER_SPREAD = {"ans": (0.115, 0.160), "s-ans": (0.078, 0.084)}
 PAPER_COSINE = {"ans": (0.06, 0.07), "s-ans": (0.40, 0.55)}
 
 
-def mean_std(values: list[float]) -> str:
-    """``mean ± std`` (ddof 1; a single value alone)."""
-    if len(values) == 1:
-        return f"{values[0]:.1f}"
-    return f"{np.mean(values):.1f} ± {np.std(values, ddof=1):.1f}"
+def estimate(results: Results, group: list[Contender], test: str) -> tuple[float, float]:
+    """The area of one row on ``test`` as (mean, std): one contender's over its runs, several contenders' (training
+    seeds) over their means (ddof 1)."""
+    if len(group) == 1:
+        summary = results[(group[0], test)]["summary"]
+        return summary["mean"], summary["std"]
+    means = [results[(c, test)]["summary"]["mean"] for c in group]
+    return float(np.mean(means)), float(np.std(means, ddof=1))
 
 
-def cell(results: Results, contender: Contender, test: str) -> str:
-    """One evaluation as ``mean ± std`` over its runs."""
-    summary = results[(contender, test)]["summary"]
-    return f"{summary['mean']:.1f} ± {summary['std']:.1f}"
+def _pm(mean: float, std: float) -> str:
+    return f"{mean:.1f} ± {std:.1f}"
 
 
 def area_table(title: str, rows: list[tuple[str, list[Contender]]], tests: list[str], results: Results,
@@ -44,10 +45,7 @@ def area_table(title: str, rows: list[tuple[str, list[Contender]]], tests: list[
     columns = ["policy", *tests] + (["paper"] if paper is not None else [])
     body = []
     for name, group in rows:
-        if len(group) == 1:
-            cells = [cell(results, group[0], test) for test in tests]
-        else:
-            cells = [mean_std([results[(c, test)]["summary"]["mean"] for c in group]) for test in tests]
+        cells = [_pm(*estimate(results, group, test)) for test in tests]
         body.append([name, *cells] + ([paper.get(name)] if paper is not None else []))
     return Table(title, columns, body, note=note)
 
@@ -106,10 +104,21 @@ def goal_choice_table(table: dict[str, dict[str, float]], test: str) -> Table:
                       "likely on average. fbe-rl may only choose frontier cells, which are explored by definition.")
 
 
-def ordering(results: Results, chain: list[tuple[str, Contender]], test: str) -> str:
-    """Whether the means on ``test`` fall in the order of ``chain`` (highest first), as one sentence."""
-    means = [(name, results[(c, test)]["summary"]["mean"]) for name, c in chain]
-    text = " > ".join(name for name, _ in chain)
-    measured = ", ".join(f"{name} {m:.1f}" for name, m in means)
-    holds = all(a[1] > b[1] for a, b in zip(means, means[1:], strict=False))
-    return f"{text} on {test}: {'holds' if holds else 'does not hold'} ({measured} m2)."
+def ordering(results: Results, chain: list[tuple[str, list[Contender]]], test: str) -> str:
+    """Whether the areas on ``test`` fall in the order of ``chain`` (highest first), as one sentence. Each step is
+    *clear* when the difference of the means exceeds the sum of the two standard deviations, *reversed* when it
+    falls below minus that sum, and *within noise* otherwise; the chain *holds* when every step is clear, *does not
+    hold* when a step is reversed, and is *not resolved* otherwise. A row of several contenders (training seeds)
+    is judged by the spread of their means, so the verdict includes training noise."""
+    rows = [(name, *estimate(results, group, test), len(group)) for name, group in chain]
+    steps = []
+    for (a, mean_a, std_a, _), (b, mean_b, std_b, _) in zip(rows, rows[1:], strict=False):
+        diff, noise = mean_a - mean_b, std_a + std_b
+        steps.append((f"{a} - {b} {diff:+.1f}", "clear" if diff > noise else "reversed" if diff < -noise
+                      else "within noise"))
+    verdicts = {v for _, v in steps}
+    verdict = "holds" if verdicts == {"clear"} else "does not hold" if "reversed" in verdicts else "not resolved"
+    measured = ", ".join(f"{name} {_pm(mean, std)}" + (f" ({n} training seeds)" if n > 1 else "")
+                         for name, mean, std, n in rows)
+    judged = ", ".join(f"{text} ({v})" for text, v in steps)
+    return f"{' > '.join(name for name, *_ in rows)} on {test}: {verdict} ({measured} m2; {judged})."

@@ -1,4 +1,5 @@
-"""``symnav evaluate``: the results format, resuming a killed run, refusing a folder of another run."""
+"""``symnav evaluate``: the results format, resuming a killed run, refusing a folder of another run, the same
+records in this process and in workers."""
 
 import json
 
@@ -60,3 +61,27 @@ def test_refuses_a_folder_of_other_weights(tmp_path):
     save(1)
     with pytest.raises(SymnavError, match="other weights of this policy"):
         evaluate(cfg, tmp_path / "out", workers=1, progress=False)
+
+
+def test_a_learned_policy_gives_the_same_records_in_process_and_in_workers(tmp_path, monkeypatch):
+    """In this process the episodes run on one torch thread, as in the workers, and the caller's setting returns."""
+    torch = pytest.importorskip("torch")
+    from symnav.eval import evaluate as module
+    from symnav.policy.checkpoint import save_policy
+    from symnav.policy.networks import build_global_policy
+
+    torch.manual_seed(0)
+    model = build_global_policy("s-ans")
+    save_policy(tmp_path / "weights", model, model.cfg)
+    cfg = config(policy="s-ans", checkpoint=str(tmp_path / "weights"), seeds=2, steps=50, scenes="procedural:small:4")
+    threads, run_episode = [], module.run_episode
+    monkeypatch.setattr(module, "run_episode", lambda *a: threads.append(torch.get_num_threads()) or run_episode(*a))
+    previous = torch.get_num_threads()
+    torch.set_num_threads(2)
+    try:
+        here = evaluate(cfg, tmp_path / "here", workers=1, progress=False)
+        assert threads == [1, 1] and torch.get_num_threads() == 2
+    finally:
+        torch.set_num_threads(previous)
+    there = evaluate(cfg, tmp_path / "there", workers=2, progress=False)
+    assert here["episodes"] == there["episodes"]

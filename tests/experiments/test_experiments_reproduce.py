@@ -88,7 +88,7 @@ def test_the_report_renders_in_chromium(tiny_report, chromium_driver):
     orderings = driver.find_element(By.ID, "the-paper-s-orderings").text
     for test in ("procedural:small:1", "procedural:small:2"):  # one verdict per ordering and test set, with numbers
         assert f"s-ans > ans on {test}: " in orderings and f"s-ans > ans > fbe on {test}: " in orderings
-    assert orderings.count(": holds (") + orderings.count(": does not hold (") == 4
+    assert sum(orderings.count(f": {v} (") for v in ("holds", "does not hold", "not resolved")) == 4
     not_blank(driver.get_screenshot_as_png(), min_colours=200, min_ink=0.02)
 
 

@@ -3,20 +3,21 @@
 ``symnav reproduce`` trains first and evaluates after. On a machine whose training leaves a core idle (PPO's update
 is single-threaded), this script fills the same evaluation folders beside the training: classical policies and
 every finished run, one worker, in the order of the tables, looking again every few minutes for runs that have
-finished since, until every evaluation is done. ``symnav reproduce`` later finds them done (evaluations resume
-episode by episode and are tied to their weights).
+finished since, until every evaluation is done; once no run is left to train, it uses every core. ``symnav
+reproduce`` later finds them done (evaluations resume episode by episode and are tied to their weights).
 
     nohup .venv/bin/python scripts/evaluate_ready.py benchmarks/paper.yaml results/paper > runs/eval_ready.log 2>&1 &
 """
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 
 from symnav.eval.evaluate import evaluate
 from symnav.experiments.reproduce import claim
-from symnav.experiments.runs import eval_config, eval_folder, evaluations, trained_steps
+from symnav.experiments.runs import eval_config, eval_folder, evaluations, trained_steps, training_runs
 from symnav.experiments.spec import load_benchmark
 
 
@@ -27,8 +28,9 @@ def main(benchmark: str, out: str, workers: int = 1, wait_s: int = 300) -> None:
     while waiting:
         ready = [(c, test) for c, test in waiting if c.domain is None or trained_steps(spec, c) >= spec.training.steps]
         for contender, test in ready:
-            evaluate(eval_config(spec, contender, test), eval_folder(folder, contender, test), workers=workers,
-                     progress=False)
+            training = any(trained_steps(spec, run) < spec.training.steps for run, _ in training_runs(spec))
+            evaluate(eval_config(spec, contender, test), eval_folder(folder, contender, test),
+                     workers=workers if training else os.cpu_count(), progress=False)
             print(f"done {contender.label} on {test}", flush=True)
         waiting = [pair for pair in waiting if pair not in ready]
         if waiting and not ready:

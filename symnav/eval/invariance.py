@@ -10,7 +10,9 @@ round-off). Two figures:
   and it has no ``1/K`` under the root); we take the population standard deviation over the ``K`` rotations.
 - cosine similarity: ``sim[a, b] = 1/Q sum_i cos(xi(s_i^a), xi(s_i^b))`` with ``xi`` the critic's features before
   its fully connected layers (Eq. 6 normalises by ``Q - 1`` over ``Q`` terms; we take the mean), and the mean
-  of the ``K x K`` matrix off its diagonal.
+  of the ``K x K`` matrix off its diagonal. Beside it, the mean cosine between the features of two different
+  (unrotated) states: features after a ReLU are never negative, so any two states share much of their direction,
+  and only similarity over rotations above that baseline is invariance.
 
 The critic of ``fbe-rl`` is the ANS critic and does not read the frontier map, so a states file needs only
 ``states``.
@@ -62,7 +64,7 @@ def critic_rotation_analysis(model: GlobalPolicyNet, states: torch.Tensor, rotat
         raise SymnavError(f"--rotations {rotations} is too few to measure a spread; use at least 2 (the paper: 24).")
     model.eval()
     per_chunk = max(1, batch_size // rotations)
-    stds, values = [], []
+    stds, values, upright = [], [], []
     similarity = torch.zeros(rotations, rotations, dtype=torch.float64)
     feature_dim = 0
     for start in range(0, len(states), per_chunk):
@@ -73,11 +75,13 @@ def critic_rotation_analysis(model: GlobalPolicyNet, states: torch.Tensor, rotat
         unit = F.normalize(features.double(), dim=1).cpu().reshape(len(chunk), rotations, -1)
         feature_dim = unit.shape[-1]
         stds.append(value.std(dim=1, correction=0))
+        upright.append(unit[:, 0])
         values.append(value)
         similarity += torch.einsum("nkf,nlf->kl", unit, unit)
     similarity /= len(states)
     off_diagonal = similarity[~torch.eye(rotations, dtype=torch.bool)]
-    values = torch.cat(values)
+    values, upright = torch.cat(values), torch.cat(upright)
+    between = (upright @ upright.T)[~torch.eye(len(states), dtype=torch.bool)]
     return {
         "states": len(states),
         "rotations": rotations,
@@ -88,6 +92,7 @@ def critic_rotation_analysis(model: GlobalPolicyNet, states: torch.Tensor, rotat
         "feature_dim": feature_dim,
         "cosine_similarity": similarity.tolist(),
         "cosine_similarity_mean_off_diagonal": off_diagonal.mean().item(),
+        "cosine_similarity_between_states": between.mean().item() if len(between) else float("nan"),
     }
 
 

@@ -66,6 +66,10 @@ def critic_tables(analysis: dict[str, dict[str, dict]], tests: list[str]) -> lis
          "Mean over states of the population standard deviation of the value over K rotations of the state."),
         ("cosine_similarity_mean_off_diagonal", PAPER_COSINE, "Critic feature similarity over rotations", "{:.3f}",
          "The mean off the diagonal of the K x K cosine-similarity matrix of the critic's features."),
+        ("cosine_similarity_between_states", {}, "Critic feature similarity between different states", "{:.3f}",
+         "The baseline of the table above: the mean cosine similarity of the critic's features of two different "
+         "unrotated states. Features after a ReLU are never negative, so any two states score well above 0; "
+         "similarity over rotations counts as invariance only above this."),
     ):
         body = []
         for label in labels:

@@ -56,6 +56,9 @@ def test_spread_and_similarity_follow_the_documented_formulas():
     np.testing.assert_allclose(result["cosine_similarity"], expected, atol=1e-12)
     off = expected[~np.eye(6, dtype=bool)].mean()
     assert result["cosine_similarity_mean_off_diagonal"] == pytest.approx(off, rel=1e-12)
+    between = unit[:, 0] @ unit[:, 0].T  # the unrotated states against each other
+    assert result["cosine_similarity_between_states"] == pytest.approx(between[~np.eye(5, dtype=bool)].mean(),
+                                                                       rel=1e-12)
     assert result["feature_dim"] == 2 and result["states"] == 5
 
 

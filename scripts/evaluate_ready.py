@@ -17,7 +17,7 @@ import time
 
 from symnav.eval.evaluate import evaluate
 from symnav.experiments.reproduce import claim
-from symnav.experiments.runs import eval_config, eval_folder, evaluations, trained_steps, training_runs
+from symnav.experiments.runs import eval_config, eval_folder, evaluations, is_trained, training_runs
 from symnav.experiments.spec import load_benchmark
 
 
@@ -26,9 +26,9 @@ def main(benchmark: str, out: str, workers: int = 1, wait_s: int = 300) -> None:
     folder = claim(out, spec)
     waiting = evaluations(spec)
     while waiting:
-        ready = [(c, test) for c, test in waiting if c.domain is None or trained_steps(spec, c) >= spec.training.steps]
+        ready = [(c, test) for c, test in waiting if is_trained(spec, c)]
         for contender, test in ready:
-            training = any(trained_steps(spec, run) < spec.training.steps for run, _ in training_runs(spec))
+            training = not all(is_trained(spec, run) for run, _ in training_runs(spec))
             evaluate(eval_config(spec, contender, test), eval_folder(folder, contender, test),
                      workers=workers if training else os.cpu_count(), progress=False)
             print(f"done {contender.label} on {test}", flush=True)

@@ -71,13 +71,18 @@ def trained_steps(spec: BenchmarkSpec, run: Contender) -> int:
     return int(json.loads(config.read_text()).get("extra", {}).get("steps", 0))
 
 
+def is_trained(spec: BenchmarkSpec, contender: Contender) -> bool:
+    """Whether ``contender`` is ready to evaluate: classical, or its export holds the whole training budget."""
+    return contender.domain is None or trained_steps(spec, contender) >= spec.training.steps
+
+
 def train_missing(spec: BenchmarkSpec, progress: bool = True) -> None:
     """Train (or finish) every run whose export holds fewer than the budget's steps."""
     from symnav.rl.trainer import train
 
     t = spec.training
     for run, scenes in training_runs(spec):
-        if trained_steps(spec, run) >= t.steps:
+        if is_trained(spec, run):
             continue
         print(f"training {run.label} on {scenes} for {t.steps} steps into {run.folder(spec)}")
         train(run.policy, scenes, t.steps, envs=t.envs, seed=run.seed, out=run.folder(spec), ppo=t.ppo, env=t.env,

@@ -2,10 +2,11 @@
 
 ``P4ConvZ2`` lifts a planar map to a p4 map by correlating it with the base filter in its four rotations;
 ``P4ConvP4`` correlates a p4 map with a filter that is rotated spatially and shifted cyclically along its
-orientation axis. The filter bank is rebuilt from the base filter on every forward pass (cheap, and the
-gradient flows to the base filter). One bias per field, shared by its four orientations. Exact to round-off
-for 90-degree rotations about the map centre whenever the sizes obey ``symnav.nn.exact``; with circular
-padding exact for shifts by multiples of the stride.
+orientation axis. The filter bank is rebuilt from the base filter on every forward pass that records
+gradients (so the gradient flows to the base filter); without gradients (acting, evaluation) it is built once
+and reused until the base filter changes, which gives the same bits. One bias per field, shared by its four
+orientations. Exact to round-off for 90-degree rotations about the map centre whenever the sizes obey
+``symnav.nn.exact``; with circular padding exact for shifts by multiples of the stride.
 """
 
 from __future__ import annotations
@@ -45,6 +46,7 @@ class _P4Conv(nn.Module):
         self.padding = (kernel_size - 1) // 2 if padding is None else padding
         self.weight = nn.Parameter(torch.empty(weight_shape))
         self.bias = nn.Parameter(torch.empty(weight_shape[0])) if bias else None
+        self._bank: tuple[torch.UntypedStorage, int, torch.Tensor] | None = None
         self.reset_parameters()
         if in_size is not None:
             self.out_size(in_size)
@@ -65,6 +67,18 @@ class _P4Conv(nn.Module):
         """The ``(4 out_fields, in_channels, k, k)`` filters of the four output orientations."""
         raise NotImplementedError
 
+    def _current_bank(self) -> torch.Tensor:
+        """``filter_bank()``; outside autograd, reused while the base filter keeps its storage and version.
+
+        The cache holds the storage it was built from, so a new base filter can never reuse its address.
+        """
+        if torch.is_grad_enabled() and self.weight.requires_grad:
+            return self.filter_bank()
+        storage, version = self.weight.untyped_storage(), self.weight._version
+        if self._bank is None or self._bank[0].data_ptr() != storage.data_ptr() or self._bank[1] != version:
+            self._bank = (storage, version, self.filter_bank())
+        return self._bank[2]
+
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         h, w = x.shape[-2:]
         if h != w:
@@ -77,7 +91,7 @@ class _P4Conv(nn.Module):
             hi = self.kernel_size - 1 - lo
             x = F.pad(x, (lo, hi, lo, hi), mode="circular")
             padding = 0
-        return F.conv2d(x, self.filter_bank(), bias, self.stride, padding)
+        return F.conv2d(x, self._current_bank(), bias, self.stride, padding)
 
     def extra_repr(self) -> str:
         return (f"weight={tuple(self.weight.shape)}, stride={self.stride}, padding={self.padding}, "

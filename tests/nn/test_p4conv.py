@@ -43,6 +43,31 @@ def test_p4_filters_rotate_and_roll_the_orientation_axis():
         assert torch.equal(bank[:, r], expected)
 
 
+@pytest.mark.parametrize(("layer", "in_planes"), [(P4ConvZ2, 3), (P4ConvP4, 8)])
+def test_the_filter_bank_is_reused_without_gradients_until_the_weights_change(layer, in_planes):
+    conv = layer(in_planes // (4 if layer is P4ConvP4 else 1), 3)
+    x = torch.randn(2, in_planes, 7, 7)
+    with torch.no_grad():
+        first = conv(x)
+        assert torch.equal(conv(x), first)
+    optimiser = torch.optim.Adam(conv.parameters(), lr=0.1)
+    conv(x).square().sum().backward()
+    assert conv.weight.grad.abs().sum() > 0, "with gradients the bank is rebuilt, inside autograd"
+    optimiser.step()
+    with torch.no_grad():
+        stepped = conv(x)
+    assert not torch.equal(stepped, first)
+    fresh = layer(*conv.weight.shape[1::-1])
+    fresh.load_state_dict(conv.state_dict())
+    with torch.no_grad():
+        assert torch.equal(fresh(x), stepped)
+        conv.load_state_dict(layer(*conv.weight.shape[1::-1]).state_dict())
+        loaded = conv(x)
+        assert not torch.equal(loaded, stepped)
+        conv.weight.data = torch.randn_like(conv.weight)
+        assert not torch.equal(conv(x), loaded)
+
+
 def test_one_bias_per_field():
     conv = P4ConvP4(2, 3)
     assert conv.bias.shape == (3,)

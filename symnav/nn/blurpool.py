@@ -29,6 +29,18 @@ def binomial_taps(size: int) -> torch.Tensor:
     return torch.tensor([comb(size - 1, i) for i in range(size)], dtype=torch.get_default_dtype()) / 2 ** (size - 1)
 
 
+def max_2x2(x: torch.Tensor) -> torch.Tensor:
+    """The max over 2 x 2 windows at stride 1 (``F.max_pool2d(x, 2, stride=1)``, the same values).
+
+    Outside autograd it is the max of four shifted views, several times faster than ``max_pool2d`` on CPU;
+    with gradients ``max_pool2d``, whose backward is the faster one.
+    """
+    if torch.is_grad_enabled() and x.requires_grad:
+        return F.max_pool2d(x, 2, stride=1)
+    top = torch.maximum(x[..., :-1, :-1], x[..., :-1, 1:])
+    return torch.maximum(top, torch.maximum(x[..., 1:, :-1], x[..., 1:, 1:]))
+
+
 class BlurPool(nn.Module):
     """Max (2 x 2, stride 1; optional) then binomial blur with stride ``stride``, per channel."""
 
@@ -76,7 +88,7 @@ class BlurPool(nn.Module):
         if self.max_first:
             if self.circular:
                 x = F.pad(x, (0, 1, 0, 1), mode="circular")
-            x = F.max_pool2d(x, 2, stride=1)
+            x = max_2x2(x)
         k = self.filter_size
         lo = (k - 1) // 2
         if self.circular:

@@ -4,6 +4,7 @@ import torch.nn.functional as F
 
 from symnav.errors import SymnavError
 from symnav.nn import BlurPool, P4ConvP4, P4ConvZ2, binomial_taps, rotate_p4, rotate_planar
+from symnav.nn.blurpool import max_2x2
 
 TOL = 1e-10
 
@@ -91,3 +92,10 @@ def test_circular_trunk_is_not_exact_for_other_shifts():
 def test_circular_padding_needs_a_size_divisible_by_the_stride():
     with pytest.raises(SymnavError, match="divisible by 2"):
         BlurPool(padding_mode="circular", in_size=15)
+
+
+@pytest.mark.parametrize("grad", [False, True])
+def test_max_2x2_is_max_pool2d(grad):
+    x = torch.randn(2, 12, 9, 9).round(decimals=1).requires_grad_(grad)  # rounding makes ties
+    x = x.contiguous(memory_format=torch.channels_last) if not grad else x
+    assert torch.equal(max_2x2(x), F.max_pool2d(x, 2, stride=1))

@@ -1,8 +1,9 @@
 """Speed of the global-policy networks and of the p4 convolution (behind ``symnav bench --nets``).
 
 Figures are medians over ``repeats`` timed runs after one warm-up, per state of a batch, float32, on the
-threads given (``torch.get_num_threads()`` by default). Forward runs under ``torch.no_grad`` (as in rollouts);
-forward+backward back-propagates ``logsumexp(logits) + value`` (as a PPO update does).
+threads given (``torch.get_num_threads()`` by default). Forward runs under ``torch.no_grad`` (as in rollouts),
+where p4 layers reuse their filter banks; forward+backward back-propagates ``logsumexp(logits) + value`` (as a PPO
+update does). A decision is one forward pass of one state, as an evaluation episode makes it.
 """
 
 from __future__ import annotations
@@ -29,16 +30,20 @@ def median_seconds(run: Callable[[], object], repeats: int) -> float:
     return statistics.median(times)
 
 
-def _forward_and_backward_ms(module: Callable, inputs: tuple, loss: Callable, batch: int,
-                             repeats: int) -> tuple[float, float]:
+def _forward_ms(module: Callable, inputs: tuple, batch: int, repeats: int) -> float:
     def forward() -> None:
         with torch.no_grad():
             module(*inputs)
 
+    return 1000 * median_seconds(forward, repeats) / batch
+
+
+def _forward_and_backward_ms(module: Callable, inputs: tuple, loss: Callable, batch: int,
+                             repeats: int) -> tuple[float, float]:
     def forward_backward() -> None:
         loss(module(*inputs)).backward()
 
-    return (1000 * median_seconds(forward, repeats) / batch, 1000 * median_seconds(forward_backward, repeats) / batch)
+    return _forward_ms(module, inputs, batch, repeats), 1000 * median_seconds(forward_backward, repeats) / batch
 
 
 def bench_network(name: str, preset: str, batch: int = 8, repeats: int = 5) -> dict:
@@ -50,9 +55,10 @@ def bench_network(name: str, preset: str, batch: int = 8, repeats: int = 5) -> d
     frontier = torch.rand(batch, size, size) < 0.01
     forward_ms, forward_backward_ms = _forward_and_backward_ms(
         model, (state, frontier), lambda out: out[0].logsumexp(1).sum() + out[1].sum(), batch, repeats)
+    decision_ms = _forward_ms(model, (state[:1], frontier[:1]), 1, repeats)
     params = parameter_count(model)
     return {"policy": name, "preset": preset, "parameters": params, "weights_mb": round(params * 4 / 1e6, 2),
-            "forward_ms_per_state": round(forward_ms, 2),
+            "decision_ms": round(decision_ms, 2), "forward_ms_per_state": round(forward_ms, 2),
             "forward_backward_ms_per_state": round(forward_backward_ms, 2)}
 
 
@@ -65,8 +71,9 @@ def _layer_pairs(size: int) -> list[tuple[str, int, int, int, bool]]:
 
 
 def bench_p4_against_plain(batch: int = 8, repeats: int = 5, size: int = 120) -> list[dict]:
-    """The p4 convolution (filter bank rebuilt every pass) against a plain 3 x 3 convolution with the same input
-    and output channel counts, on the layer sizes of the default S-ANS trunk (target: at most 1.3x)."""
+    """The p4 convolution (forward+backward rebuilds the filter bank every pass) against a plain 3 x 3
+    convolution with the same input and output channel counts, on the layer sizes of the default S-ANS trunk
+    (target: at most 1.3x)."""
     rows = []
     for label, c_in, c_out, n, lifting in _layer_pairs(size):
         x = torch.rand(batch, c_in, n, n).contiguous(memory_format=torch.channels_last).requires_grad_()
@@ -122,10 +129,10 @@ def bench_nets(presets: Iterable[str] = PRESETS, names: Iterable[str] = POLICY_N
 def format_nets(result: dict) -> str:
     """A plain-text table of ``bench_nets``'s result."""
     lines = [f"torch {result['torch']}, {result['threads']} threads, batch {result['batch']}, "
-             f"median of {result['repeats']} (ms per state)",
-             f"{'policy':10} {'preset':8} {'params':>11} {'MB':>7} {'forward':>9} {'fwd+bwd':>9}"]
+             f"median of {result['repeats']} (ms per state; decision: one state alone)",
+             f"{'policy':10} {'preset':8} {'params':>11} {'MB':>7} {'decision':>9} {'forward':>9} {'fwd+bwd':>9}"]
     lines += [f"{r['policy']:10} {r['preset']:8} {r['parameters']:>11,} {r['weights_mb']:>7.2f} "
-              f"{r['forward_ms_per_state']:>9.2f} {r['forward_backward_ms_per_state']:>9.2f}"
+              f"{r['decision_ms']:>9.2f} {r['forward_ms_per_state']:>9.2f} {r['forward_backward_ms_per_state']:>9.2f}"
               for r in result["networks"]]
     lines.append("p4 convolution against a plain one (batch, ms forward+backward):")
     lines += [f"  {r['layer']:32} p4 {r['p4_forward_backward_ms']:8.2f}  plain {r['plain_forward_backward_ms']:8.2f}"

@@ -226,7 +226,7 @@ def test_bench_reports_every_network_and_the_p4_cost():
     result = bench_nets(presets=("tiny",), names=("ans", "s-ans"), batch=1, repeats=1, threads=1, layer_size=16)
     rows = {row["policy"]: row for row in result["networks"]}
     assert rows["ans"]["parameters"] == parameter_count(build_global_policy("ans", net_config("ans", "tiny")))
-    assert all(row["forward_backward_ms_per_state"] > 0 for row in rows.values())
+    assert all(row["forward_backward_ms_per_state"] > 0 and row["decision_ms"] > 0 for row in rows.values())
     assert [row["layer"][:8] for row in result["p4_vs_plain"]] == ["P4ConvZ2", "P4ConvP4", "P4ConvP4"]
     assert all(row["ratio_forward_backward"] > 0 for row in result["p4_vs_plain"])
     assert "e2cnn" in result and result["threads"] == 1

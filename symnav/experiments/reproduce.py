@@ -242,7 +242,8 @@ def _sections(spec: BenchmarkSpec, path: Path, out: Path, results: tables.Result
                     tables=[Table("Training runs", ["run", "trained on", "steps", "wall time (h)", "environments"],
                                   budgets)])
 
-    rows = [(p, [first[p]]) for p in t2.policies]
+    several = {p for p in t2.policies if len(contenders(spec, p, t2.trained_on, all_seeds=True)) > 1}
+    rows = [(f"{p} (training seed {first[p].seed})" if p in several else p, [first[p]]) for p in t2.policies]
     rows += [(f"{p} (training seeds {', '.join(str(c.seed) for c in group)})", group)
              for p in t2.policies if len(group := contenders(spec, p, t2.trained_on, all_seeds=True)) > 1]
     table2 = tables.area_table(
@@ -273,12 +274,14 @@ def _sections(spec: BenchmarkSpec, path: Path, out: Path, results: tables.Result
         curve_images.append(_save_png(out, name, figures.coverage_curves(series, steps, f"Area seen on {test}"),
                                       f"Area against step on {test}", "mean over runs, band: one standard deviation"))
     ablation_section = Section("Ablation: area against time", images=curve_images, columns=2, tables=[tables.area_table(
-        "Area at T (m2)", [(p, [first[p]]) for p in ab.policies], list(t2.tests), results)])
+        f"Ablation: area seen at T={spec.steps} (m2), trained on {t2.trained_on}",
+        [(c.label, [c]) for c in (first[p] for p in ab.policies)], list(t2.tests), results)])
 
     appendix_rows = [(f"{p} trained on {domain}", contenders(spec, p, domain)[:1])
                      for domain in (ap.trained_on, t2.trained_on) for p in ap.policies]
     appendix = Section(f"Appendix: trained on {ap.trained_on}", tables=[tables.area_table(
-        f"Area seen at T={spec.steps} (m2)", appendix_rows, list(ap.tests), results,
+        f"Appendix: area seen at T={spec.steps} (m2), trained on {ap.trained_on} beside {t2.trained_on}",
+        appendix_rows, list(ap.tests), results,
         paper={f"{p} trained on {ap.trained_on}": str(v) for p, v in tables.PAPER_MP3D_TRAINED.items()},
         note="paper: trained on MP3D, tested on MP3D.")])
 

@@ -60,7 +60,8 @@ def test_results_hold_every_evaluation_of_the_tables(tiny_report):
     markdown = (root / "out" / "tables.md").read_text()
     assert markdown.startswith("**Area seen at T=100 (m2), trained on procedural-small (the paper's Table 2)**")
     assert "| policy | procedural:small:1 | procedural:small:2 | paper |" in markdown
-    assert "**Area at T (m2)**" in markdown and "ans trained on other" in markdown
+    assert "**Ablation: area seen at T=100 (m2), trained on procedural-small**" in markdown
+    assert "| ans@procedural-small#0 |" in markdown and "ans trained on other" in markdown
 
 
 @pytest.mark.slow
@@ -76,7 +77,7 @@ def test_the_report_renders_in_chromium(tiny_report, chromium_driver):
     rows = [[td.text for td in tr.find_elements(By.TAG_NAME, "td")]
             for tr in table2.find_elements(By.CSS_SELECTOR, "tbody tr")]
     # four policies and ANS over its two training seeds; the paper's column beside ours
-    assert [r[0] for r in rows] == ["fbe", "ans", "s-ans", "random", "ans (training seeds 0, 1)"]
+    assert [r[0] for r in rows] == ["fbe", "ans (training seed 0)", "s-ans", "random", "ans (training seeds 0, 1)"]
     assert rows[0][-1] == "26.5 / 69.6" and all("±" in c for r in rows for c in r[1:3])
     assert len(driver.find_elements(By.CSS_SELECTOR, "table.results")) >= 7
     images = driver.execute_script(

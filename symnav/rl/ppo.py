@@ -68,7 +68,7 @@ class PPOConfig:
 class Rollout:
     """One rollout, time-major: ``T`` decisions x ``E`` environments (the policy's inputs and outputs)."""
 
-    states: torch.Tensor  # (T, E, 8, G, G) float32
+    states: torch.Tensor  # (T, E, 8, G, G) uint8: every cell of a policy state is 0 or 1 (symnav.mapping.state)
     frontiers: torch.Tensor | None  # (T, E, G, G) uint8, for FBE-RL
     actions: torch.Tensor  # (T, E) int64
     log_probs: torch.Tensor  # (T, E)
@@ -83,7 +83,7 @@ class Rollout:
         te = (horizon, num_envs)
         frontier_shape = te + tuple(state_shape[1:])
         return cls(
-            states=torch.zeros(te + tuple(state_shape), dtype=torch.float32, device=device),
+            states=torch.zeros(te + tuple(state_shape), dtype=torch.uint8, device=device),
             frontiers=torch.zeros(frontier_shape, dtype=torch.uint8, device=device) if with_frontier else None,
             actions=torch.zeros(te, dtype=torch.int64, device=device),
             log_probs=torch.zeros(te, device=device),
@@ -91,6 +91,14 @@ class Rollout:
             rewards=torch.zeros(te, device=device),
             dones=torch.zeros(te, dtype=torch.bool, device=device),
         )
+
+    def put_states(self, t: int, states: torch.Tensor) -> None:
+        """Store decision ``t``'s float states (E, 8, G, G), 4x smaller as uint8; refused unless each is 0 or 1."""
+        packed = states.to(torch.uint8)
+        if not torch.equal(packed.to(states.dtype), states):
+            raise SymnavError("a policy state holds a value other than 0 or 1, which the rollout stores as uint8; "
+                              "keep the map channels binary (symnav.mapping.state).")
+        self.states[t] = packed
 
 
 @dataclass
@@ -181,7 +189,7 @@ def ppo_update(
     for idx in plan:
         idx = idx.to(batch.actions.device)
         frontier = None if batch.frontiers is None else batch.frontiers[idx]
-        logits, values = model(batch.states[idx], frontier=frontier)
+        logits, values = model(batch.states[idx].float(), frontier=frontier)
         dist = Categorical(logits=logits)
         log_ratio = dist.log_prob(batch.actions[idx]) - batch.log_probs[idx]
         ratio = log_ratio.exp()

@@ -50,7 +50,7 @@ class RolloutSampler:
                 logits, value = self.model(self.state, frontier=self.frontier)
                 dist = Categorical(logits=logits)
                 action = dist.sample()
-                r.states[t] = self.state
+                r.put_states(t, self.state)
                 if r.frontiers is not None:
                     r.frontiers[t] = self.frontier
                 r.actions[t] = action

@@ -94,3 +94,14 @@ def test_the_gradient_norm_is_clipped():
 def test_bad_ppo_settings_are_one_sentence(field, value, message):
     with pytest.raises(SymnavError, match=message):
         PPOConfig(**{field: value})
+
+
+def test_a_rollout_stores_binary_states_exactly_and_refuses_others():
+    from symnav.rl.ppo import Rollout
+
+    rollout = Rollout.empty(2, 3, (8, G, G), with_frontier=False, device=torch.device("cpu"))
+    states = (torch.rand(3, 8, G, G) < 0.3).float()
+    rollout.put_states(1, states)
+    assert rollout.states.dtype == torch.uint8 and torch.equal(rollout.states[1].float(), states)
+    with pytest.raises(SymnavError, match="other than 0 or 1"):
+        rollout.put_states(0, states * 0.5)

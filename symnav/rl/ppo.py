@@ -93,11 +93,12 @@ class Rollout:
         )
 
     def put_states(self, t: int, states: torch.Tensor) -> None:
-        """Store decision ``t``'s float states (E, 8, G, G), 4x smaller as uint8; refused unless each is 0 or 1."""
+        """Store decision ``t``'s float states (E, 8, G, G) as uint8, 4x smaller; refused unless uint8 keeps every
+        value exactly (policy states are 0 or 1)."""
         packed = states.to(torch.uint8)
         if not torch.equal(packed.to(states.dtype), states):
-            raise SymnavError("a policy state holds a value other than 0 or 1, which the rollout stores as uint8; "
-                              "keep the map channels binary (symnav.mapping.state).")
+            raise SymnavError("a policy state holds a value that the rollout's uint8 storage cannot keep exactly; "
+                              "keep the map channels binary (0 or 1, symnav.mapping.state).")
         self.states[t] = packed
 
 

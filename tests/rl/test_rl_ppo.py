@@ -103,5 +103,5 @@ def test_a_rollout_stores_binary_states_exactly_and_refuses_others():
     states = (torch.rand(3, 8, G, G) < 0.3).float()
     rollout.put_states(1, states)
     assert rollout.states.dtype == torch.uint8 and torch.equal(rollout.states[1].float(), states)
-    with pytest.raises(SymnavError, match="other than 0 or 1"):
+    with pytest.raises(SymnavError, match="cannot keep exactly"):
         rollout.put_states(0, states * 0.5)

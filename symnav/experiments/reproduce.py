@@ -242,10 +242,11 @@ def _sections(spec: BenchmarkSpec, path: Path, out: Path, results: tables.Result
                     tables=[Table("Training runs", ["run", "trained on", "steps", "wall time (h)", "environments"],
                                   budgets)])
 
-    several = {p for p in t2.policies if len(contenders(spec, p, t2.trained_on, all_seeds=True)) > 1}
-    rows = [(f"{p} (training seed {first[p].seed})" if p in several else p, [first[p]]) for p in t2.policies]
-    rows += [(f"{p} (training seeds {', '.join(str(c.seed) for c in group)})", group)
-             for p in t2.policies if len(group := contenders(spec, p, t2.trained_on, all_seeds=True)) > 1]
+    # every training seed where Table 2 evaluates them all (evaluations), else the first
+    groups = {p: contenders(spec, p, t2.trained_on, all_seeds=p in t2.policies) for p in first}
+    rows = [(f"{p} (training seed {first[p].seed})" if len(groups[p]) > 1 else p, [first[p]]) for p in t2.policies]
+    rows += [(f"{p} (training seeds {', '.join(str(c.seed) for c in groups[p])})", groups[p])
+             for p in t2.policies if len(groups[p]) > 1]
     table2 = tables.area_table(
         f"Area seen at T={spec.steps} (m2), trained on {t2.trained_on} (the paper's Table 2)", rows, list(t2.tests),
         results, paper=tables.paper_table2_column([name for name, _ in rows]),
@@ -253,8 +254,6 @@ def _sections(spec: BenchmarkSpec, path: Path, out: Path, results: tables.Result
              "the seeds' means.")
 
     chains = []
-    # every training seed where Table 2 evaluates them all (evaluations), else the first
-    groups = {p: contenders(spec, p, t2.trained_on, all_seeds=p in t2.policies) for p in first}
     ablation = [(p, groups[p]) for p in ("s-ans", "e-ans", "g-ans", "ans") if p in groups]
     ood = [(p, groups[p]) for p in ("s-ans", "ans", "fbe") if p in groups]
     for test in t2.tests:
@@ -275,7 +274,7 @@ def _sections(spec: BenchmarkSpec, path: Path, out: Path, results: tables.Result
                                       f"Area against step on {test}", "mean over runs, band: one standard deviation"))
     ablation_section = Section("Ablation: area against time", images=curve_images, columns=2, tables=[tables.area_table(
         f"Ablation: area seen at T={spec.steps} (m2), trained on {t2.trained_on}",
-        [(c.label, [c]) for c in (first[p] for p in ab.policies)], list(t2.tests), results)])
+        [(first[p].label, [first[p]]) for p in ab.policies], list(t2.tests), results)])
 
     appendix_rows = [(f"{p} trained on {domain}", contenders(spec, p, domain)[:1])
                      for domain in (ap.trained_on, t2.trained_on) for p in ap.policies]

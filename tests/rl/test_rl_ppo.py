@@ -7,7 +7,7 @@ from rl_standins import CELL, G, tiny_net
 
 from symnav.errors import SymnavError
 from symnav.rl.distributed import Ranks
-from symnav.rl.ppo import Batch, PPOConfig, compute_gae, minibatch_plan, normalise_advantages, ppo_update
+from symnav.rl.ppo import Batch, PPOConfig, Rollout, compute_gae, minibatch_plan, normalise_advantages, ppo_update
 
 REWARDS = torch.tensor([[1.0], [2.0], [3.0]])
 VALUES = torch.tensor([[0.5], [1.0], [1.5]])
@@ -97,8 +97,6 @@ def test_bad_ppo_settings_are_one_sentence(field, value, message):
 
 
 def test_a_rollout_stores_binary_states_exactly_and_refuses_others():
-    from symnav.rl.ppo import Rollout
-
     rollout = Rollout.empty(2, 3, (8, G, G), with_frontier=False, device=torch.device("cpu"))
     states = (torch.rand(3, 8, G, G) < 0.3).float()
     rollout.put_states(1, states)

@@ -6,6 +6,10 @@ in trinary mode, a pixel's occupancy is ``p = (255 - v) / 255`` of its grey valu
 ``negate`` is 1): occupied when ``p > occupied_thresh``, free when ``p < free_thresh``, unknown otherwise. Only
 free pixels are free; occupied and unknown ones are solid. The image's row 0 is the top of the map (largest y),
 so rows are flipped to make the row index grow with y, then resampled to 5 cm (:mod:`symnav.world.raster`).
+
+:func:`save_rosmap` is the project's one writer of such maps (scenes, the agent's own map): a P5 PGM in
+map_saver's trinary grey values (free 254, occupied 0, unknown 205) with ``negate: 0``, ``occupied_thresh:
+0.65`` and ``free_thresh: 0.196``, which :func:`load_rosmap` reads back to the same free cells.
 """
 
 from __future__ import annotations
@@ -17,11 +21,53 @@ import numpy as np
 import yaml
 
 from symnav.errors import SymnavError
+from symnav.io import atomic_write_bytes, ensure_writable_dir
 from symnav.world.raster import resample_blocked
 from symnav.world.scene import Scene
 
 REQUIRED_KEYS = ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh")
 _MODES = ("trinary", "scale")  # identical here: a binary map keeps only the free / not free split
+GREY_FREE, GREY_OCCUPIED, GREY_UNKNOWN = 254, 0, 205  # map_saver's trinary values
+
+
+def save_rosmap(
+    directory: str | Path,
+    free: np.ndarray,
+    occupied: np.ndarray,
+    resolution: float,
+    origin: tuple[float, float] = (0.0, 0.0),
+    name: str = "map",
+) -> Path:
+    """Write ``name.yaml`` + ``name.pgm`` in ``directory``; returns the YAML path.
+
+    ``free`` and ``occupied`` are bool (H, W) grids whose row index grows with y (the scene and map frames); a
+    cell that is neither is unknown. ``origin`` is the (x, y) metres of cell (0, 0)'s corner. Each file is
+    written atomically, the image first, so a reader never finds a YAML without its image.
+    """
+    free, occupied = np.asarray(free, dtype=bool), np.asarray(occupied, dtype=bool)
+    if free.ndim != 2 or free.shape != occupied.shape or free.size == 0:
+        raise SymnavError(
+            f"a ROS map needs free and occupied grids of one 2-D shape, got {free.shape} and {occupied.shape}."
+        )
+    if not resolution > 0:
+        raise SymnavError(f"a ROS map needs a positive resolution in metres per pixel, got {resolution}.")
+    grey = np.full(free.shape, GREY_UNKNOWN, dtype=np.uint8)
+    grey[free] = GREY_FREE
+    grey[occupied] = GREY_OCCUPIED
+    h, w = grey.shape
+    directory = ensure_writable_dir(directory)
+    header = f"P5\n# symnav save_rosmap, {resolution:g} m/pixel\n{w} {h}\n255\n".encode()
+    atomic_write_bytes(directory / f"{name}.pgm", header + np.ascontiguousarray(grey[::-1]).tobytes())
+    meta = {
+        "image": f"{name}.pgm",
+        "mode": "trinary",
+        "resolution": float(resolution),
+        "origin": [float(origin[0]), float(origin[1]), 0.0],
+        "negate": 0,
+        "occupied_thresh": 0.65,
+        "free_thresh": 0.196,
+    }
+    return atomic_write_bytes(directory / f"{name}.yaml", yaml.safe_dump(meta, sort_keys=False).encode())
 
 
 def read_pgm(path: Path) -> np.ndarray:

@@ -143,3 +143,30 @@ def test_missing_yaml_unreadable_image_and_no_free_space(tmp_path):
     write_map(tmp_path, np.full((30, 30), OCCUPIED))
     with pytest.raises(SymnavError, match="no navigable area"):
         load_rosmap(yaml_path)
+
+
+def test_save_rosmap_reads_back_to_the_same_free_cells(tmp_path):
+    from symnav.world.rosmap import save_rosmap
+
+    rng = np.random.default_rng(0)
+    free = np.zeros((50, 70), dtype=bool)
+    free[5:45, 5:65] = True
+    occupied = np.zeros_like(free)
+    occupied[4, 4:66] = occupied[45, 4:66] = True
+    occupied[4:46, 4] = occupied[4:46, 65] = True
+    occupied[20:22, 10:60] = rng.random((2, 50)) < 0.5  # speckle inside: occupied wins over free
+    free &= ~occupied
+    yaml_path = save_rosmap(tmp_path / "out", free, occupied, resolution=0.05, origin=(-1.5, 2.0))
+    scene = load_rosmap(yaml_path)
+    assert np.array_equal(~scene.obstacle, free)  # unknown and occupied both read back as solid
+    assert scene.origin == (-1.5, 2.0)
+    grey = read_pgm(yaml_path.parent / "map.pgm")
+    assert grey[-1 - 20, 10:60].min() == 0 and grey[0, 0] == 205  # row 0 of the image is the top (largest y)
+
+
+def test_save_rosmap_refuses_grids_of_different_shapes(tmp_path):
+    from symnav.world.rosmap import save_rosmap
+
+    with pytest.raises(SymnavError, match="one 2-D shape"):
+        save_rosmap(tmp_path, np.zeros((3, 4), bool), np.zeros((4, 3), bool), 0.05)
+    assert not any(tmp_path.iterdir())

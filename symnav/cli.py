@@ -64,20 +64,40 @@ def cmd_train(args: argparse.Namespace) -> int:
     result = train(
         args.policy, args.scenes, args.steps, envs=args.envs, seed=args.seed, out=args.out,
         net=net_config(args.policy, args.preset) if args.preset else None,
-        ppo=settings.ppo, env=settings.env, threads=args.threads,
+        ppo=settings.ppo, env=settings.env, init=args.init, threads=args.threads,
     )
+    _print_trained(args, result)
+    return 0
+
+
+def cmd_imitate(args: argparse.Namespace) -> int:
+    from symnav.config import load_config
+    from symnav.policy.networks import net_config
+    from symnav.rl.trainer import TrainSettings, imitate
+
+    settings = load_config(TrainSettings, args.config, args.set)
+    result = imitate(
+        args.policy, args.teacher, args.scenes, args.steps, envs=args.envs, seed=args.seed, out=args.out,
+        net=net_config(args.policy, args.preset) if args.preset else None,
+        imitation=settings.imitation, env=settings.env, threads=args.threads,
+    )
+    _print_trained(args, result)
+    return 0
+
+
+def _print_trained(args: argparse.Namespace, result) -> None:
     state = result.state
     area = f"; last mean episode area {state.curve[-1][1]:.1f} m2" if state.curve else ""
     print(f"trained {args.policy}: {state.steps} steps, {state.updates} updates in {state.wall_s:.0f} s{area} "
           f"(weights for --checkpoint in {result.out / 'policy'})")
-    return 0
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
     from symnav.eval.evaluate import EvalConfig, evaluate
 
     cfg = EvalConfig(policy=args.policy, scenes=args.scenes, seeds=args.seeds, steps=args.steps,
-                     checkpoint=args.checkpoint, deterministic=args.deterministic, agent=_agent_config(args))
+                     checkpoint=args.checkpoint, deterministic=args.deterministic, early=args.early_decisions,
+                     agent=_agent_config(args))
     summary = evaluate(cfg, args.out, workers=args.workers)["summary"]
     print(f"{args.policy} on {args.scenes}: {summary['mean']:.2f} +- {summary['std']:.2f} m2 at T={args.steps} "
           f"over {args.seeds} runs (wrote {args.out}/results.json)")
@@ -132,6 +152,19 @@ def _agent_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override one setting")
 
 
+def _training_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--policy", required=True, help="ans, s-ans, e-ans, g-ans, fbe-rl or s-ans-fc")
+    p.add_argument("--scenes", default="procedural-small/train")
+    p.add_argument("--steps", type=int, required=True, help="low-level environment steps over all ranks")
+    p.add_argument("--envs", type=int, default=4, help="subprocess environments per rank")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--preset", choices=["default", "paper"], help="network sizes (default: default)")
+    p.add_argument("--threads", type=int, default=1, help="torch threads per rank")
+    p.add_argument("--config", help="YAML file of training settings (ppo, imitation, env)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override one setting")
+    p.add_argument("--out", required=True)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="symnav", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -150,17 +183,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(run=cmd_explore)
 
     p = sub.add_parser("train", help="train a global-policy network with PPO (also under torchrun)")
-    p.add_argument("--policy", required=True, help="ans, s-ans, e-ans, g-ans, fbe-rl or s-ans-fc")
-    p.add_argument("--scenes", default="procedural-small/train")
-    p.add_argument("--steps", type=int, required=True, help="low-level environment steps over all ranks")
-    p.add_argument("--envs", type=int, default=4, help="subprocess environments per rank")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--preset", choices=["default", "paper"], help="network sizes (default: default)")
-    p.add_argument("--threads", type=int, default=1, help="torch threads per rank")
-    p.add_argument("--config", help="YAML file of training settings (ppo, env)")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override one setting")
-    p.add_argument("--out", required=True)
+    _training_options(p)
+    p.add_argument("--init", help="start from this exported policy/ folder (same network), e.g. after imitate")
     p.set_defaults(run=cmd_train)
+
+    p = sub.add_parser("imitate", help="train a global-policy network by DAgger on a teacher's labels")
+    _training_options(p)
+    p.add_argument("--teacher", required=True, help="frontier or oracle (privileged: sees the true floor)")
+    p.set_defaults(run=cmd_imitate)
 
     p = sub.add_parser("evaluate", help="every episode of a split once per seed; results.json")
     p.add_argument("--policy", required=True)
@@ -169,6 +199,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seeds", type=int, default=5)
     p.add_argument("--steps", type=int, default=1000)
     p.add_argument("--deterministic", action="store_true", help="take the most likely goal instead of sampling")
+    p.add_argument("--early-decisions", action="store_true",
+                   help="decide again as soon as the goal is reached, blocked or unreachable (oracle, frontier-labels)")
     p.add_argument("--workers", type=int, help="parallel worker processes (default: one per core)")
     _agent_options(p)
     p.add_argument("--out", required=True)

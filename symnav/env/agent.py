@@ -15,7 +15,7 @@ import numpy as np
 
 from symnav.mapping import Mapper, MapperConfig
 from symnav.planning import Navigator, NavStatus, PlannerConfig
-from symnav.policy.base import DecisionContext
+from symnav.policy.base import DecisionContext, GroundTruth
 from symnav.sim import SimConfig, Simulator
 from symnav.sim.motion import compose, relative
 from symnav.world.scene import Episode, Scene
@@ -65,6 +65,19 @@ class Explorer:
             pose=self.mapper.pose,
             agent_cell=self.mapper.agent_cell,
             local_size=self.cfg.local_size,
+        )
+
+    def ground_truth(self) -> GroundTruth:
+        """The privileged facts of this moment, for the oracle and teachers' labels (never a policy's state)."""
+        camera = self.cfg.sim.camera
+        return GroundTruth(
+            obstacle=self.scene.obstacle,
+            navigable=self.scene.navigable,
+            seen=self.sim.seen,
+            res=self.scene.res,
+            pose=self.sim.pose.copy(),
+            near_m=camera.height_m / float(camera.row_slopes().max()),
+            range_m=self.cfg.sim.vision_range_m,
         )
 
     def step(self, goal_cell: tuple[int, int]) -> NavStatus:

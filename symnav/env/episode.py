@@ -1,12 +1,14 @@
 """One exploration episode driven by a global policy, and its record (design doc, "Evaluation").
 
 The global policy decides every ``decision_period`` steps (25, the paper's) and may re-target in between
-(:meth:`~symnav.policy.base.GlobalPolicy.retarget`); the area seen (the paper's metric) is logged at step 0 and
+(:meth:`~symnav.policy.base.GlobalPolicy.retarget`); a privileged policy (the oracle) also gets the ground truth
+with each context; the area seen (the paper's metric) is logged at step 0 and
 every ``record_every`` steps.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -48,6 +50,8 @@ def run_episode(
     goal: tuple[int, int] | None = None
     for t in range(steps):
         ctx = explorer.context()
+        if policy.privileged:
+            ctx = dataclasses.replace(ctx, truth=explorer.ground_truth())
         if t % decision_period == 0:
             new_goal = policy.decide(ctx)
         else:

@@ -8,11 +8,14 @@ cell is 0.04 per m2), so an episode's return is of order one (about 2 in procedu
 (coefficient 0.5, on the trunk the actor shares) stays on the scale of the policy loss; with our first 0.25,
 returns near 20 gave value losses of 3-16 against policy losses of 0.01-0.02. An episode is ``episode_steps``
 (1000) low-level steps = 40 decisions, then it is truncated. ``info`` carries ``area_seen_m2`` and the local
-``frontier`` map (for FBE-RL).
+``frontier`` map (for FBE-RL); with ``teacher`` set (imitation, :mod:`symnav.policy.teachers`) also the teacher's
+label of the state just observed, ``teacher_action`` and ``teacher_logits`` (256,), computed here, where the
+ground truth is, and never part of the observation.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import gymnasium as gym
@@ -22,6 +25,7 @@ from gymnasium import spaces
 from symnav.env.agent import AgentConfig, Explorer
 from symnav.errors import SymnavError
 from symnav.policy.base import GRID, goal_cell
+from symnav.policy.teachers import TEACHERS, Teacher, make_teacher
 from symnav.world import episodes, load_scene
 
 
@@ -34,8 +38,11 @@ class EnvConfig:
     episode_steps: int = 1000
     decision_period: int = 25
     reward_scale: float = 0.02
+    teacher: str | None = None  # label every decision in ``info`` (one of symnav.policy.teachers.TEACHERS)
 
     def __post_init__(self) -> None:
+        if self.teacher is not None and self.teacher not in TEACHERS:
+            raise SymnavError(f"unknown teacher '{self.teacher}'; choose one of: {', '.join(TEACHERS)}.")
         if self.episode_steps <= 0 or self.decision_period <= 0:
             raise SymnavError(
                 f"episode_steps ({self.episode_steps}) and decision_period ({self.decision_period}) must be "
@@ -55,6 +62,9 @@ class ExploreEnv(gym.Env):
         self.observation_space = spaces.Box(0.0, 1.0, (8, g, g), np.float32)
         self.action_space = spaces.Discrete(GRID * GRID)
         self.explorer: Explorer | None = None
+        self.teacher: Teacher | None = None
+        if self.cfg.teacher is not None:
+            self.teacher = make_teacher(self.cfg.teacher, self.cfg.agent.planner)
         self._area = 0.0
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -67,6 +77,8 @@ class ExploreEnv(gym.Env):
             load_scene(episode.scene), episode, self.cfg.agent, int(self.np_random.integers(2**31))
         )
         self.explorer.reset()
+        if self.teacher is not None:
+            self.teacher.reset(np.random.default_rng(int(self.np_random.integers(2**31))))
         self._area = self.explorer.area_seen_m2()
         return self._observe()
 
@@ -93,6 +105,11 @@ class ExploreEnv(gym.Env):
             "frontier": ctx.frontier.astype(np.uint8),
             "steps": self.explorer.steps,
         }
+        if self.teacher is not None:
+            if self.teacher.privileged:
+                ctx = dataclasses.replace(ctx, truth=self.explorer.ground_truth())
+            label = self.teacher.label(ctx)
+            info["teacher_action"], info["teacher_logits"] = label.action, label.logits
         return ctx.state, info
 
 

@@ -43,6 +43,7 @@ class EvalConfig:
     steps: int = 1000
     checkpoint: str | None = None
     deterministic: bool = False
+    early: bool = False  # the policy also decides when its goal is reached, blocked or unreachable
     agent: AgentConfig = field(default_factory=AgentConfig)
 
 
@@ -59,7 +60,9 @@ def replay(
     (its maps, seen grid) and the episode record."""
     episode = episodes(cfg.scenes)[index]
     if policy is None:
-        policy = make_policy(cfg.policy, checkpoint=cfg.checkpoint, deterministic=cfg.deterministic or None)
+        policy = make_policy(
+            cfg.policy, checkpoint=cfg.checkpoint, deterministic=cfg.deterministic or None, early=cfg.early or None
+        )
     explorer = Explorer(load_scene(episode.scene), episode, cfg.agent, episode_seed(seed, index))
     with _one_torch_thread():
         record = run_episode(explorer, policy, np.random.default_rng([seed, index, 1]), cfg.steps)
@@ -117,7 +120,9 @@ def evaluate(cfg: EvalConfig, out: str | Path, workers: int | None = None, progr
     if cfg.seeds <= 0:
         raise SymnavError(f"--seeds {cfg.seeds} is not a positive number of runs; pass --seeds 1 or more.")
     split = episodes(cfg.scenes)
-    make_policy(cfg.policy, checkpoint=cfg.checkpoint, deterministic=cfg.deterministic or None)  # fail early
+    make_policy(  # fail early
+        cfg.policy, checkpoint=cfg.checkpoint, deterministic=cfg.deterministic or None, early=cfg.early or None
+    )
     out = ensure_writable_dir(out)
     cfg_dict = to_dict(cfg)
     identity = _identity(cfg, cfg_dict)

@@ -24,6 +24,8 @@ POLICIES = MappingProxyType(
         "fbe": ("symnav.policy.classical:FBEPolicy", ()),
         "frontier": ("symnav.policy.classical:NearestFrontierPolicy", ()),
         "random": ("symnav.policy.classical:RandomGoalPolicy", ()),
+        "oracle": ("symnav.policy.teachers:TeacherPolicy", ("oracle",)),  # privileged: sees the true floor
+        "frontier-labels": ("symnav.policy.teachers:TeacherPolicy", ("frontier",)),
         **{name: ("symnav.policy.learned:load_network_policy", (name,)) for name in LEARNED},
     }
 )

@@ -40,6 +40,20 @@ def goal_cell(action: int, window_origin: Cell, map_size: int | None = None) -> 
 
 
 @dataclass(frozen=True, eq=False)
+class GroundTruth:
+    """Privileged facts of the simulator at a decision, for the oracle and its labels only (never part of a
+    policy's state): the true floor, the cells seen so far, the true pose, and the sensor's floor range."""
+
+    obstacle: np.ndarray  # bool (H, W) scene cells, row index growing with y
+    navigable: np.ndarray  # bool (H, W)
+    seen: np.ndarray  # bool (H, W): the ground-truth seen grid so far (the area-seen metric)
+    res: float  # metres per scene cell
+    pose: np.ndarray  # the true pose (x, y, theta), scene frame
+    near_m: float  # the nearest floor the camera sees (its lowest pixel row)
+    range_m: float  # the vision range of the seen grid
+
+
+@dataclass(frozen=True, eq=False)
 class DecisionContext:
     """What a global policy sees: the mapper's (4, M, M) ``maps``, pose estimate and cell; derived views are
     computed on first use and kept."""
@@ -48,6 +62,7 @@ class DecisionContext:
     pose: np.ndarray  # map-frame (x, y, theta)
     agent_cell: Cell
     local_size: int = LOCAL_SIZE  # G
+    truth: GroundTruth | None = None  # given to privileged policies and teachers only
 
     @property
     def map_size(self) -> int:
@@ -95,6 +110,7 @@ class GlobalPolicy(ABC):
     """A long-term goal picker; ``name`` is its registry name (:func:`symnav.policy.make_policy`)."""
 
     name: ClassVar[str]
+    privileged: ClassVar[bool] = False  # it needs ``ctx.truth`` (the oracle): an upper reference, not a baseline
 
     def reset(self, rng: np.random.Generator) -> None:
         """Start an episode; ``rng`` is the policy's only source of randomness."""

@@ -109,6 +109,14 @@ class NearestFrontierPolicy(GlobalPolicy):
             return None
         return self._choose(ctx)
 
+    def teacher_target(self, ctx: DecisionContext, arrived: bool) -> Cell:
+        """The target to label a decision with (:mod:`symnav.policy.teachers`): the nearest usable frontier
+        cell from where the agent stands now, after barring the previous target when the agent ``arrived`` where
+        that label sent it and it is still a frontier (as :meth:`retarget` bars a goal reached in vain)."""
+        if arrived and self._goal is not None and not self._fallback and self._is_frontier(ctx, self._goal):
+            self._bar(self._goal, ctx.maps.shape[1:])
+        return self._choose(ctx)
+
     def _give_up(self, ctx: DecisionContext, status: NavStatus) -> bool:
         """Whether to leave the current goal now; a frontier goal the agent cannot use is barred."""
         if status.goal_blocked or status.goal_unreachable:

@@ -50,12 +50,8 @@ class NetworkPolicy(GlobalPolicy):
     def decide(self, ctx: DecisionContext) -> Cell:
         state = torch.from_numpy(ctx.state)[None]
         frontier = torch.from_numpy(ctx.frontier)[None] if self.model.masks_frontiers else None
-        logits, _ = self.model(state, frontier)
-        if self.deterministic:
-            action = int(logits[0].argmax())
-        else:
-            action = int(torch.multinomial(torch.softmax(logits[0].double(), 0), 1, generator=self.generator))
-        return goal_cell(action, ctx.window_origin, ctx.map_size)
+        step = self.model.act(state, frontier, deterministic=self.deterministic, generator=self.generator)
+        return goal_cell(int(step.action[0]), ctx.window_origin, ctx.map_size)
 
 
 def load_network_policy(name: str, checkpoint: str | Path | None = None, deterministic: bool = False) -> NetworkPolicy:

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import torch
 from torch import nn
+from torch.distributions import Categorical
 
 from symnav.errors import SymnavError
 from symnav.nn import ORIENTATIONS, BlurPool, GroupPool, P4ConvP4, P4ConvZ2, SemiGlobalPolarPool, exact_output_size
@@ -305,8 +306,20 @@ def frontier_cells(frontier: torch.Tensor, size: int) -> torch.Tensor:
     return pooled.flatten(1) > 0
 
 
+@dataclass(frozen=True)
+class PolicyStep:
+    """What :meth:`GlobalPolicyNet.act` returns for a batch of B states."""
+
+    action: torch.Tensor  # (B,) int64: drawn, the arg-max, or the actions given to score
+    log_prob: torch.Tensor  # (B,) log-probability of ``action`` under the goal distribution
+    entropy: torch.Tensor  # (B,) entropy of the goal distribution
+    value: torch.Tensor  # (B,) the critic's value
+    logits: torch.Tensor  # (B, 256) the actor's logits (-inf on cells FBE-RL masks)
+
+
 class GlobalPolicyNet(nn.Module):
-    """An actor-critic global policy: ``forward(state, frontier=None) -> (logits[B, 256], value[B, 1])``."""
+    """An actor-critic global policy: ``forward(state, frontier=None) -> (logits[B, 256], value[B, 1])``;
+    :meth:`act` is the one entry point for acting and for scoring actions."""
 
     def __init__(self, name: str, cfg: NetConfig):
         super().__init__()
@@ -349,6 +362,27 @@ class GlobalPolicyNet(nn.Module):
             cells = cells | ~cells.any(dim=1, keepdim=True)  # no frontier at all: fall back to all cells
             logits = logits.masked_fill(~cells, float("-inf"))
         return logits, value
+
+    def act(
+        self,
+        state: torch.Tensor,
+        frontier: torch.Tensor | None = None,
+        action: torch.Tensor | None = None,
+        *,
+        deterministic: bool = False,
+        generator: torch.Generator | None = None,
+    ) -> PolicyStep:
+        """The goal distribution ``softmax(logits)`` (paper Sec. 3.2) of each state, and its ``action``: drawn
+        from it (with ``generator``, else torch's global generator), its arg-max with ``deterministic``, or, when
+        ``action`` is given, those actions scored (PPO's update)."""
+        logits, value = self(state, frontier)
+        dist = Categorical(logits=logits)
+        if action is None:
+            if deterministic:
+                action = logits.argmax(dim=-1)
+            else:
+                action = torch.multinomial(dist.probs, 1, True, generator=generator).squeeze(-1)
+        return PolicyStep(action, dist.log_prob(action), dist.entropy(), value.squeeze(-1), logits)
 
     def critic(self, state: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """``(value[B, 1], critic features[B, F])`` from one trunk pass."""

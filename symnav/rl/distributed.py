@@ -66,6 +66,14 @@ class Ranks:
             g.copy_(flat[offset : offset + g.numel()].view_as(g))
             offset += g.numel()
 
+    def gather(self, obj: Any) -> list[Any] | None:
+        """Every rank's ``obj`` in rank order on rank 0; None on the others."""
+        if self.world_size == 1:
+            return [obj]
+        box = [None] * self.world_size if self.is_main else None
+        dist.gather_object(obj, box, dst=0)
+        return box
+
     def broadcast(self, obj: Any) -> Any:
         """Rank 0's ``obj`` on every rank (the others pass anything, e.g. None)."""
         if self.world_size == 1:

@@ -1,13 +1,16 @@
-"""The PPO training loop: episode rounds of rollouts and updates, checkpoints, logs (design doc, "Training").
+"""The one training loop: episode rounds, checkpoints, resume, ``torchrun``, logs (design doc, "Training").
 
-Every episode has the same ``episode_steps / decision_period`` decisions (40), so all environments of all ranks
-end together and the run proceeds in *episode rounds*: reset every environment, then ``40 / rollout`` (1)
-rollouts each followed by one PPO update, then a checkpoint. At the start of round ``e`` the environments, the
-torch generator (action sampling) and the numpy generator (minibatch plans) of rank ``r`` are re-seeded from
-``SeedSequence([seed, r, e])``. A run killed at any moment therefore resumes from its last checkpoint and
-repeats, bit for bit, what the run left alone does (same machine, same thread count: the loop fixes the torch
-threads and asks for deterministic algorithms), and a checkpoint needs only the round counter to restore every
-random state; it records the derived seeds, and resuming checks that they derive again.
+An :class:`~symnav.rl.algorithm.Algorithm` (PPO, or imitation by DAgger) plugs into it. Every episode has the
+same ``episode_steps / decision_period`` decisions (40), so all environments of all ranks end together and the run
+proceeds in *episode rounds*: reset every environment, then the algorithm's round (PPO: ``40 / rollout``
+rollouts each followed by one update; DAgger: one collection with the teacher mixed in, then its minibatches),
+then a checkpoint. At the start of round ``e`` the environments, the torch generator (action sampling) and the
+numpy generator (minibatch plans) of rank ``r`` are re-seeded from ``SeedSequence([seed, r, e])``. A run killed at
+any moment therefore resumes from its last checkpoint and repeats, bit for bit, what the run left alone does (same
+machine, same thread count: the loop fixes the torch threads and asks for deterministic algorithms), and a
+checkpoint needs only the round counter to restore every random state; it records the derived seeds, and resuming
+checks that they derive again. A run may start from the weights of an exported policy (``init``, e.g. PPO
+fine-tuning after imitation); its SHA-256 is part of the run's identity.
 """
 
 from __future__ import annotations
@@ -29,8 +32,9 @@ from tqdm import tqdm
 
 from symnav.config import to_dict
 from symnav.errors import SymnavError
-from symnav.policy.checkpoint import save_policy
+from symnav.policy.checkpoint import load_policy, save_policy, weights_digest
 from symnav.policy.networks import NetConfig, build_global_policy
+from symnav.rl.algorithm import Algorithm
 from symnav.rl.checkpoint import (
     Checkpoint,
     TrainingState,
@@ -41,7 +45,7 @@ from symnav.rl.checkpoint import (
 )
 from symnav.rl.curve import write_curve
 from symnav.rl.distributed import Ranks, close_ranks, init_ranks
-from symnav.rl.ppo import Batch, PPOConfig, minibatch_plan, ppo_update
+from symnav.rl.ppo import PPO
 from symnav.rl.sampler import RolloutSampler
 
 if TYPE_CHECKING:
@@ -57,7 +61,8 @@ class TrainRun:
     net: NetConfig | None = None  # None: the network's default preset
     envs: int = 4  # environments per rank
     seed: int = 0
-    ppo: PPOConfig = field(default_factory=PPOConfig)
+    algorithm: Algorithm = field(default_factory=PPO)
+    init: str | None = None  # start from this exported policy's weights (same architecture)
 
     @property
     def decisions_per_episode(self) -> int:
@@ -86,7 +91,7 @@ class TrainResult:
     model: nn.Module
     state: TrainingState
     out: Path
-    seconds: dict[str, float]  # collect (reset and rollouts), update (PPO), checkpoint (rank 0)
+    seconds: dict[str, float]  # collect (reset and rollouts), update (the algorithm's), checkpoint (rank 0)
 
 
 def run_training(
@@ -99,7 +104,8 @@ def run_training(
     threads: int = 1,
     device: str = "auto",
 ) -> TrainResult:
-    """Train network ``run.policy`` with PPO on ``make_envs(run.envs)`` until ``steps`` low-level steps.
+    """Train network ``run.policy`` with ``run.algorithm`` on ``make_envs(run.envs)`` until ``steps`` low-level
+    steps.
 
     ``steps`` counts all ranks and is rounded up to whole episode rounds (ranks x envs x episode_steps).
     Under ``torchrun`` each rank joins the process group (see :mod:`symnav.rl.distributed`). Rank 0 writes
@@ -113,7 +119,7 @@ def run_training(
     ranks = init_ranks(device)
     torch.use_deterministic_algorithms(True, warn_only=ranks.device.type == "cuda")
     try:
-        return _Trainer(Path(out), run, steps, ranks, make_envs, progress).run()
+        return RoundLoop(Path(out), run, steps, ranks, make_envs, progress).run()
     finally:
         close_ranks(ranks)
         torch.use_deterministic_algorithms(saved_deterministic)
@@ -132,20 +138,12 @@ def _validate(run: TrainRun, steps: int) -> None:
             f"episode_steps {run.env.episode_steps} is not a whole number of decisions of "
             f"{run.env.decision_period} steps; pass a multiple of decision_period."
         )
-    if run.decisions_per_episode % run.ppo.rollout:
-        raise SymnavError(
-            f"an episode of {run.decisions_per_episode} decisions does not split into rollouts of "
-            f"ppo.rollout={run.ppo.rollout}; pass a rollout that divides it (40 or 20 for 1000-step episodes)."
-        )
-    if (run.ppo.rollout * run.envs) % run.ppo.minibatches:
-        raise SymnavError(
-            f"a rollout of {run.ppo.rollout} decisions x {run.envs} environments does not split into "
-            f"ppo.minibatches={run.ppo.minibatches} equal parts; pass --envs or minibatches that divide it."
-        )
+    run.algorithm.validate(run.decisions_per_episode, run.envs)
 
 
-class _Trainer:
-    """One rank's side of :func:`run_training`."""
+class RoundLoop:
+    """One rank's side of :func:`run_training`: what an algorithm's round uses (``model``, ``optimizer``,
+    ``sampler``, ``ranks``, ``state``, ``timed``, ``on_decision``, ``count_update``)."""
 
     def __init__(
         self,
@@ -157,23 +155,45 @@ class _Trainer:
         progress: bool,
     ):
         self.out, self.run_spec, self.ranks, self.make_envs, self.progress = out, run, ranks, make_envs, progress
+        self.algorithm = run.algorithm
         self.round_steps = ranks.world_size * run.envs * run.env.episode_steps
-        self.rollout_steps = ranks.world_size * run.envs * run.ppo.rollout * run.env.decision_period
         self.rounds = math.ceil(steps / self.round_steps)
+        self.budget_steps = self.rounds * self.round_steps
         torch.manual_seed(run.seed)
         self.model = build_global_policy(run.policy, run.net).to(ranks.device)
-        self.optimizer = torch.optim.Adam(self.model.parameters(), lr=run.ppo.lr, eps=run.ppo.adam_eps)
+        init = self._init_weights() if run.init else {}
+        self.optimizer = torch.optim.Adam(
+            self.model.parameters(), lr=self.algorithm.lr, eps=self.algorithm.adam_eps
+        )
         self.state = TrainingState()
         self.seconds = {"collect": 0.0, "update": 0.0, "checkpoint": 0.0}
         self.identity = {
             "policy": run.policy,
             "net": self.model.cfg.to_dict(),
             "env": to_dict(run.env),
-            "ppo": to_dict(run.ppo),
+            "algorithm": self.algorithm.name,
+            **self.algorithm.identity(self.budget_steps),
+            **init,
             "envs": run.envs,
             "seed": run.seed,
             "ranks": ranks.world_size,
         }
+        self.sampler: RolloutSampler | None = None
+        self.writer: SummaryWriter | None = None
+        self.bar: tqdm | None = None
+
+    def _init_weights(self) -> dict:
+        """Load ``run.init`` into the model: the same network and sizes, or one sentence."""
+        spec = self.run_spec
+        model, cfg, extra = load_policy(spec.init, expected_name=spec.policy)
+        if cfg != self.model.cfg:
+            raise SymnavError(
+                f"policy '{spec.init}' has other network sizes than this run's {spec.policy}; start from a "
+                "policy of the same architecture and preset."
+            )
+        self.model.load_state_dict(model.state_dict())
+        return {"init": {"path": str(spec.init), "weights_sha256": weights_digest(spec.init),
+                         "run": extra.get("run")}}
 
     def _open_folder(self) -> Checkpoint | None:
         """Rank 0 checks ``out`` and reads its last checkpoint; every rank gets the outcome."""
@@ -199,6 +219,7 @@ class _Trainer:
                 f"checkpoint in '{self.out}' was written by a symnav that seeds episodes differently; resume "
                 "it with that version or pass a new --out."
             )
+        self.algorithm.resume(self)
 
     def _seeds_of_all_ranks(self, episode: int) -> list[dict]:
         spec = self.run_spec
@@ -209,6 +230,7 @@ class _Trainer:
         output folder, resume from its checkpoint if any, train the remaining rounds, then export."""
         envs = self.make_envs(self.run_spec.envs)
         try:
+            self.algorithm.start(self)
             ckpt = self._open_folder()
             if ckpt is not None:
                 self._resume(ckpt)
@@ -216,8 +238,9 @@ class _Trainer:
         finally:
             envs.close()
         if self.ranks.is_main:
-            title = f"{self.run_spec.policy} on {self.run_spec.env.scenes}, seed {self.run_spec.seed}"
-            extra = {"steps": self.state.steps, "budget_steps": self.rounds * self.round_steps,
+            spec = self.run_spec
+            title = f"{spec.policy} on {spec.env.scenes}, seed {spec.seed} ({self.algorithm.name})"
+            extra = {"steps": self.state.steps, "budget_steps": self.budget_steps,
                      "wall_s": round(self.state.wall_s, 1), "run": self.identity}
             policy = save_policy(self.out / "policy", self.model, self.model.cfg, extra)
             write_curve(self.state.curve, title, self.out, policy)
@@ -226,74 +249,73 @@ class _Trainer:
     def _train(self, envs: gym.vector.VectorEnv) -> None:
         spec, ranks = self.run_spec, self.ranks
         # purge_step hides what a killed attempt logged after its last checkpoint.
-        writer = SummaryWriter(self.out / "tb", purge_step=self.state.steps) if ranks.is_main else None
-        bar = tqdm(
-            total=self.rounds * self.round_steps,
+        self.writer = SummaryWriter(self.out / "tb", purge_step=self.state.steps) if ranks.is_main else None
+        self.bar = tqdm(
+            total=self.budget_steps,
             initial=self.state.steps,
             unit="step",
             unit_scale=True,
             dynamic_ncols=True,
             disable=not (self.progress and ranks.is_main),
         )
-        decision_steps = ranks.world_size * spec.envs * spec.env.decision_period
-        sampler = RolloutSampler(envs, self.model, spec.ppo.rollout, ranks.device)
-
-        def on_decision() -> None:
-            bar.set_postfix(area=f"{sampler.area_m2.mean():.1f} m2", refresh=False)
-            bar.update(decision_steps)
-
+        horizon = self.algorithm.horizon(spec.decisions_per_episode)
+        self.sampler = RolloutSampler(envs, self.model, horizon, ranks.device)
         started, wall_before, steps_before = time.perf_counter(), self.state.wall_s, self.state.steps
         try:
             while self.state.episode < self.rounds:
-                area = self._episode_round(sampler, on_decision, writer)
+                area = self._episode_round()
                 self.state.episode += 1
                 elapsed = time.perf_counter() - started
                 self.state.wall_s = wall_before + elapsed
                 self.state.curve.append([self.state.steps, area, self.state.wall_s])
+                self.algorithm.save(self)
                 if ranks.is_main:
-                    writer.add_scalar("episode/area_m2", area, self.state.steps)
-                    writer.add_scalar("perf/steps_per_s", (self.state.steps - steps_before) / elapsed,
-                                      self.state.steps)
-                    with self._timed("checkpoint"):
+                    self.writer.add_scalar("episode/area_m2", area, self.state.steps)
+                    self.writer.add_scalar("perf/steps_per_s", (self.state.steps - steps_before) / elapsed,
+                                           self.state.steps)
+                    with self.timed("checkpoint"):
                         save_checkpoint(self.out, self.model, self._checkpoint())
         finally:
-            bar.close()
-            if writer is not None:
-                writer.close()
+            self.bar.close()
+            if self.writer is not None:
+                self.writer.close()
 
     @contextlib.contextmanager
-    def _timed(self, name: str) -> Iterator[None]:
+    def timed(self, name: str) -> Iterator[None]:
         start = time.perf_counter()
         yield
         self.seconds[name] += time.perf_counter() - start
 
-    def _episode_round(
-        self, sampler: RolloutSampler, on_decision: Callable[[], None], writer: SummaryWriter | None
-    ) -> float:
-        """One episode in every environment (re-seed, reset, rollouts each followed by an update); returns
-        the mean area seen at its end over all environments of all ranks."""
-        spec, state = self.run_spec, self.state
-        seeds = episode_seeds(spec.seed, self.ranks.rank, state.episode, spec.envs)
+    def on_decision(self) -> None:
+        """After each decision of a collection: the progress bar's steps, area seen and, when labelled, the
+        student's agreement with its teacher."""
+        spec, sampler = self.run_spec, self.sampler
+        postfix = {"area": f"{sampler.area_m2.mean():.1f} m2"}
+        agree, total = sampler.agreement
+        if total:
+            postfix["agree"] = f"{agree / total:.2f}"
+        self.bar.set_postfix(postfix, refresh=False)
+        self.bar.update(self.ranks.world_size * spec.envs * spec.env.decision_period)
+
+    def count_update(self, steps: int, stats: dict[str, float]) -> None:
+        """An update of the algorithm after ``steps`` more environment steps (all ranks): count and log it."""
+        self.state.updates += 1
+        self.state.steps += steps
+        if self.writer is not None:
+            for name, value in stats.items():
+                self.writer.add_scalar(f"{self.algorithm.name}/{name}", value, self.state.steps)
+
+    def _episode_round(self) -> float:
+        """One episode in every environment (re-seed, reset, the algorithm's round); returns the mean area seen
+        at its end over all environments of all ranks."""
+        spec = self.run_spec
+        seeds = episode_seeds(spec.seed, self.ranks.rank, self.state.episode, spec.envs)
         torch.manual_seed(seeds.torch)
         rng = np.random.default_rng(seeds.numpy)
-        with self._timed("collect"):
-            sampler.reset(seeds.envs)
-        rollouts = spec.decisions_per_episode // spec.ppo.rollout
-        for k in range(rollouts):
-            with self._timed("collect"):
-                rollout, last_value = sampler.collect(on_decision)
-            _check_episode_end(rollout.dones, ends=k == rollouts - 1, decisions=spec.decisions_per_episode)
-            with self._timed("update"):
-                batch = Batch.from_rollout(rollout, last_value, spec.ppo)
-                plan = minibatch_plan(len(batch), spec.ppo, rng)
-                stats = ppo_update(self.model, self.optimizer, batch, plan, spec.ppo, self.ranks)
-            stats["reward"] = self.ranks.all_reduce_mean(rollout.rewards.mean()).item()
-            state.updates += 1
-            state.steps += self.rollout_steps
-            if writer is not None:
-                for name, value in stats.items():
-                    writer.add_scalar(f"ppo/{name}", value, state.steps)
-        area = torch.tensor(sampler.area_m2.mean(), dtype=torch.float64, device=self.ranks.device)
+        with self.timed("collect"):
+            self.sampler.reset(seeds.envs)
+        self.algorithm.round(self, rng)
+        area = torch.tensor(self.sampler.area_m2.mean(), dtype=torch.float64, device=self.ranks.device)
         return self.ranks.all_reduce_mean(area).item()
 
     def _checkpoint(self) -> Checkpoint:
@@ -302,14 +324,4 @@ class _Trainer:
             optimizer=self.optimizer.state_dict(),
             state=self.state,
             seeds=self._seeds_of_all_ranks(self.state.episode),
-        )
-
-def _check_episode_end(dones: torch.Tensor, ends: bool, decisions: int) -> None:
-    """Every environment must end its episode exactly at the round's last decision (the loop relies on it)."""
-    expected = torch.zeros_like(dones)
-    expected[-1] = ends
-    if not torch.equal(dones, expected):
-        raise RuntimeError(
-            f"the environments must all end their episodes after exactly {decisions} decisions "
-            "(episode_steps / decision_period), and not before"
         )

@@ -18,9 +18,10 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 from torch import nn
-from torch.distributions import Categorical
 
+from symnav.config import to_dict
 from symnav.errors import SymnavError
+from symnav.rl.algorithm import Algorithm
 from symnav.rl.distributed import Ranks
 
 STAT_NAMES = ("policy_loss", "value_loss", "entropy", "approx_kl", "clip_fraction", "grad_norm")
@@ -51,8 +52,11 @@ class PPOConfig:
     gae_lambda: float = 0.95
     rollout: int = 40
     adam_eps: float = 1e-5
+    critic_warmup: int = 0  # the first updates train the critic's head alone (fine-tuning from imitation)
 
     def __post_init__(self) -> None:
+        if self.critic_warmup < 0:
+            raise SymnavError(f"ppo.critic_warmup is {self.critic_warmup}; pass 0 or more updates.")
         for name in ("epochs", "minibatches", "rollout"):
             if getattr(self, name) < 1:
                 raise SymnavError(f"ppo.{name} is {getattr(self, name)}; pass a positive whole number.")
@@ -75,10 +79,19 @@ class Rollout:
     values: torch.Tensor  # (T, E)
     rewards: torch.Tensor  # (T, E)
     dones: torch.Tensor  # (T, E) bool: the episode ended with this decision
+    labels: torch.Tensor | None = None  # (T, E) int64: the teacher's action, when the env gives labels
+    label_logits: torch.Tensor | None = None  # (T, E, 256): the teacher's soft label logits
 
     @classmethod
     def empty(
-        cls, horizon: int, num_envs: int, state_shape: tuple[int, ...], with_frontier: bool, device: torch.device
+        cls,
+        horizon: int,
+        num_envs: int,
+        state_shape: tuple[int, ...],
+        with_frontier: bool,
+        device: torch.device,
+        with_labels: bool = False,
+        actions: int = 256,
     ) -> Rollout:
         te = (horizon, num_envs)
         frontier_shape = te + tuple(state_shape[1:])
@@ -90,6 +103,8 @@ class Rollout:
             values=torch.zeros(te, device=device),
             rewards=torch.zeros(te, device=device),
             dones=torch.zeros(te, dtype=torch.bool, device=device),
+            labels=torch.zeros(te, dtype=torch.int64, device=device) if with_labels else None,
+            label_logits=torch.zeros(te + (actions,), device=device) if with_labels else None,
         )
 
     def put_states(self, t: int, states: torch.Tensor) -> None:
@@ -182,26 +197,34 @@ def ppo_update(
     plan: list[torch.Tensor],
     cfg: PPOConfig,
     ranks: Ranks,
+    critic_only: bool = False,
 ) -> dict[str, float]:
-    """One PPO update over the minibatches of ``plan``; returns the mean of :data:`STAT_NAMES` over them."""
+    """One PPO update over the minibatches of ``plan``; returns the mean of :data:`STAT_NAMES` over them. With
+    ``critic_only`` (a critic warm-up) the loss is the value loss alone and only the critic's head moves."""
     advantages = normalise_advantages(batch.advantages, ranks)
-    params = [p for p in model.parameters() if p.requires_grad]
+    params = [p for p in (model.critic_head if critic_only else model).parameters() if p.requires_grad]
     totals = torch.zeros(len(STAT_NAMES), dtype=torch.float64)
     for idx in plan:
         idx = idx.to(batch.actions.device)
         frontier = None if batch.frontiers is None else batch.frontiers[idx]
-        logits, values = model(batch.states[idx].float(), frontier=frontier)
-        dist = Categorical(logits=logits)
-        log_ratio = dist.log_prob(batch.actions[idx]) - batch.log_probs[idx]
+        step = model.act(batch.states[idx].float(), frontier, batch.actions[idx])
+        log_ratio = step.log_prob - batch.log_probs[idx]
         ratio = log_ratio.exp()
         adv = advantages[idx]
         policy_loss = -torch.min(ratio * adv, ratio.clamp(1 - cfg.clip, 1 + cfg.clip) * adv).mean()
-        value_loss = 0.5 * (batch.returns[idx] - values.squeeze(-1)).square().mean()
-        entropy = dist.entropy().mean()
+        value_loss = 0.5 * (batch.returns[idx] - step.value).square().mean()
+        entropy = step.entropy.mean()
         loss = policy_loss + cfg.value_coef * value_loss - cfg.entropy_coef * entropy
+        if critic_only:
+            loss = cfg.value_coef * value_loss
 
         optimizer.zero_grad(set_to_none=True)
         loss.backward()
+        if critic_only:  # the trunk's gradients from the value loss must not move the actor either
+            kept = {id(p) for p in params}
+            for p in model.parameters():
+                if id(p) not in kept:
+                    p.grad = None
         ranks.average_gradients(params)
         grad_norm = nn.utils.clip_grad_norm_(params, cfg.max_grad_norm)
         optimizer.step()
@@ -213,3 +236,58 @@ def ppo_update(
             totals += step.detach().cpu().to(torch.float64)
     means = ranks.all_reduce_mean((totals / len(plan)).to(ranks.device)).tolist()
     return dict(zip(STAT_NAMES, means, strict=True))
+
+
+def check_episode_end(dones: torch.Tensor, ends: bool, decisions: int) -> None:
+    """Every environment must end its episode exactly at the round's last decision (the loop relies on it)."""
+    expected = torch.zeros_like(dones)
+    expected[-1] = ends
+    if not torch.equal(dones, expected):
+        raise RuntimeError(
+            f"the environments must all end their episodes after exactly {decisions} decisions "
+            "(episode_steps / decision_period), and not before"
+        )
+
+
+class PPO(Algorithm):
+    """PPO in the one training loop: ``decisions / rollout`` rollouts a round, each followed by one update."""
+
+    name = "ppo"
+
+    def __init__(self, cfg: PPOConfig | None = None):
+        self.cfg = cfg or PPOConfig()
+        self.lr, self.adam_eps = self.cfg.lr, self.cfg.adam_eps
+
+    def identity(self, budget_steps: int) -> dict:
+        return {"ppo": to_dict(self.cfg)}
+
+    def validate(self, decisions: int, envs: int) -> None:
+        cfg = self.cfg
+        if decisions % cfg.rollout:
+            raise SymnavError(
+                f"an episode of {decisions} decisions does not split into rollouts of ppo.rollout={cfg.rollout}; "
+                "pass a rollout that divides it (40 or 20 for 1000-step episodes)."
+            )
+        if (cfg.rollout * envs) % cfg.minibatches:
+            raise SymnavError(
+                f"a rollout of {cfg.rollout} decisions x {envs} environments does not split into "
+                f"ppo.minibatches={cfg.minibatches} equal parts; pass --envs or minibatches that divide it."
+            )
+
+    def horizon(self, decisions: int) -> int:
+        return self.cfg.rollout
+
+    def round(self, loop, rng: np.random.Generator) -> None:
+        cfg, decisions = self.cfg, loop.run_spec.decisions_per_episode
+        rollouts = decisions // cfg.rollout
+        for k in range(rollouts):
+            with loop.timed("collect"):
+                rollout, last_value = loop.sampler.collect(loop.on_decision)
+            check_episode_end(rollout.dones, ends=k == rollouts - 1, decisions=decisions)
+            with loop.timed("update"):
+                batch = Batch.from_rollout(rollout, last_value, cfg)
+                plan = minibatch_plan(len(batch), cfg, rng)
+                warmup = loop.state.updates < cfg.critic_warmup
+                stats = ppo_update(loop.model, loop.optimizer, batch, plan, cfg, loop.ranks, critic_only=warmup)
+            stats["reward"] = loop.ranks.all_reduce_mean(rollout.rewards.mean()).item()
+            loop.count_update(loop.round_steps * cfg.rollout // decisions, stats)

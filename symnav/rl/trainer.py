@@ -1,9 +1,12 @@
-"""``symnav train``: PPO for a global-policy network on the exploration env (design doc, "Training").
+"""``symnav train`` (PPO) and ``symnav imitate`` (DAgger) for a global-policy network on the exploration env
+(design doc, "Training"; docs/training.md).
 
-    symnav train --policy s-ans --scenes procedural-small/train --steps 1000000 --envs 4 --seed 0 --out runs/s-ans
+    symnav imitate --policy s-ans --teacher oracle --scenes procedural-small/train --steps 200000 --out runs/im
+    symnav train --policy s-ans --init runs/im/policy --steps 300000 --out runs/ft
 
-runs :func:`train`; the same line under ``torchrun`` trains on several processes or machines
-(:mod:`symnav.rl.distributed`), and the same line again after a kill resumes the run from its last checkpoint.
+both run the one training loop (:mod:`symnav.rl.loop`) with their algorithm; the same line under ``torchrun``
+trains on several processes or machines (:mod:`symnav.rl.distributed`), and the same line again after a kill
+resumes the run from its last checkpoint.
 """
 
 from __future__ import annotations
@@ -13,16 +16,41 @@ from pathlib import Path
 
 from symnav.env import EnvConfig, make_vector_env
 from symnav.policy.networks import NetConfig
+from symnav.rl.algorithm import Algorithm
+from symnav.rl.imitation import DAgger, ImitationConfig
 from symnav.rl.loop import TrainResult, TrainRun, run_training
-from symnav.rl.ppo import PPOConfig
+from symnav.rl.ppo import PPO, PPOConfig
 
 
 @dataclass
 class TrainSettings:
-    """What ``symnav train --config FILE --set key=value`` can change: PPO and the task (``env.agent.sim...``)."""
+    """What ``--config FILE --set key=value`` can change: PPO, imitation and the task (``env.agent.sim...``)."""
 
     ppo: PPOConfig = field(default_factory=PPOConfig)
+    imitation: ImitationConfig = field(default_factory=ImitationConfig)
     env: EnvConfig = field(default_factory=EnvConfig)
+
+
+def _run(
+    algorithm: Algorithm,
+    policy: str,
+    scenes: str,
+    steps: int,
+    envs: int,
+    seed: int,
+    out: str | Path,
+    net: NetConfig | None,
+    env: EnvConfig | None,
+    init: str | Path | None,
+    progress: bool,
+    threads: int,
+    device: str,
+) -> TrainResult:
+    env_cfg = replace(env or EnvConfig(), scenes=scenes, teacher=algorithm.teacher)
+    run = TrainRun(policy=policy, env=env_cfg, net=net, envs=envs, seed=seed, algorithm=algorithm,
+                   init=None if init is None else str(init))
+    return run_training(out, run, steps, make_envs=lambda n: make_vector_env(env_cfg, n), progress=progress,
+                        threads=threads, device=device)
 
 
 def train(
@@ -36,27 +64,44 @@ def train(
     net: NetConfig | None = None,
     ppo: PPOConfig | None = None,
     env: EnvConfig | None = None,
+    init: str | Path | None = None,
     progress: bool = True,
     threads: int = 1,
     device: str = "auto",
 ) -> TrainResult:
-    """Train network ``policy`` on the episodes of ``scenes`` for ``steps`` low-level steps (all ranks).
+    """Train network ``policy`` with PPO on the episodes of ``scenes`` for ``steps`` low-level steps (all ranks).
 
-    ``envs`` subprocess environments per rank; ``net`` the network's sizes (default: its default preset);
-    ``env`` the task and agent settings (its ``scenes`` is replaced by ``scenes``); ``threads`` torch threads
-    per rank. ``steps`` is rounded up to whole episode rounds of ranks x envs x 1000 steps. ``out`` receives
-    ``run.json``, ``checkpoints/``, ``tb/`` (TensorBoard), and at the end ``curve.csv`` and ``policy/`` (the
-    weights-only export for ``--checkpoint``). SymnavError for an unknown policy, bad settings, or an ``out``
-    that holds a different run.
+    ``envs`` subprocess environments per rank; ``net`` the network's sizes (default: its default preset, or
+    ``init``'s); ``env`` the task and agent settings (its ``scenes`` is replaced by ``scenes``); ``init`` an
+    exported policy folder of the same architecture to start from (fine-tuning after imitation); ``threads``
+    torch threads per rank. ``steps`` is rounded up to whole episode rounds of ranks x envs x 1000 steps. ``out``
+    receives ``run.json``, ``checkpoints/``, ``tb/`` (TensorBoard), and at the end ``curve.csv`` and ``policy/``
+    (the weights-only export for ``--checkpoint``). SymnavError for an unknown policy, bad settings, an ``init``
+    of another architecture or unreadable, or an ``out`` that holds a different run.
     """
-    env_cfg = replace(env or EnvConfig(), scenes=scenes)
-    run = TrainRun(policy=policy, env=env_cfg, net=net, envs=envs, seed=seed, ppo=ppo or PPOConfig())
-    return run_training(
-        out,
-        run,
-        steps,
-        make_envs=lambda n: make_vector_env(env_cfg, n),
-        progress=progress,
-        threads=threads,
-        device=device,
-    )
+    return _run(PPO(ppo), policy, scenes, steps, envs, seed, out, net, env, init, progress, threads, device)
+
+
+def imitate(
+    policy: str,
+    teacher: str,
+    scenes: str,
+    steps: int,
+    envs: int = 4,
+    seed: int = 0,
+    out: str | Path = "runs/imitate",
+    *,
+    net: NetConfig | None = None,
+    imitation: ImitationConfig | None = None,
+    env: EnvConfig | None = None,
+    progress: bool = True,
+    threads: int = 1,
+    device: str = "auto",
+) -> TrainResult:
+    """Train network ``policy`` by DAgger on ``teacher``'s labels (:mod:`symnav.rl.imitation`); the other
+    arguments and the run folder are those of :func:`train`, plus ``dataset/`` (the aggregated labelled states)."""
+    from symnav.policy.teachers import make_teacher
+
+    make_teacher(teacher)  # an unknown teacher is one sentence, before anything starts
+    algorithm = DAgger(teacher, imitation)
+    return _run(algorithm, policy, scenes, steps, envs, seed, out, net, env, None, progress, threads, device)

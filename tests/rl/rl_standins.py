@@ -16,8 +16,10 @@ import numpy as np
 from gymnasium import spaces
 
 from symnav.policy.networks import GlobalPolicyNet, build_global_policy, net_config
+from symnav.policy.teachers import one_hot_logits
+from symnav.rl.imitation import DAgger, ImitationConfig
 from symnav.rl.loop import TrainRun
-from symnav.rl.ppo import PPOConfig
+from symnav.rl.ppo import PPO, PPOConfig
 
 GRID = 16
 G = net_config("ans", "tiny").input_size
@@ -31,6 +33,7 @@ class StandInEnvConfig:
     decision_period: int = 25
     delay_s: float = 0.0  # sleep per decision, to give a test time to kill a run
     end_early: bool = False  # episodes end one decision early (a broken env)
+    teacher: bool = False  # label each state in info with its target cell (imitation)
 
 
 class StandInEnv(gym.Env):
@@ -62,7 +65,11 @@ class StandInEnv(gym.Env):
         obs[1] = self.np_random.random((G, G), dtype=np.float32) < 0.1
         frontier = np.zeros((G, G), np.uint8)
         frontier[i : i + CELL, j : j + CELL] = 1
-        return obs, {"area_seen_m2": self.area, "frontier": frontier}
+        info = {"area_seen_m2": self.area, "frontier": frontier}
+        if self.cfg.teacher:
+            action = int(self.target[0] * GRID + self.target[1])
+            info["teacher_action"], info["teacher_logits"] = action, one_hot_logits(action)
+        return obs, info
 
 
 def make_standin_envs(cfg: StandInEnvConfig, num_envs: int) -> gym.vector.VectorEnv:
@@ -76,9 +83,13 @@ def tiny_net(name: str = "ans") -> GlobalPolicyNet:
     return build_global_policy(name, net_config(name, "tiny"))
 
 
-def standin_run(policy: str = "ans", envs: int = 2, seed: int = 0, **env_kwargs) -> TrainRun:
-    """A tiny network, 4 decisions an episode and rollouts of 2: two updates per episode round."""
+def standin_run(policy: str = "ans", envs: int = 2, seed: int = 0, imitation: bool = False, **env_kwargs) -> TrainRun:
+    """A tiny network, 4 decisions an episode; PPO with rollouts of 2 (two updates per episode round), or with
+    ``imitation`` DAgger on the stand-in's labels (three minibatches of 4 per round)."""
+    algorithm = DAgger("stand-in", ImitationConfig(batch=4, updates=3)) if imitation else PPO(
+        PPOConfig(rollout=2, epochs=2, minibatches=2)
+    )
     return TrainRun(
-        policy=policy, env=StandInEnvConfig(**env_kwargs), net=net_config(policy, "tiny"), envs=envs, seed=seed,
-        ppo=PPOConfig(rollout=2, epochs=2, minibatches=2),
+        policy=policy, env=StandInEnvConfig(teacher=imitation, **env_kwargs), net=net_config(policy, "tiny"),
+        envs=envs, seed=seed, algorithm=algorithm,
     )

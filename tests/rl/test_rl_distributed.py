@@ -40,7 +40,9 @@ def rank_plan(rank: int) -> list[torch.Tensor]:
 def update(batch: Batch, plan: list[torch.Tensor], ranks: Ranks) -> dict:
     torch.manual_seed(0)
     model = tiny_net()
-    opt = torch.optim.Adam(model.parameters(), lr=CFG.lr, eps=CFG.adam_eps)
+    # plain SGD: Adam divides each gradient by its own size, which turns the round-off of a gradient that is
+    # nearly zero into a step of any size (machine-dependent), and the test is about the gradients
+    opt = torch.optim.SGD(model.parameters(), lr=CFG.lr)
     ppo_update(model, opt, batch, plan, CFG, ranks)
     return model.state_dict()
 
@@ -77,11 +79,10 @@ def test_two_ranks_take_the_update_of_one_process_on_the_union_of_their_batches(
     expected = update(union, union_plan, Ranks())
     alone = update(b0, rank_plan(0), Ranks())
 
-    # Float32 round-off, amplified where Adam divides small gradients by their own size: allow a thousandth of
-    # one Adam step (lr 1e-2); the update of rank 0's batch alone is over a tenth of a step away.
+    # float32 round-off; the update of rank 0's batch alone is a thousand times farther away
     for key, value in expected.items():
         assert torch.equal(got[0][key], got[1][key]), key
-        torch.testing.assert_close(got[0][key], value, rtol=0, atol=1e-5)
+        torch.testing.assert_close(got[0][key], value, rtol=0, atol=1e-6)
     assert max((got[0][k] - alone[k]).abs().max().item() for k in alone) > 1e-3
 
 

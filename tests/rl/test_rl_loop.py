@@ -19,6 +19,7 @@ from symnav.policy.checkpoint import load_policy
 from symnav.policy.networks import net_config
 from symnav.rl.checkpoint import latest_checkpoint
 from symnav.rl.loop import episode_seeds, run_training
+from symnav.rl.ppo import PPO
 
 SCRIPT = Path(__file__).with_name("rl_train_script.py")
 ROUND = 2 * 100  # envs x episode_steps of standin_run(): the steps of one episode round
@@ -77,10 +78,11 @@ def test_extending_a_finished_run_equals_the_longer_run(tmp_path):
     assert extended.state.updates == straight.state.updates == 6
 
 
-def test_a_run_killed_by_sigkill_resumes_to_the_same_weights(tmp_path):
+@pytest.mark.parametrize("algorithm", ["ppo", "imitation"])
+def test_a_run_killed_by_sigkill_resumes_to_the_same_weights(tmp_path, algorithm):
     """Rounds of 4 decisions x 0.4 s; kill once the first checkpoint is on disk, then run the same command."""
     def command(out):
-        return [sys.executable, SCRIPT, str(out), str(4 * ROUND), "0.4"]
+        return [sys.executable, SCRIPT, str(out), str(4 * ROUND), "0.4", algorithm]
 
     killed_out, straight_out = tmp_path / "killed" / "out", tmp_path / "straight" / "out"
     proc = subprocess.Popen(command(killed_out))
@@ -106,7 +108,7 @@ def test_a_folder_of_another_run_is_refused(tmp_path):
         train(tmp_path / "out", standin_run(envs=4), ROUND)
     with pytest.raises(SymnavError, match=r"ppo.lr: 0.0001 there, 0.001 here"):
         run = standin_run()
-        train(tmp_path / "out", replace(run, ppo=replace(run.ppo, lr=1e-3)), ROUND)
+        train(tmp_path / "out", replace(run, algorithm=PPO(replace(run.algorithm.cfg, lr=1e-3))), ROUND)
 
 
 def test_a_folder_that_is_not_a_run_is_refused(tmp_path):
@@ -137,7 +139,7 @@ def test_bad_settings_are_one_sentence(tmp_path, change, message):
     run = replace(
         run,
         env=replace(run.env, episode_steps=change.get("episode_steps", 100)),
-        ppo=replace(run.ppo, minibatches=change.get("minibatches", 2)),
+        algorithm=PPO(replace(run.algorithm.cfg, minibatches=change.get("minibatches", 2))),
     )
     with pytest.raises(SymnavError, match=message):
         train(tmp_path / "out", run, change.get("steps", ROUND))

@@ -71,12 +71,13 @@ def window_action(ctx: DecisionContext, target: Cell, planner: PlannerConfig) ->
     inside = window_cell(ctx, target)
     if inside is not None:
         return inside
-    field_ = agent_field(ctx, [target], planner)
+    (i0, j0), g = ctx.window_origin, ctx.local_size
+    field_ = agent_field(ctx, [target, (max(i0, 0), max(j0, 0)), (i0 + g - 1, j0 + g - 1)], planner)
     path = np.zeros((0, 2), dtype=np.int64) if field_ is None else field_.path_from(target)[::-1]
     for k in range(1, len(path)):
         if window_cell(ctx, (int(path[k, 0]), int(path[k, 1]))) is None:
             return window_cell(ctx, (int(path[k - 1, 0]), int(path[k - 1, 1])))
-    (ai, aj), (i0, j0), g = ctx.agent_cell, ctx.window_origin, ctx.local_size
+    ai, aj = ctx.agent_cell
     di, dj = target[0] - ai, target[1] - aj
     # the largest s in [0, 1] keeping agent + s (target - agent) inside the window (the agent is inside it)
     s = min(

@@ -47,7 +47,7 @@ class ImitationConfig:
     lr: float = 5e-4
     adam_eps: float = 1e-5
     batch: int = 64  # samples per minibatch and rank
-    updates: int = 8  # minibatches (Adam steps) after each episode round
+    updates: int = 16  # minibatches (Adam steps) after each episode round
     value_coef: float = 0.5
     max_grad_norm: float = 1.0
     gamma: float = 0.99  # of the critic's returns, as PPO's

@@ -1,8 +1,8 @@
 """One exploration episode driven by a global policy, and its record (design doc, "Evaluation").
 
 The global policy decides every ``decision_period`` steps (25, the paper's) and may re-target in between
-(:meth:`~symnav.policy.base.GlobalPolicy.retarget`); the area seen (the paper's metric) is logged at step 0 and
-every ``record_every`` steps.
+(:meth:`~symnav.policy.base.GlobalPolicy.retarget`), timed as on a robot (docs/robot.md); the area seen (the
+paper's metric) is logged at step 0 and every ``record_every`` steps.
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ import numpy as np
 
 from symnav.env.agent import Explorer
 from symnav.policy.base import GlobalPolicy
+from symnav.robot import GoalSchedule
 
 
 @dataclass
@@ -40,22 +41,13 @@ def run_episode(
     record_every: int = 25,
     on_step: Callable[[Explorer], None] | None = None,
 ) -> EpisodeRecord:
-    """Run ``steps`` low-level steps of ``policy`` on ``explorer`` from its episode's start."""
+    """Run ``steps`` low-level steps of ``policy`` on ``explorer`` from its episode's start, the goals timed by
+    the agent's :class:`~symnav.robot.GoalSchedule` as :meth:`~symnav.robot.ExplorationAgent.act` times them."""
     explorer.reset()
-    policy.reset(rng)
+    schedule = GoalSchedule(policy, rng, decision_period)
     area = [(0, explorer.area_seen_m2())]
-    goals: list[tuple[int, tuple[int, int]]] = []
-    goal: tuple[int, int] | None = None
     for t in range(steps):
-        ctx = explorer.context()
-        if t % decision_period == 0:
-            new_goal = policy.decide(ctx)
-        else:
-            new_goal = policy.retarget(ctx, explorer.status)
-        if new_goal is not None and new_goal != goal:
-            goal = new_goal
-            goals.append((t, goal))
-        explorer.step(goal)
+        explorer.step(schedule.next_goal(explorer.context(), explorer.status))
         if on_step is not None:
             on_step(explorer)
         if (t + 1) % record_every == 0 or t + 1 == steps:
@@ -64,6 +56,6 @@ def run_episode(
         area_seen_m2=area,
         true_path=np.array(explorer.true_path),
         estimated_path=np.array(explorer.estimated_path),
-        goals=goals,
+        goals=schedule.goals,
         pose_error_m=explorer.pose_error_m(),
     )

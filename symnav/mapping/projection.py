@@ -5,8 +5,9 @@ into the global map ``h_t`` with the pose estimate. Here, as in Occupancy Antici
 projection is geometric: a pixel's z-depth scales its ray into a camera-frame point, which gives the agent-frame
 point (x forward, y left, z up; the camera is 1.25 m above the floor with no tilt). Points within the vision range
 (horizontal distance <= 3.25 m) are explored; those 0.2-1.5 m above the floor are obstacles (one point marks a
-cell); rays with no return (depth >= max_depth) are ignored. Obstacle points beyond the vision range, up to the
-scan matcher's range, are kept for matching only (:mod:`symnav.mapping.pose`).
+cell); rays with no return (depth >= max_depth) and pixels with no reading (0 or NaN) are ignored. Obstacle
+points beyond the vision range, up to the scan matcher's range, are kept for matching only
+(:mod:`symnav.mapping.pose`).
 
 The points are registered straight into the global map: each one is rotated and translated by the pose estimate
 and binned to its map cell. This is exact (one quantisation, at the map cell) where building the egocentric grid
@@ -107,7 +108,7 @@ def _project(depth, ray_right, ray_down, camera_height, max_depth, vision_range,
         height_slope = ray_down[v]
         for u in range(cols):
             d = depth[v, u]
-            if not d < max_depth:
+            if not 0.0 < d < max_depth:  # no reading (0, NaN) or no return
                 continue
             left = -ray_right[u] * d
             dist_sq = d * d + left * left

@@ -29,7 +29,12 @@ HIT_NONE, HIT_FLOOR, HIT_WALL = 0, 1, 2
 
 @dataclass(frozen=True)
 class CameraConfig:
-    """A forward-looking pinhole depth camera without tilt (docs/architecture.md, "Simulator")."""
+    """A forward-looking pinhole depth camera without tilt (docs/architecture.md, "Simulator").
+
+    Its rays come from ``hfov_deg`` (square pixels, centred principal point), or from a calibrated camera's
+    ``fx, fy, cx, cy`` in pixels when all four are given (OpenCV's convention: the centre of pixel column ``u`` is
+    at ``u``, so the centred camera has ``cx = W / 2 - 0.5``); see docs/robot.md.
+    """
 
     height_m: float = 1.25  # above the floor
     hfov_deg: float = 90.0
@@ -37,6 +42,10 @@ class CameraConfig:
     height: int = 128  # pixels
     max_depth_m: float = 10.0
     depth_noise_std: float = 0.0  # of the multiplicative Gaussian depth noise, 0 = exact depth
+    fx: float | None = None  # focal lengths and principal point in pixels: all four, or none (= from hfov_deg)
+    fy: float | None = None
+    cx: float | None = None
+    cy: float | None = None
 
     def __post_init__(self) -> None:
         checks = [
@@ -45,22 +54,42 @@ class CameraConfig:
             (self.width >= 1 and self.height >= 1, "width and height must be at least 1 pixel"),
             (self.max_depth_m > 0.0, "max_depth_m must be positive"),
             (self.depth_noise_std >= 0.0, "depth_noise_std must be zero or positive"),
+            (self.calibrated or (self.fx, self.fy, self.cx, self.cy) == (None,) * 4,
+             "give all four of fx, fy, cx, cy (a calibration) or none of them (rays from hfov_deg)"),
+            (not self.calibrated or (self.fx > 0.0 and self.fy > 0.0), "fx and fy must be positive"),
+            (not self.calibrated or math.isfinite(self.cx + self.cy), "cx and cy must be finite"),
         ]
         for ok, rule in checks:
             if not ok:
                 raise SymnavError(f"camera config {self} is invalid: {rule}; fix that key.")
 
     @property
+    def calibrated(self) -> bool:
+        """Whether ``fx, fy, cx, cy`` are given (and replace ``hfov_deg``)."""
+        return None not in (self.fx, self.fy, self.cx, self.cy)
+
+    @property
     def focal_px(self) -> float:
         """``f = (W / 2) / tan(hfov / 2)`` in pixels; pixels are square."""
         return (self.width / 2.0) / math.tan(math.radians(self.hfov_deg) / 2.0)
 
+    def intrinsics(self) -> tuple[float, float, float, float]:
+        """``(fx, fy, cx, cy)`` in pixels (OpenCV's convention): the calibration, or the ``hfov_deg`` camera's."""
+        if self.calibrated:
+            return float(self.fx), float(self.fy), float(self.cx), float(self.cy)
+        return self.focal_px, self.focal_px, self.width / 2.0 - 0.5, self.height / 2.0 - 0.5
+
     def column_offsets(self) -> np.ndarray:
-        """Rightward slope ``(u + 0.5 - W / 2) / f`` of each column's centre ray."""
+        """Rightward slope ``(u + 0.5 - W / 2) / f`` of each column's centre ray (``(u - cx) / fx`` calibrated)."""
+        if self.calibrated:
+            return (np.arange(self.width) - self.cx) / self.fx
         return (np.arange(self.width) + 0.5 - self.width / 2.0) / self.focal_px
 
     def row_slopes(self) -> np.ndarray:
-        """Downward slope ``(v + 0.5 - H / 2) / f`` of each row's centre ray (row 0 is the top)."""
+        """Downward slope ``(v + 0.5 - H / 2) / f`` of each row's centre ray, row 0 the top (``(v - cy) / fy``
+        calibrated)."""
+        if self.calibrated:
+            return (np.arange(self.height) - self.cy) / self.fy
         return (np.arange(self.height) + 0.5 - self.height / 2.0) / self.focal_px
 
 

@@ -48,10 +48,21 @@ def cmd_explore(args: argparse.Namespace) -> int:
             start=args.start,
             episode=args.episode,
             video=args.video,
+            record=Path(args.record) if args.record else None,
         )
     )
     print(f"{metrics['final_area_m2']:.2f} m2 seen by {args.policy} on {metrics['scene']} in {args.steps} steps "
-          f"(wrote {args.out}/metrics.json, map.png{', episode.gif' if args.video else ''})")
+          f"(wrote {args.out}/metrics.json, map.png{', episode.gif' if args.video else ''}"
+          f"{f'; {args.record}/recording.npz' if args.record else ''})")
+    return 0
+
+
+def cmd_replay(args: argparse.Namespace) -> int:
+    from symnav.eval.replay import replay
+
+    result = replay(args.recording, args.out, pose_mode=args.pose_mode)
+    print(f"{result['explored_m2']:.2f} m2 explored over {result['frames']} frames ({result['pose_mode']}; wrote "
+          f"{args.out}/map.png, map.yaml, map.pgm, poses.csv, replay.json)")
     return 0
 
 
@@ -146,8 +157,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--start", type=_start, help="start pose X,Y,THETA in the scene frame (metres, radians)")
     _agent_options(p)
     p.add_argument("--video", action="store_true", help="also write episode.gif")
+    p.add_argument("--record", metavar="DIR", help="also write what the agent sensed to DIR/recording.npz")
     p.add_argument("--out", default="runs/explore")
     p.set_defaults(run=cmd_explore)
+
+    p = sub.add_parser("replay", help="map a recording (symnav explore --record) without the simulator")
+    p.add_argument("recording", help="folder with recording.npz (format in docs/robot.md)")
+    p.add_argument("--pose-mode", choices=["odometry", "scanmatch"], help="default: the recording's")
+    p.add_argument("--out", required=True)
+    p.set_defaults(run=cmd_replay)
 
     p = sub.add_parser("train", help="train a global-policy network with PPO (also under torchrun)")
     p.add_argument("--policy", required=True, help="ans, s-ans, e-ans, g-ans, fbe-rl or s-ans-fc")

@@ -1,4 +1,5 @@
-"""``symnav explore``: one episode of one policy on one scene, with its metrics, map picture and video."""
+"""``symnav explore``: one episode of one policy on one scene, with its metrics, map picture and video, and
+optionally the recording of what the agent sensed (docs/robot.md)."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ from symnav.errors import SymnavError
 from symnav.eval.figures import draw_map, save_gif, save_map_png
 from symnav.io import atomic_write_json, ensure_writable_dir
 from symnav.policy import make_policy
+from symnav.robot import Recorder
 from symnav.world import episodes, load_scene
 from symnav.world.scene import Episode
 
@@ -32,10 +34,12 @@ class ExploreRequest:
     episode: int = 0
     video: bool = False
     video_every: int = 4
+    record: Path | None = None  # folder for recording.npz
 
 
 def explore(req: ExploreRequest) -> dict:
-    """Run the episode, then write ``metrics.json``, ``map.png`` (and ``episode.gif``) into ``req.out``."""
+    """Run the episode, then write ``metrics.json``, ``map.png`` (and ``episode.gif``) into ``req.out`` and, with
+    ``req.record``, ``recording.npz`` into that folder."""
     if req.steps < 0:
         raise SymnavError(f"--steps {req.steps} is negative; pass a number of steps >= 0 (the paper uses 1000).")
     policy = make_policy(req.policy, checkpoint=req.checkpoint)
@@ -46,8 +50,11 @@ def explore(req: ExploreRequest) -> dict:
     if req.start is not None:
         episode = Episode(scene=episode.scene, start=req.start)
     scene = load_scene(episode.scene)
-    explorer = Explorer(scene, episode, req.agent, req.seed)
+    recorder = None if req.record is None else Recorder()
+    explorer = Explorer(scene, episode, req.agent, req.seed, recorder)
     out = ensure_writable_dir(req.out)
+    if req.record is not None:
+        ensure_writable_dir(req.record)
 
     frames: list[np.ndarray] = []
 
@@ -68,6 +75,7 @@ def explore(req: ExploreRequest) -> dict:
         "pose_mode": req.agent.mapper.pose_mode,
         "map_size": req.agent.mapper.map_size,
         "final_area_m2": round(record.final_area_m2, 4),
+        "map_explored_m2": explorer.agent.map.explored_m2,  # the agent's own map, of its pose estimate
         "area_seen_m2": [[s, round(a, 4)] for s, a in record.area_seen_m2],
         "navigable_area_m2": scene.navigable_area_m2,
         "final_pose_error_m": record.pose_error_m,
@@ -86,5 +94,9 @@ def explore(req: ExploreRequest) -> dict:
     )
     if req.video:
         save_gif(out / "episode.gif", frames)
+    if recorder is not None:
+        source = {key: metrics[key] for key in ("scene", "start", "policy", "seed", "steps", "map_explored_m2")}
+        meta = {"mapper": to_dict(req.agent.mapper), "source": {**source, "camera": to_dict(req.agent.sim.camera)}}
+        recorder.recording(req.agent.sim.camera, meta).save(req.record)
     atomic_write_json(out / "metrics.json", metrics)
     return metrics

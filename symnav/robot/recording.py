@@ -149,7 +149,8 @@ def load_recording(directory: str | Path) -> Recording:
         k = int(unsorted[0]) + 1 if unsorted.size else int(np.flatnonzero(~np.isfinite(times))[0])
         raise SymnavError(
             f"recording '{path}' has timestamps that do not strictly increase at frame {k} "
-            f"({times[max(k - 1, 0)]!r} s, then {times[k]!r} s); sort the frames by time and drop duplicates."
+            f"({float(times[max(k - 1, 0)]):.6f} s, then {float(times[k]):.6f} s); sort the frames by time and drop "
+            "duplicates."
         )
     intrinsics = np.asarray(data["intrinsics"], dtype=np.float64).reshape(-1)
     if intrinsics.shape != (4,) or not np.isfinite(intrinsics).all():

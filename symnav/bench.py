@@ -56,7 +56,10 @@ def bench_loop(steps: int = 1000, scenes: tuple[str, ...] = LOOP_SCENES) -> dict
 
 def run(nets: bool = False, train: bool = False, steps: int = 1000) -> dict:
     """All requested figures as one JSON-ready dict."""
+    from symnav.robot.bench import bench_agent
+
     figures = bench_loop(steps)
+    figures["agent"] = bench_agent(steps)
     if nets:
         from symnav.policy.bench import bench_nets
 
@@ -72,6 +75,10 @@ def format_table(figures: dict) -> str:
     lines = [f"loop: {figures['loop_steps_per_s']:.0f} steps/s on one core (median of "
              f"{len(figures['loop_steps_per_s_runs'])} episodes; {figures['loop_steps_per_cpu_s']:.0f} per CPU second)"]
     lines += [f"  {name}: {share:.0%} of the wall time" for name, share in figures["loop_share"].items()]
+    if "agent" in figures:
+        from symnav.robot.bench import format_agent
+
+        lines.append(format_agent(figures["agent"]))
     if "nets" in figures:
         from symnav.policy.bench import format_nets
 

@@ -16,7 +16,7 @@ import numpy as np
 from symnav.planning import NavStatus
 from symnav.policy.base import DecisionContext
 from symnav.robot import AgentConfig, ExplorationAgent, Recorder
-from symnav.sim import Observation, Simulator
+from symnav.sim import Simulator
 from symnav.sim.motion import compose, relative
 from symnav.world.scene import Episode, Scene
 
@@ -36,7 +36,6 @@ class Explorer:
         self.navigator = self.agent.navigator
         self.true_path: list[np.ndarray] = []
         self.estimated_path: list[np.ndarray] = []
-        self.observation: Observation | None = None  # the last one
         self._simulate_s = 0.0
 
     @property
@@ -53,9 +52,9 @@ class Explorer:
         return {"plan": self.agent.seconds["plan"], "simulate": self._simulate_s, "map": self.agent.seconds["map"]}
 
     def reset(self) -> None:
-        self.observation = self.sim.reset(np.asarray(self.episode.start, dtype=np.float64))
+        obs = self.sim.reset(np.asarray(self.episode.start, dtype=np.float64))
         self.agent.reset()
-        self.agent.observe(self.observation.depth, self.observation.odometry)
+        self.agent.observe(obs.depth, obs.odometry)
         self.true_path = [self.sim.pose.copy()]
         self.estimated_path = [self.mapper.pose]
 
@@ -67,11 +66,9 @@ class Explorer:
         """One low-level step toward ``goal_cell`` (map frame): plan, act, observe, map."""
         action = self.agent.navigate(goal_cell)
         t0 = time.perf_counter()
-        self.observation = self.sim.step(action)
+        obs = self.sim.step(action)
         self._simulate_s += time.perf_counter() - t0
-        self.agent.observe(
-            self.observation.depth, self.observation.odometry, relative(self.true_path[-1], self.sim.pose)
-        )
+        self.agent.observe(obs.depth, obs.odometry, relative(self.true_path[-1], self.sim.pose))
         self.true_path.append(self.sim.pose.copy())
         self.estimated_path.append(self.mapper.pose)  # Mapper.pose is already a copy
         return self.status

@@ -53,7 +53,7 @@ def test_public_api_repeats_the_simulator_episode_step_for_step(policy, steps):
 
 
 def test_pose_goal_and_map_are_in_the_start_frame(tmp_path):
-    agent = ExplorationAgent(policy="frontier", pose_mode="odometry", map_size=401)
+    agent = ExplorationAgent(policy=make_policy("frontier"), pose_mode="odometry", map_size=401)  # an instance
     episode = episodes(SCENE)[0]
     sim = Simulator(load_scene(episode.scene), AgentConfig().sim, 1)
     obs = sim.reset(np.asarray(episode.start, dtype=np.float64))

@@ -286,6 +286,8 @@ class ExplorationAgent:
                 f"depth frame has dtype {depth.dtype}; pass float metres (a 16-bit frame in millimetres: "
                 "depth.astype(np.float32) / 1000)."
             )
+        if depth.dtype not in (np.float32, np.float64):  # e.g. float16, which the compiled kernels do not take
+            depth = depth.astype(np.float32)
         negative, in_range, beyond = _count_readings(depth, float(self.camera.max_depth_m))
         if negative:
             raise SymnavError(

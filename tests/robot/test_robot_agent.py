@@ -92,6 +92,10 @@ def test_no_reading_pixels_map_nothing():
         maps.append(agent.mapper.maps.copy())
     assert np.array_equal(maps[0], maps[1]) and np.array_equal(maps[0], maps[2])
     assert maps[0][0].sum() > 0  # the wall is mapped, its left quarter is not
+    half = ExplorationAgent(policy="frontier", camera=camera, pose_mode="odometry", map_size=201)
+    half.reset()
+    half.observe(np.where(np.arange(32) < 8, np.nan, frame).astype(np.float16), np.zeros(3))  # float16 is metres too
+    assert np.array_equal(half.mapper.maps[0], maps[0][0])
     full = ExplorationAgent(policy="frontier", camera=camera, pose_mode="odometry", map_size=201)
     full.reset()
     full.observe(frame, np.zeros(3))

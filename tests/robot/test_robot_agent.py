@@ -7,6 +7,7 @@ import pytest
 import symnav
 from symnav.env import AgentConfig, Explorer, run_episode
 from symnav.errors import SymnavError
+from symnav.eval.explore import ExploreRequest, explore
 from symnav.policy import make_policy
 from symnav.robot import ExplorationAgent
 from symnav.sim import Action, CameraConfig, Simulator
@@ -50,6 +51,16 @@ def test_public_api_repeats_the_simulator_episode_step_for_step(policy, steps):
     assert api_areas[1:] == areas
     assert np.array_equal(agent.mapper.maps, explorer.mapper.maps)
     assert agent.goals == record.goals and len(record.goals) >= 2
+
+
+def test_public_api_matches_the_metrics_of_symnav_explore(tmp_path):
+    steps, seed = 100, 1
+    metrics = explore(ExploreRequest(scene=SCENE, policy="frontier", steps=steps, seed=seed, out=tmp_path,
+                                     agent=AgentConfig()))
+    agent = ExplorationAgent(policy="frontier", seed=seed)
+    _, _, areas = drive_through_api(agent, SCENE, steps, seed)
+    assert [[t, round(areas[t], 4)] for t in range(0, steps + 1, 25)] == metrics["area_seen_m2"]
+    assert agent.map.explored_m2 == metrics["map_explored_m2"]
 
 
 def test_pose_goal_and_map_are_in_the_start_frame(tmp_path):

@@ -1,27 +1,47 @@
 #!/usr/bin/env bash
-# Ship the finished seed-0 training runs of scripts/train_all.sh as checkpoints/procedural-small/<policy>/ (the
-# weights-only export: model.safetensors, config.json with budget, wall time and seed, curve.csv, curve.png), then
-# compare every shipped policy with random, fbe and frontier on procedural-small/val (3 seeds, noise on, T=1000).
-# Resumable; re-run after more training runs finish.
+# Ship finished seed-0 training runs as checkpoints/<recipe>/procedural-small/<policy>/seed0/ (the weights-only
+# export: model.safetensors, config.json with recipe, teacher, budgets, wall time and seed, curve.csv, curve.png),
+# then compare every shipped policy with random, fbe, frontier and the teachers on procedural-small/val (3 seeds,
+# noise on, T=1000) in results/val/<recipe>/<policy>. Resumable; re-run after more training runs finish.
+#   RECIPE=ppo            runs/train/procedural-small/<policy>-seed0 (scripts/train_all.sh)
+#   RECIPE=imitation-ppo  runs/imitation-ppo/procedural-small/<policy>/seed0/{imitation,ppo}
+#                         (scripts/train_imitation_ppo.sh): ships both the imitation phase (recipe imitation)
+#                         and the fine-tuned policy (recipe imitation-ppo)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SYMNAV=${SYMNAV:-.venv/bin/symnav}
-for policy in ans s-ans e-ans g-ans fbe-rl s-ans-fc; do
-  run="runs/train/procedural-small/$policy-seed0"
-  [ -f "$run/policy/config.json" ] || continue
-  # a finished run only re-exports: the same command as scripts/train_all.sh
-  "$SYMNAV" train --policy "$policy" --scenes procedural-small/train --steps 500000 --envs 4 --seed 0 --out "$run"
-  mkdir -p checkpoints/procedural-small
-  rm -rf "checkpoints/procedural-small/$policy.tmp"
-  cp -r "$run/policy" "checkpoints/procedural-small/$policy.tmp"
+RECIPE=${RECIPE:-imitation-ppo}
+ship() {  # ship RUN_POLICY_FOLDER RECIPE POLICY
+  local dest="checkpoints/$2/procedural-small/$3/seed0"
+  [ -f "$1/config.json" ] || return 0
+  mkdir -p "$(dirname "$dest")"
+  rm -rf "$dest.tmp"
+  cp -r "$1" "$dest.tmp"
   # new weights make the earlier validation of this policy stale
-  cmp -s "$run/policy/model.safetensors" "checkpoints/procedural-small/$policy/model.safetensors" \
-    || rm -rf "results/val/$policy"
-  rm -rf "checkpoints/procedural-small/$policy"
-  mv "checkpoints/procedural-small/$policy.tmp" "checkpoints/procedural-small/$policy"
+  cmp -s "$1/model.safetensors" "$dest/model.safetensors" 2>/dev/null || rm -rf "results/val/$2/$3"
+  rm -rf "$dest"
+  mv "$dest.tmp" "$dest"
+}
+recipes=()
+for policy in ans s-ans e-ans g-ans fbe-rl s-ans-fc; do
+  case $RECIPE in
+    ppo) ship "runs/train/procedural-small/$policy-seed0/policy" ppo "$policy"; recipes=(ppo) ;;
+    imitation-ppo)
+      ship "runs/imitation-ppo/procedural-small/$policy/seed0/imitation/policy" imitation "$policy"
+      ship "runs/imitation-ppo/procedural-small/$policy/seed0/ppo/policy" imitation-ppo "$policy"
+      recipes=(imitation imitation-ppo) ;;
+    *) echo "RECIPE must be ppo or imitation-ppo, not '$RECIPE'" >&2; exit 2 ;;
+  esac
 done
-for policy in random fbe frontier ans s-ans e-ans g-ans fbe-rl s-ans-fc; do
-  case $policy in random|fbe|frontier) ;; *) [ -f "checkpoints/procedural-small/$policy/config.json" ] || continue ;; esac
+for policy in random fbe frontier oracle; do
   "$SYMNAV" evaluate --policy "$policy" --scenes procedural-small/val --seeds 3 --out "results/val/$policy"
+done
+for recipe in "${recipes[@]}"; do
+  for policy in ans s-ans e-ans g-ans fbe-rl s-ans-fc; do
+    folder="checkpoints/$recipe/procedural-small/$policy/seed0"
+    [ -f "$folder/config.json" ] || continue
+    "$SYMNAV" evaluate --policy "$policy" --checkpoint "$folder" --scenes procedural-small/val --seeds 3 \
+      --out "results/val/$recipe/$policy"
+  done
 done
 .venv/bin/python scripts/summarise_results.py results/val --against random

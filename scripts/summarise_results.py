@@ -1,4 +1,5 @@
-"""Print a Markdown table of every results.json under a folder: split, policy, mean +- std over the seeds.
+"""Print a Markdown table of every results.json under a folder: split, policy (the results' folder under it, e.g.
+``imitation-ppo/s-ans`` for a recipe's network), mean +- std over the seeds.
 
 With ``--against POLICY`` a last column says, per split, whether each policy's mean exceeds POLICY's by more than
 the sum of both standard deviations (the learned policies' test against random, issue 4).
@@ -17,7 +18,8 @@ rows = []
 for path in sorted(Path(args.folder).rglob("results.json")):
     res = json.loads(path.read_text())
     cfg, summary = res["config"], res["summary"]
-    rows.append((cfg["scenes"], cfg["policy"], summary["mean"], summary["std"], len(summary["per_seed_mean"]),
+    label = str(path.parent.relative_to(args.folder))
+    rows.append((cfg["scenes"], label, summary["mean"], summary["std"], len(summary["per_seed_mean"]),
                  len(res["episodes"])))
 base = {split: (mean, std) for split, policy, mean, std, _, _ in rows if policy == args.against}
 extra = f" | beats {args.against} by > sum of stds" if args.against else ""

@@ -2,12 +2,15 @@
 
 At each decision the network reads the 8 x G x G state (and, for ``fbe-rl``, the local frontier map) and the goal
 is a cell of the 16 x 16 grid drawn from the actor's distribution, as the paper's evaluation samples it, or its
-most likely cell with ``deterministic``. Without ``checkpoint`` the policy loads the weights shipped in
-``checkpoints/procedural-small/<name>/`` (trained with ``symnav train``, see the README).
+most likely cell with ``deterministic``. Without ``checkpoint`` the policy loads the shipped weights that
+``checkpoints/default.json`` names for it. The shipped weights live in one layout,
+``checkpoints/<recipe>/<domain>/<policy>/seed<k>/``, with ``<recipe>`` ``ppo`` (PPO only), ``imitation`` (the end
+of the imitation phase) or ``imitation-ppo`` (imitation, then PPO fine-tuning); see docs/training.md.
 """
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -18,16 +21,30 @@ from symnav.policy.base import Cell, DecisionContext, GlobalPolicy, goal_cell
 from symnav.policy.checkpoint import load_policy
 from symnav.policy.networks import GlobalPolicyNet
 
-SHIPPED = Path(__file__).resolve().parents[2] / "checkpoints" / "procedural-small"
+CHECKPOINTS = Path(__file__).resolve().parents[2] / "checkpoints"
+RECIPES = ("ppo", "imitation", "imitation-ppo")
+
+
+def checkpoint_folder(recipe: str, domain: str, name: str, seed: int = 0) -> Path:
+    """``checkpoints/<recipe>/<domain>/<name>/seed<seed>``: where the weights of one training run are shipped."""
+    return CHECKPOINTS / recipe / domain / name / f"seed{seed}"
+
+
+def default_checkpoints() -> dict[str, str]:
+    """``checkpoints/default.json``: for each network, the shipped folder (relative to ``checkpoints/``) that a
+    policy without ``--checkpoint`` runs."""
+    return json.loads((CHECKPOINTS / "default.json").read_text())
 
 
 def shipped_checkpoint(name: str) -> Path:
-    """The folder of the shipped weights of policy ``name``."""
-    folder = SHIPPED / name
-    if not (folder / "config.json").exists():
+    """The folder of the shipped weights that policy ``name`` runs by default."""
+    relative = default_checkpoints().get(name)
+    folder = CHECKPOINTS / relative if relative else CHECKPOINTS
+    if relative is None or not (folder / "config.json").exists():
         raise SymnavError(
-            f"no trained weights for '{name}' are shipped in {folder}; train them with `symnav train --policy "
-            f"{name} ...` and pass the run's policy/ folder with --checkpoint."
+            f"no trained weights for '{name}' are shipped (checkpoints/default.json names none, or its folder is "
+            f"missing); train them with `symnav train --policy {name} ...` and pass the run's policy/ folder with "
+            "--checkpoint."
         )
     return folder
 

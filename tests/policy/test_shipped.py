@@ -1,5 +1,6 @@
-"""The shipped weights (checkpoints/procedural-small/<policy>/): each loads as its network, stays within 10 MB, and
-is what a learned policy without --checkpoint runs."""
+"""The shipped weights (checkpoints/<recipe>/<domain>/<policy>/seed<k>/): each loads as its network, stays within
+10 MB, all of them together within 120 MB, and checkpoints/default.json says which one a policy without
+--checkpoint runs."""
 
 import json
 
@@ -8,18 +9,27 @@ import torch
 
 from symnav.policy import LEARNED, make_policy, weights_sha256
 from symnav.policy.checkpoint import load_policy
-from symnav.policy.learned import SHIPPED
+from symnav.policy.learned import CHECKPOINTS, RECIPES, default_checkpoints, shipped_checkpoint
 
-SHIPPED_NAMES = [name for name in LEARNED if (SHIPPED / name / "config.json").is_file()]
+SHIPPED_NAMES = list(default_checkpoints())
+FOLDERS = sorted(p.parent for p in CHECKPOINTS.glob("*/*/*/seed*/config.json"))
 
 
-def test_the_main_job_policy_is_shipped():
-    assert "s-ans-fc" in SHIPPED_NAMES
+def test_the_main_job_policy_is_shipped_and_every_default_is_a_shipped_folder():
+    assert "s-ans-fc" in SHIPPED_NAMES and set(SHIPPED_NAMES) <= set(LEARNED)
+    assert {shipped_checkpoint(name) for name in SHIPPED_NAMES} <= set(FOLDERS)
+
+
+def test_the_layout_is_recipe_domain_policy_seed_and_the_weights_stay_within_120_mb():
+    for folder in FOLDERS:
+        recipe, _, policy, seed = folder.relative_to(CHECKPOINTS).parts
+        assert recipe in RECIPES and policy in LEARNED and seed.startswith("seed")
+    assert sum(f.stat().st_size for f in CHECKPOINTS.rglob("*") if f.is_file()) <= 120 * 2**20
 
 
 @pytest.mark.parametrize("name", SHIPPED_NAMES)
 def test_a_shipped_policy_loads_and_fits(name):
-    folder = SHIPPED / name
+    folder = shipped_checkpoint(name)
     assert sum(f.stat().st_size for f in folder.iterdir()) <= 10 * 2**20
     assert {f.name for f in folder.iterdir()} == {"model.safetensors", "config.json", "curve.csv", "curve.png"}
     model, _, meta = load_policy(folder, expected_name=name)

@@ -15,7 +15,9 @@ ground truth is, and never part of the observation.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 import gymnasium as gym
@@ -66,6 +68,7 @@ class ExploreEnv(gym.Env):
         if self.cfg.teacher is not None:
             self.teacher = make_teacher(self.cfg.teacher, self.cfg.agent.planner)
         self._area = 0.0
+        self._episode: tuple[int, str, int | None] = (-1, "", None)  # index, scene, reset seed
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -73,30 +76,49 @@ class ExploreEnv(gym.Env):
         if index is None:
             index = int(self.np_random.integers(len(self.episodes)))
         episode = self.episodes[index]
-        self.explorer = Explorer(
-            load_scene(episode.scene), episode, self.cfg.agent, int(self.np_random.integers(2**31))
-        )
-        self.explorer.reset()
-        if self.teacher is not None:
-            self.teacher.reset(np.random.default_rng(int(self.np_random.integers(2**31))))
-        self._area = self.explorer.area_seen_m2()
-        return self._observe()
+        self._episode = (index, episode.scene, seed)
+        with self._named_failures():
+            self.explorer = Explorer(
+                load_scene(episode.scene), episode, self.cfg.agent, int(self.np_random.integers(2**31))
+            )
+            self.explorer.reset()
+            if self.teacher is not None:
+                self.teacher.reset(np.random.default_rng(int(self.np_random.integers(2**31))))
+            self._area = self.explorer.area_seen_m2()
+            return self._observe()
 
     def step(self, action):
         if self.explorer is None:
             raise RuntimeError("call reset() before step()")
-        ctx = self.explorer.context()
-        goal = goal_cell(int(action), ctx.window_origin, ctx.map_size)
-        for _ in range(self.cfg.decision_period):
-            self.explorer.step(goal)
-            if self.explorer.steps >= self.cfg.episode_steps:
-                break
-        area = self.explorer.area_seen_m2()
-        reward = (area - self._area) * self.cfg.reward_scale
-        self._area = area
-        truncated = self.explorer.steps >= self.cfg.episode_steps
-        obs, info = self._observe()
-        return obs, float(reward), False, truncated, info
+        with self._named_failures():
+            ctx = self.explorer.context()
+            goal = goal_cell(int(action), ctx.window_origin, ctx.map_size)
+            for _ in range(self.cfg.decision_period):
+                self.explorer.step(goal)
+                if self.explorer.steps >= self.cfg.episode_steps:
+                    break
+            area = self.explorer.area_seen_m2()
+            reward = (area - self._area) * self.cfg.reward_scale
+            self._area = area
+            truncated = self.explorer.steps >= self.cfg.episode_steps
+            obs, info = self._observe()
+            return obs, float(reward), False, truncated, info
+
+    @contextlib.contextmanager
+    def _named_failures(self) -> Iterator[None]:
+        """An error inside the agent stack becomes one sentence naming the episode, its scene and its seed (a
+        training run stops with it and resumes from its last checkpoint when started again)."""
+        try:
+            yield
+        except SymnavError:
+            raise
+        except Exception as exc:
+            index, scene, seed = self._episode
+            steps = 0 if self.explorer is None else self.explorer.steps
+            raise SymnavError(
+                f"episode {index} of '{self.cfg.scenes}' (scene {scene}, reset seed {seed}) failed at step {steps} "
+                f"with {type(exc).__name__}: {exc}; run the same command again to resume from the last checkpoint."
+            ) from exc
 
     def _observe(self) -> tuple[np.ndarray, dict]:
         ctx = self.explorer.context()

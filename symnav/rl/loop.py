@@ -192,8 +192,16 @@ class RoundLoop:
                 "policy of the same architecture and preset."
             )
         self.model.load_state_dict(model.state_dict())
+        keep = ("recipe", "steps", "budget_steps", "wall_s", "run")
         return {"init": {"path": str(spec.init), "weights_sha256": weights_digest(spec.init),
-                         "run": extra.get("run")}}
+                         **{key: extra.get(key) for key in keep}}}
+
+    def _recipe(self) -> str:
+        """The training recipe the export stands for: ``imitation``, ``ppo``, or ``<init's recipe>-ppo``."""
+        init = self.identity.get("init")
+        if self.algorithm.name != "ppo" or init is None or init.get("recipe") in (None, "ppo"):
+            return self.algorithm.name
+        return f"{init['recipe']}-{self.algorithm.name}"
 
     def _open_folder(self) -> Checkpoint | None:
         """Rank 0 checks ``out`` and reads its last checkpoint; every rank gets the outcome."""
@@ -240,7 +248,7 @@ class RoundLoop:
         if self.ranks.is_main:
             spec = self.run_spec
             title = f"{spec.policy} on {spec.env.scenes}, seed {spec.seed} ({self.algorithm.name})"
-            extra = {"steps": self.state.steps, "budget_steps": self.budget_steps,
+            extra = {"recipe": self._recipe(), "steps": self.state.steps, "budget_steps": self.budget_steps,
                      "wall_s": round(self.state.wall_s, 1), "run": self.identity}
             policy = save_policy(self.out / "policy", self.model, self.model.cfg, extra)
             write_curve(self.state.curve, title, self.out, policy)

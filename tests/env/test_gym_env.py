@@ -2,6 +2,7 @@
 
 import gymnasium as gym
 import numpy as np
+import pytest
 from gymnasium.utils.env_checker import check_env
 
 import symnav.env  # noqa: F401  (registers symnav/Explore-v0)
@@ -45,3 +46,19 @@ def test_vector_env_in_subprocesses_autoresets_together():
         assert trunc.all() and "final_obs" in info
     finally:
         vec.close()
+
+
+def test_an_error_in_the_agent_stack_names_the_episode_its_scene_and_its_seed(monkeypatch):
+    from symnav.env import Explorer
+    from symnav.errors import SymnavError
+
+    env = ExploreEnv(EnvConfig(scenes="procedural-small/val"))
+    env.reset(seed=5, options={"episode": 3})
+
+    def broken(self, goal):
+        raise ValueError("no way through")
+
+    monkeypatch.setattr(Explorer, "step", broken)
+    with pytest.raises(SymnavError, match=r"episode 3 of 'procedural-small/val' \(scene procedural:small:\d+, reset "
+                                          r"seed 5\) failed at step 0 with ValueError: no way through; run the same"):
+        env.step(0)

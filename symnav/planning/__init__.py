@@ -2,11 +2,11 @@
 3.1; design doc, "Planner and local controller"; interface in docs/architecture.md, "Planning")."""
 
 from symnav.planning.config import PlannerConfig
-from symnav.planning.costmap import CostMap, Window, build_costmap
+from symnav.planning.costmap import CostMap, Window, build_costmap, planning_position
 from symnav.planning.geodesic import DistanceField, distance_field
 from symnav.planning.navigator import Navigator, NavStatus
 
 __all__ = [
     "CostMap", "DistanceField", "NavStatus", "Navigator", "PlannerConfig", "Window", "build_costmap",
-    "distance_field",
+    "distance_field", "planning_position",
 ]  # fmt: skip

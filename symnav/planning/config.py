@@ -56,6 +56,11 @@ class PlannerConfig:
         for name in ("clearance_m", "crop_margin_m", "replan_horizon_m", "collision_growth_m"):
             if not getattr(self, name) >= 0.0:
                 raise SymnavError(f"planner config key '{name}' must be >= 0, got {getattr(self, name)!r}.")
+        if self.agent_radius_m < self.res:
+            raise SymnavError(
+                f"planner config key 'agent_radius_m' ({self.agent_radius_m!r}) must be at least one map cell "
+                f"(res = {self.res!r}): the planner clears the agent's own cell by its radius."
+            )
         first, widest = self.collision_width_m
         if not 0.0 < first <= widest:
             raise SymnavError(

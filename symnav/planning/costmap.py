@@ -90,6 +90,25 @@ class CostMap:
         return int(self.classes[self.window.local(cell)])
 
 
+def planning_position(
+    pose: np.ndarray, res: float, shape: tuple[int, int]
+) -> tuple[tuple[float, float], tuple[int, int], bool]:
+    """Where the planner puts the agent on a map of ``shape``, from its map-frame ``pose`` (x, y, theta; metres):
+    its position (row, column) in cells, fractional; its cell; and whether the pose lies off the map.
+
+    A pose off the map (a floor larger than the map, or a pose estimate that drifted past its edge) is planned
+    from the centre of the map cell nearest to it. The disk that :func:`build_costmap` clears around the
+    position then always holds the agent's cell (``PlannerConfig`` keeps the agent's radius at least one cell),
+    so the agent's passable region is never empty (docs/planner.md, "Unreachable goals").
+    """
+    row, col = float(pose[1]) / res, float(pose[0]) / res
+    raw = (int(math.floor(row)), int(math.floor(col)))
+    cell = (min(max(raw[0], 0), int(shape[0]) - 1), min(max(raw[1], 0), int(shape[1]) - 1))
+    if cell == raw:
+        return (row, col), cell, False
+    return (cell[0] + 0.5, cell[1] + 0.5), cell, True
+
+
 def inflation_disk(radius_cells: float) -> np.ndarray:
     """The (K, 2) int64 offsets (di, dj) with di^2 + dj^2 <= radius^2: the cells one obstacle cell inflates."""
     r = int(math.floor(radius_cells))

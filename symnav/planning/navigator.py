@@ -13,8 +13,10 @@ Each :meth:`Navigator.act`:
    holds the shortest path from every cell;
 3. a plan snaps the goal to the nearest passable cell, checks that the agent can reach it on a window around
    both, widening the window (4x margin, then the whole map) before it calls the goal unreachable and heads for
-   the reachable cell nearest to it instead, then solves one distance field from that target
-   (:mod:`symnav.planning.geodesic`);
+   the cell of the agent's reachable region nearest to it instead, then solves one distance field from that
+   target (:mod:`symnav.planning.geodesic`). The agent's own cell is always passable (a pose off the map is
+   planned from the nearest map cell, :func:`~symnav.planning.costmap.planning_position`), so every plan has a
+   target the agent is connected to (docs/planner.md, "Unreachable goals");
 4. walks down the field from the agent's cell, takes the short-term goal about ``short_term_goal_m`` along the
    path (:mod:`symnav.planning.lookahead`) and steers toward it (:mod:`symnav.planning.controller`). Within
    ``goal_radius_m`` of the target it turns left on the spot, looking around, until it gets another goal.
@@ -42,6 +44,7 @@ from symnav.planning.costmap import (
     class_at,
     inflation_disk,
     is_lethal,
+    planning_position,
 )
 from symnav.planning.geodesic import DistanceField, distance_field
 from symnav.planning.lookahead import short_term_goal_point
@@ -57,7 +60,8 @@ class NavStatus:
     ``goal_reached``: the agent stands within ``goal_radius_m`` of the target (the goal, or the reachable cell
     nearest to it when ``goal_unreachable``). ``goal_unreachable``: no path reaches the goal on the current map
     (unknown space counted free). ``goal_blocked``: the goal cell itself is an obstacle (mapped or a collision
-    mark). ``plan_failures``: how many plans for the current goal found it unreachable.
+    mark). ``plan_failures``: how many plans for the current goal found it unreachable. ``off_map``: the pose
+    lies off the map, and the agent is planned from the map cell nearest to it.
     """
 
     goal_reached: bool = False
@@ -69,6 +73,7 @@ class NavStatus:
     target: Cell | None = None
     short_term_goal: Cell | None = None
     distance_m: float = math.inf  # travel cost left to the target, in metres of free path
+    off_map: bool = False
 
 
 @dataclass(frozen=True, eq=False)
@@ -116,8 +121,7 @@ class Navigator:
         if goal != self._goal:
             self._goal, self._failures, self._plan = goal, 0, None
         collided = self.collisions.update(self._last_action, last_odometry, pose)
-        position = (pose[1] / cfg.res, pose[0] / cfg.res)
-        agent = self._clamp((int(math.floor(position[0])), int(math.floor(position[1]))), obstacle.shape)
+        position, agent, off_map = planning_position(pose, cfg.res, obstacle.shape)
         path = None if self._plan is None or collided else self._follow(obstacle, agent, position)
         replanned = path is None
         if path is None:
@@ -144,6 +148,7 @@ class Navigator:
             target=plan.target,
             short_term_goal=short_term_goal,
             distance_m=plan.field.metres(agent),
+            off_map=off_map,
         )
 
     def _follow(self, obstacle: np.ndarray, agent: Cell, position: tuple[float, float]) -> np.ndarray | None:
@@ -161,19 +166,18 @@ class Navigator:
         return path
 
     def _make_plan(self, obstacle: np.ndarray, agent: Cell, position: tuple[float, float], goal: Cell) -> _Plan:
-        costmap, target = self._connect(obstacle, agent, position, goal)
-        unreachable = target is None
-        if unreachable:
+        costmap, target, connected = self._connect(obstacle, agent, position, goal)
+        if not connected:  # head for the reachable cell nearest to the goal, on the smallest window that holds a path
             self._failures += 1
-            target = _nearest_reachable(costmap, agent, goal)
-            costmap, target = self._connect(obstacle, agent, position, target)
-        return _Plan(goal=goal, target=target, unreachable=unreachable, field=distance_field(costmap, target))
+            costmap, target, _ = self._connect(obstacle, agent, position, target)
+        return _Plan(goal=goal, target=target, unreachable=not connected, field=distance_field(costmap, target))
 
     def _connect(
         self, obstacle: np.ndarray, agent: Cell, position: tuple[float, float], goal: Cell
-    ) -> tuple[CostMap, Cell | None]:
+    ) -> tuple[CostMap, Cell, bool]:
         """The smallest of the growing windows on which the agent reaches ``goal`` (snapped to the nearest passable
-        cell), with the snapped goal; the whole map's cost map and None if it reaches it on none."""
+        cell), the snapped goal and True; if it reaches it on none, the whole map's cost map, the cell of the
+        agent's passable region nearest to ``goal`` (which the agent reaches on that map) and False."""
         margin = int(round(self.cfg.crop_margin_m / self.cfg.res))
         windows = [Window.around([agent, goal], m, obstacle.shape) for m in (margin, 4 * margin)]
         windows.append(Window.whole(obstacle.shape))
@@ -187,8 +191,8 @@ class Navigator:
                 a, b = window.local(goal)
                 target = (int(nearest[0, a, b]) + window.i0, int(nearest[1, a, b]) + window.j0)
             if labels[window.local(target)] == labels[window.local(agent)]:
-                return costmap, target
-        return costmap, None
+                return costmap, target, True
+        return costmap, _nearest_reachable(labels, costmap.window, agent, goal), False
 
     @staticmethod
     def _clamp(cell: Cell, shape: tuple[int, int]) -> Cell:
@@ -214,10 +218,9 @@ class Navigator:
         return pose, self._clamp((i, j), obstacle.shape), odometry
 
 
-def _nearest_reachable(costmap: CostMap, agent: Cell, goal: Cell) -> Cell:
-    """The cell of the agent's connected passable region nearest (Euclidean) to ``goal``."""
-    labels, _ = ndimage.label(costmap.classes != LETHAL)
-    window = costmap.window
+def _nearest_reachable(labels: np.ndarray, window: Window, agent: Cell, goal: Cell) -> Cell:
+    """The cell of the agent's connected passable region (``labels`` of the passable cells of ``window``, 0 on
+    lethal ones) nearest (Euclidean) to ``goal``; the agent's cell is passable, so the region is never empty."""
     region = labels == labels[window.local(agent)]
     _, nearest = ndimage.distance_transform_edt(~region, return_indices=True)
     a, b = window.local(goal)

@@ -12,7 +12,15 @@ import numpy as np
 from scipy import ndimage
 
 from symnav.mapping.frontier import frontier_components, frontier_mask
-from symnav.planning import DistanceField, NavStatus, PlannerConfig, Window, build_costmap, distance_field
+from symnav.planning import (
+    DistanceField,
+    NavStatus,
+    PlannerConfig,
+    Window,
+    build_costmap,
+    distance_field,
+    planning_position,
+)
 from symnav.planning.costmap import FREE
 from symnav.policy.base import GRID, Cell, DecisionContext, GlobalPolicy, goal_cell
 
@@ -181,9 +189,9 @@ class NearestFrontierPolicy(GlobalPolicy):
         return Window.around(corners, margin, explored.shape)
 
     def _field(self, ctx: DecisionContext, window: Window, limit: float) -> DistanceField:
-        position = (ctx.pose[1] / self.planner.res, ctx.pose[0] / self.planner.res)
+        position, agent, _ = planning_position(ctx.pose, self.planner.res, ctx.maps.shape[1:])
         costmap = build_costmap(ctx.maps[0], window, self.planner, clear_around=position)
-        return distance_field(costmap, ctx.agent_cell, limit)
+        return distance_field(costmap, agent, limit)
 
     def _farthest_known(self, ctx: DecisionContext, field_: DistanceField) -> Cell:
         window = field_.costmap.window

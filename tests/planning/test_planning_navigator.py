@@ -133,6 +133,8 @@ def test_goals_off_the_map_are_clamped_and_bad_inputs_are_refused():
 def test_planner_config_is_checked():
     with pytest.raises(SymnavError, match="agent_radius_m"):
         PlannerConfig(agent_radius_m=0.0)
+    with pytest.raises(SymnavError, match="agent_radius_m.*at least one map cell"):
+        PlannerConfig(res=0.25, agent_radius_m=0.18)
     with pytest.raises(SymnavError, match="collision_width_m"):
         PlannerConfig(collision_width_m=(0.3, 0.1))
 
@@ -172,3 +174,24 @@ def test_benchmark_reports_its_figures(capsys):
     assert set(result) == {"act_ms", "replan_ms", "follow_ms", "replan_share"}
     assert 0 < result["replan_share"] < 1 and result["act_ms"] > 0
     assert "ms per step" in capsys.readouterr().out
+
+
+def test_an_unreachable_goal_whose_nearest_reachable_cell_cannot_be_connected_gets_a_defined_fallback():
+    # The issue-19 crash, built by hand: the pose lies 1 m off the map's left edge, so the agent's cell (clamped
+    # onto the map) is a wall cell outside the cleared disk; the goal is inside a closed room. Before the fix the
+    # agent's "region" was the lethal cells, the nearest reachable cell could not be connected either, and
+    # target=None went into distance_field.
+    obstacle = np.zeros((100, 100), bool)
+    obstacle[:, 0:3] = True  # a wall along the map's left edge, under the clamped agent cell
+    obstacle[40:61, 40:61] = True
+    obstacle[42:59, 42:59] = False  # a closed room around the goal
+    navigator = Navigator()
+    pose = np.array([-1.0, 50 * RES, 0.0])
+    action, status = navigator.act(obstacle, pose, (50, 48), ZERO)
+    assert status.goal_unreachable and status.off_map and status.plan_failures == 1
+    assert status.target == (50, 39)  # the reachable cell nearest the goal, on the agent's side of the room wall
+    assert math.isfinite(status.distance_m) and action in (Action.TURN_LEFT, Action.TURN_RIGHT, Action.FORWARD)
+    # back on the map the same goal still gets the same, connected fallback target
+    _, status = navigator.act(obstacle, pose_at((50, 10)), (50, 48), ZERO)
+    assert status.goal_unreachable and not status.off_map and status.target == (50, 39)
+    assert math.isfinite(status.distance_m)

@@ -205,3 +205,17 @@ def test_frontier_falls_back_to_the_farthest_known_cell():
     assert goal[0] > 160 and goal[1] > 160  # the far corner of the room
     assert policy.retarget(ctx, NavStatus()) is None
     assert policy.retarget(ctx, NavStatus(goal_reached=True)) is not None
+
+
+def test_frontier_plans_from_the_nearest_map_cell_when_the_pose_is_off_the_map():
+    # The pose 1 m off the map's left edge: the clamped agent cell is a wall cell, which must still be the
+    # passable source of the explorer's distance field (issue 19).
+    obstacle, explored = np.zeros((100, 100), bool), np.zeros((100, 100), bool)
+    obstacle[:, 0:3] = True
+    explored[30:70, 0:40] = True
+    ctx = context(obstacle, explored, (50, 0))
+    ctx = DecisionContext(maps=ctx.maps, pose=np.array([-1.0, 50.5 * RES, 0.0]), agent_cell=(50, 0), local_size=240)
+    policy = NearestFrontierPolicy()
+    policy.reset(np.random.default_rng(0))
+    goal = policy.decide(ctx)
+    assert not policy._fallback and goal[1] >= 39  # a frontier cell on the explored patch's edge

@@ -6,6 +6,7 @@ the sum of both standard deviations (the learned policies' test against random, 
 
 import argparse
 import json
+import sys
 from pathlib import Path
 
 parser = argparse.ArgumentParser()
@@ -17,6 +18,9 @@ rows = []
 for path in sorted(Path(args.folder).rglob("results.json")):
     res = json.loads(path.read_text())
     cfg, summary = res["config"], res["summary"]
+    if not res.get("complete", True):  # an evaluation with failed episodes is never summarised as a result
+        print(f"skipped {path}: {summary['failed']} episodes failed (see failed.jsonl beside it)", file=sys.stderr)
+        continue
     rows.append((cfg["scenes"], cfg["policy"], summary["mean"], summary["std"], len(summary["per_seed_mean"]),
                  len(res["episodes"])))
 base = {split: (mean, std) for split, policy, mean, std, _, _ in rows if policy == args.against}

@@ -78,7 +78,14 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
     cfg = EvalConfig(policy=args.policy, scenes=args.scenes, seeds=args.seeds, steps=args.steps,
                      checkpoint=args.checkpoint, deterministic=args.deterministic, agent=_agent_config(args))
-    summary = evaluate(cfg, args.out, workers=args.workers)["summary"]
+    results = evaluate(cfg, args.out, workers=args.workers)
+    summary = results["summary"]
+    if not results["complete"]:
+        raise SymnavError(
+            f"{summary['failed']} of {summary['failed'] + summary['episodes']} episodes failed, so the evaluation "
+            f"is incomplete (tracebacks in {args.out}/failed.jsonl; {args.out}/results.json covers the others); fix "
+            f"the cause and run the same command again to retry them."
+        )
     print(f"{args.policy} on {args.scenes}: {summary['mean']:.2f} +- {summary['std']:.2f} m2 at T={args.steps} "
           f"over {args.seeds} runs (wrote {args.out}/results.json)")
     return 0

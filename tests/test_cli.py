@@ -129,3 +129,22 @@ def test_invariance_and_evaluate_commands(tmp_path, capsys):
     results = json.loads((tmp_path / "ev" / "results.json").read_text())
     assert len(results["episodes"]) == 2 and results["summary"]["ddof"] == 1
     assert "m2 at T=25 over 2 runs" in capsys.readouterr().out
+
+
+def test_evaluate_with_a_failed_episode_exits_non_zero_naming_the_count(tmp_path, monkeypatch, capsys):
+    from symnav.eval import evaluate as module
+
+    replay = module.replay
+
+    def seed_one_raises(cfg, seed, index, policy=None):
+        if seed == 1:
+            raise RuntimeError("boom")
+        return replay(cfg, seed, index, policy)
+
+    monkeypatch.setattr(module, "replay", seed_one_raises)
+    code = main(["evaluate", "--policy", "random", "--scenes", "procedural:small:2", "--seeds", "2", "--steps",
+                 "10", "--workers", "1", "--out", str(tmp_path / "ev")])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert "1 of 2 episodes failed" in err and "failed.jsonl" in err and "run the same command again" in err
+    assert json.loads((tmp_path / "ev" / "results.json").read_text())["complete"] is False

@@ -3,10 +3,15 @@
 
 A run is one pass over the split's fixed episode list with one seed; the paper's "five runs" are seeds 0..4. Each
 finished episode is appended to ``DIR/episodes.jsonl`` at once, so a killed evaluation loses only the episodes in
-flight and the same command finishes the rest. ``DIR/results.json`` is written when all are done:
-``{"config", "episodes": [{"scene", "start", "seed", "area_seen_m2", "final_area_m2"}], "summary":
-{"per_seed_mean", "mean", "std", "ddof"}}``, where ``std`` is the sample standard deviation (ddof 1) over the
-seeds' mean final areas.
+flight and the same command finishes the rest. An episode that raises is appended to ``DIR/failed.jsonl`` instead
+(its scene, start, seed, index, error and traceback) and the others go on; the same command retries it, because
+only ``episodes.jsonl`` counts as done (``failed.jsonl`` keeps every failed attempt).
+
+``DIR/results.json`` is written when every episode has run once: ``{"config", "complete", "episodes": [{"scene",
+"start", "seed", "area_seen_m2", "final_area_m2"}], "failed": [{"scene", "start", "seed", "index", "error"}],
+"summary": {"per_seed_mean", "mean", "std", "ddof", "episodes", "failed"}}``, where ``std`` is the sample standard
+deviation (ddof 1) over the seeds' mean final areas. ``complete`` is False when an episode failed: the summary is
+then over the finished episodes only (a seed with none has a ``per_seed_mean`` of null) and says how many failed.
 """
 
 from __future__ import annotations
@@ -14,6 +19,7 @@ from __future__ import annotations
 import json
 import multiprocessing as mp
 import os
+import traceback
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -79,8 +85,17 @@ def _one_torch_thread() -> Iterator[None]:
 
 
 def _run_one(cfg_dict: dict, seed: int, index: int) -> dict:
+    """The record of episode ``index`` of run ``seed``; an episode that raises gives a failure record (``"failed":
+    true``, its error and traceback) instead, so that one bad episode never ends the evaluation."""
     cfg = from_dict(EvalConfig, cfg_dict)
-    explorer, record = replay(cfg, seed, index)
+    try:
+        explorer, record = replay(cfg, seed, index)
+    except Exception as err:  # recorded in failed.jsonl and counted in the summary, never dropped
+        episode = episodes(cfg.scenes)[index]
+        return {
+            "scene": episode.scene, "start": list(episode.start), "seed": seed, "index": index, "failed": True,
+            "error": f"{type(err).__name__}: {err}", "traceback": traceback.format_exc(),
+        }  # fmt: skip
     return {
         "scene": explorer.episode.scene,
         "start": list(explorer.episode.start),
@@ -96,13 +111,19 @@ def _star(job: tuple[dict, int, int]) -> dict:
     return _run_one(*job)
 
 
-def summarise(records: list[dict], seeds: int) -> dict:
-    per_seed = [float(np.mean([r["final_area_m2"] for r in records if r["seed"] == s])) for s in range(seeds)]
+def summarise(records: list[dict], seeds: int, failed: int = 0) -> dict:
+    """Mean and std over the seeds of each seed's mean final area, over the finished ``records``; ``failed``
+    episodes are counted, and a seed without a finished episode has a mean of None and is left out."""
+    areas = [[r["final_area_m2"] for r in records if r["seed"] == s] for s in range(seeds)]
+    per_seed = [float(np.mean(a)) if a else None for a in areas]
+    means = [m for m in per_seed if m is not None]
     return {
         "per_seed_mean": per_seed,
-        "mean": float(np.mean(per_seed)),
-        "std": float(np.std(per_seed, ddof=DDOF)) if seeds > DDOF else 0.0,
+        "mean": float(np.mean(means)) if means else None,
+        "std": float(np.std(means, ddof=DDOF)) if len(means) > DDOF else 0.0,
         "ddof": DDOF,
+        "episodes": len(records),
+        "failed": failed,
     }
 
 
@@ -132,19 +153,31 @@ def evaluate(cfg: EvalConfig, out: str | Path, workers: int | None = None, progr
     else:
         atomic_write_json(config_path, identity)
     done = _read_log(log_path)
+    failed: dict[tuple[int, int], dict] = {}
     jobs = [(cfg_dict, s, i) for s in range(cfg.seeds) for i in range(len(split)) if (s, i) not in done]
     workers = max(1, min(workers or os.cpu_count() or 1, len(jobs) or 1))
     bar = tqdm(total=cfg.seeds * len(split), initial=len(done), disable=not progress, unit="ep",
                desc=f"{cfg.policy} on {cfg.scenes}")
     with log_path.open("a") as log, _mapped(jobs, workers) as finished, bar:
         for record in finished:
-            log.write(json.dumps(record) + "\n")
-            log.flush()
-            done[(record["seed"], record["index"])] = record
+            key = (record["seed"], record["index"])
+            if record.get("failed"):
+                with (out / "failed.jsonl").open("a") as failures:
+                    failures.write(json.dumps(record) + "\n")
+                failed[key] = record
+            else:
+                log.write(json.dumps(record) + "\n")
+                log.flush()
+                done[key] = record
             bar.update()
-            bar.set_postfix(area=f"{np.mean([r['final_area_m2'] for r in done.values()]):.1f}")
-    records = [done[(s, i)] for s in range(cfg.seeds) for i in range(len(split))]
-    results = {"config": identity, "episodes": records, "summary": summarise(records, cfg.seeds)}
+            if done:
+                bar.set_postfix(area=f"{np.mean([r['final_area_m2'] for r in done.values()]):.1f}", failed=len(failed))
+    keys = [(s, i) for s in range(cfg.seeds) for i in range(len(split))]
+    records = [done[key] for key in keys if key in done]
+    failures = [{k: failed[key][k] for k in ("scene", "start", "seed", "index", "error")} for key in keys
+                if key in failed]
+    results = {"config": identity, "complete": not failures, "episodes": records, "failed": failures,
+               "summary": summarise(records, cfg.seeds, failed=len(failures))}
     atomic_write_json(out / "results.json", results)
     return results
 

@@ -80,6 +80,7 @@ def reproduce(path: str | Path, out: str | Path, overrides: list[str] | None = N
     train_missing(spec, progress)
     _forget_retrained(spec, out)
     results = evaluate_all(spec, out, workers=workers, progress=progress)
+    _refuse_incomplete(spec, out, results)
     analysis = _analyse(spec, out)
     sections = _sections(spec, Path(path), out, results, analysis, overrides or [])
     records = [{"label": c.label, "policy": c.policy, "trained_on": c.domain, "training_seed": c.seed,
@@ -89,6 +90,21 @@ def reproduce(path: str | Path, out: str | Path, overrides: list[str] | None = N
     atomic_write_bytes(out / "tables.md", ("\n\n".join(t.markdown() for t in main) + "\n").encode())
     return write_report(out / "report.html", f"symnav reproduce: {spec.name}", sections,
                         subtitle=f"T={spec.steps}, {spec.seeds} runs, written {_now()}")
+
+
+def _refuse_incomplete(spec: BenchmarkSpec, out: Path, results: tables.Results) -> None:
+    """Stop before the analysis when an evaluation episode failed: the other evaluations are kept, and no report,
+    ``results.json`` or ``tables.md`` claims a complete benchmark (one from an earlier run is deleted)."""
+    incomplete = {(c, test): r for (c, test), r in results.items() if not r["complete"]}
+    if not incomplete:
+        return
+    for name in ("report.html", "results.json", "tables.md"):
+        (out / name).unlink(missing_ok=True)
+    failed = sum(r["summary"]["failed"] for r in incomplete.values())
+    where = "; ".join(f"{c.label} on {test}: {r['summary']['failed']} (see {eval_folder(out, c, test)}/failed.jsonl)"
+                      for (c, test), r in incomplete.items())
+    raise SymnavError(f"{failed} evaluation episodes failed, so benchmark '{spec.name}' is incomplete and no report "
+                      f"was written ({where}); fix the cause and run the same command again to retry them.")
 
 
 def claim(out: str | Path, spec: BenchmarkSpec) -> Path:

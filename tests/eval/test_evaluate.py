@@ -85,3 +85,50 @@ def test_a_learned_policy_gives_the_same_records_in_process_and_in_workers(tmp_p
         torch.set_num_threads(previous)
     there = evaluate(cfg, tmp_path / "there", workers=2, progress=False)
     assert here["episodes"] == there["episodes"]
+
+
+def test_a_failing_episode_is_recorded_the_others_go_on_and_a_resume_retries_it(tmp_path, monkeypatch):
+    from symnav.eval import evaluate as module
+
+    replay, broken = module.replay, {(1, 3)}
+
+    def flaky(cfg, seed, index, policy=None):
+        if (seed, index) in broken:
+            raise RuntimeError(f"planner blew up in episode {index}")
+        return replay(cfg, seed, index, policy)
+
+    monkeypatch.setattr(module, "replay", flaky)
+    cfg = config(steps=25)
+    first = evaluate(cfg, tmp_path, workers=1, progress=False)
+    assert not first["complete"] and len(first["episodes"]) == 39
+    assert first["summary"]["failed"] == 1 and first["summary"]["episodes"] == 39
+    assert first["failed"] == [{"scene": first["failed"][0]["scene"], "start": first["failed"][0]["start"],
+                                "seed": 1, "index": 3, "error": "RuntimeError: planner blew up in episode 3"}]
+    (logged,) = [json.loads(line) for line in (tmp_path / "failed.jsonl").read_text().splitlines()]
+    assert "Traceback" in logged["traceback"] and "flaky" in logged["traceback"]
+    stored = json.loads((tmp_path / "results.json").read_text())
+    assert stored["complete"] is False and stored["summary"]["failed"] == 1
+    # the mean is over the finished episodes: seed 1 without its episode 3
+    seed1 = [r["final_area_m2"] for r in first["episodes"] if r["seed"] == 1]
+    assert len(seed1) == 19 and np.isclose(first["summary"]["per_seed_mean"][1], np.mean(seed1))
+
+    broken.clear()  # the cause fixed: the same call reruns only the failed episode
+    calls = []
+    monkeypatch.setattr(module, "replay", lambda *a: calls.append(a[1:3]) or replay(*a))
+    resumed = evaluate(cfg, tmp_path, workers=1, progress=False)
+    assert calls == [(1, 3)] and resumed["complete"] and resumed["failed"] == []
+    assert len(resumed["episodes"]) == 40 and resumed["summary"]["failed"] == 0
+    assert len((tmp_path / "failed.jsonl").read_text().splitlines()) == 1  # the failed attempt stays on record
+
+
+def test_every_episode_failing_leaves_no_mean(tmp_path, monkeypatch):
+    from symnav.eval import evaluate as module
+
+    def broken(*args, **kwargs):
+        raise ValueError("no map")
+
+    monkeypatch.setattr(module, "replay", broken)
+    results = evaluate(config(seeds=2, steps=10, scenes="procedural:small:4"), tmp_path, workers=1, progress=False)
+    assert not results["complete"] and results["episodes"] == []
+    assert results["summary"]["per_seed_mean"] == [None, None] and results["summary"]["mean"] is None
+    assert results["summary"]["failed"] == 2

@@ -132,3 +132,39 @@ def test_retrained_weights_are_evaluated_and_analysed_again(tiny_report):
     assert goals_after["ans@procedural-small#0"] != goals_before["ans@procedural-small#0"]
     assert goals_after["s-ans@procedural-small#0"] == goals_before["s-ans@procedural-small#0"]
     assert json.loads((root / "out" / "weights.json").read_text())["ans@procedural-small#0"] == weights_digest(export)
+
+
+CLASSICAL = """\
+name: classical
+steps: 20
+seeds: 2
+table2: {policies: [fbe, random], tests: ["procedural:small:1"]}
+ablation: {policies: [fbe]}
+appendix: {policies: [random], trained_on: procedural-small, tests: ["procedural:small:1"]}
+analysis: {critic_policies: [], symmetry_policies: [], states_from: fbe, rotations: 4, episodes: 1, states: 3}
+paths: {scenes: "procedural:small:1", episodes: [0], policies: [fbe], layouts: ["procedural-small/test"]}
+"""
+
+
+def test_a_failed_episode_stops_the_benchmark_before_any_report_and_keeps_the_rest(tmp_path, monkeypatch):
+    from symnav.eval import evaluate as module
+
+    replay = module.replay
+
+    def fbe_seed_one_raises(cfg, seed, index, policy=None):
+        if cfg.policy == "fbe" and seed == 1:
+            raise RuntimeError("boom")
+        return replay(cfg, seed, index, policy)
+
+    monkeypatch.setattr(module, "replay", fbe_seed_one_raises)
+    spec, out = tmp_path / "classical.yaml", tmp_path / "out"
+    spec.write_text(CLASSICAL)
+    out.mkdir()
+    (out / "report.html").write_text("an earlier, complete report")
+    with pytest.raises(SymnavError, match=r"1 evaluation episodes failed, so benchmark 'classical' is incomplete.*"
+                                          r"fbe on procedural:small:1: 1 \(see .*failed.jsonl\)"):
+        reproduce(spec, out, workers=1, progress=False)
+    assert not (out / "report.html").exists() and not (out / "results.json").exists()
+    fbe, rand = (json.loads((out / "eval" / p / "procedural_small_1" / "results.json").read_text())
+                 for p in ("fbe", "random"))
+    assert not fbe["complete"] and len(fbe["episodes"]) == 1 and rand["complete"] and len(rand["episodes"]) == 2

@@ -7,7 +7,8 @@ would touch the obstacle: passable at ``inflation_cost`` per cell, so that a pat
 no other way (a doorway the map draws too narrow, an agent the pose estimate puts next to a wall). Everything else,
 explored or not, is free.
 
-Planning runs on a :class:`Window` of the map around the agent and the goal, not on the whole 961 x 961 map; the
+Planning runs on a :class:`Window` of the map around the agent and the goal, not on the whole 961 x 961 map (at
+most on :meth:`Window.known`, the box of what is mapped, which stands for the whole map); the
 inflation is computed on the window grown by the inflation radius, so that obstacles just outside still count.
 """
 
@@ -46,6 +47,25 @@ class Window:
     @staticmethod
     def whole(shape: tuple[int, int]) -> Window:
         return Window(0, 0, shape[0], shape[1])
+
+    @staticmethod
+    def known(
+        obstacle: np.ndarray, extra: np.ndarray, cells: Iterable[tuple[int, int]], margin: int
+    ) -> Window:
+        """The bounding box of every obstacle cell, every ``extra`` cell (collision marks) and ``cells``, grown by
+        ``margin`` (more than the inflation radius) and clipped to the map: the known world.
+
+        It stands for the whole map in planning (docs/planner.md, "Steady speed"): outside it every cell is free,
+        so projecting a path onto the box (convex) never makes it longer and lands it on the box's free rim. A goal
+        is reachable on the whole map exactly when it is on this box, the shortest path runs inside it, and the
+        agent's region comes as near the goal inside it as anywhere.
+        """
+        solid_rows = np.flatnonzero(obstacle.any(axis=1) | extra.any(axis=1))
+        solid_cols = np.flatnonzero(obstacle.any(axis=0) | extra.any(axis=0))
+        corners = list(cells)
+        if len(solid_rows):
+            corners += [(int(solid_rows[0]), int(solid_cols[0])), (int(solid_rows[-1]), int(solid_cols[-1]))]
+        return Window.around(corners, margin, obstacle.shape)
 
     @property
     def slices(self) -> tuple[slice, slice]:

@@ -12,7 +12,8 @@ Each :meth:`Navigator.act`:
    short-term goal is reached (OccAnt's rule) would find the same path, because the field from the goal already
    holds the shortest path from every cell;
 3. a plan snaps the goal to the nearest passable cell, checks that the agent can reach it on a window around
-   both, widening the window (4x margin, then the whole map) before it calls the goal unreachable and heads for
+   both, widening the window (4x margin, then the known world's box, which stands for the whole map:
+   :meth:`~symnav.planning.costmap.Window.known`) before it calls the goal unreachable and heads for
    the cell of the agent's reachable region nearest to it instead, then solves one distance field from that
    target (:mod:`symnav.planning.geodesic`). The agent's own cell is always passable (a pose off the map is
    planned from the nearest map cell, :func:`~symnav.planning.costmap.planning_position`), so every plan has a
@@ -25,6 +26,7 @@ Each :meth:`Navigator.act`:
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -176,12 +178,9 @@ class Navigator:
         self, obstacle: np.ndarray, agent: Cell, position: tuple[float, float], goal: Cell
     ) -> tuple[CostMap, Cell, bool]:
         """The smallest of the growing windows on which the agent reaches ``goal`` (snapped to the nearest passable
-        cell), the snapped goal and True; if it reaches it on none, the whole map's cost map, the cell of the
+        cell), the snapped goal and True; if it reaches it on none, the known world's cost map, the cell of the
         agent's passable region nearest to ``goal`` (which the agent reaches on that map) and False."""
-        margin = int(round(self.cfg.crop_margin_m / self.cfg.res))
-        windows = [Window.around([agent, goal], m, obstacle.shape) for m in (margin, 4 * margin)]
-        windows.append(Window.whole(obstacle.shape))
-        for window in dict.fromkeys(windows):  # the growing windows, duplicates dropped
+        for window in self._windows(obstacle, agent, goal):
             costmap = build_costmap(obstacle, window, self.cfg, self.collisions.grid, clear_around=position)
             passable = costmap.classes != LETHAL
             labels, _ = ndimage.label(passable)
@@ -193,6 +192,21 @@ class Navigator:
             if labels[window.local(target)] == labels[window.local(agent)]:
                 return costmap, target, True
         return costmap, _nearest_reachable(labels, costmap.window, agent, goal), False
+
+    def _windows(self, obstacle: np.ndarray, agent: Cell, goal: Cell) -> Iterator[Window]:
+        """The growing planning windows, duplicates dropped: the agent-goal box grown by the crop margin, by 4x
+        that, then the known world (which stands for the whole map), built only if the smaller ones fail."""
+        margin = int(round(self.cfg.crop_margin_m / self.cfg.res))
+        tried = [Window.around([agent, goal], margin, obstacle.shape)]
+        yield tried[0]
+        wider = Window.around([agent, goal], 4 * margin, obstacle.shape)
+        if wider not in tried:
+            tried.append(wider)
+            yield wider
+        rim = max(margin, int(math.ceil(self.cfg.inflation_radius_cells)) + 2)  # a free rim beyond the inflation
+        known = Window.known(obstacle, self.collisions.grid, [agent, goal], rim)
+        if known not in tried:
+            yield known
 
     @staticmethod
     def _clamp(cell: Cell, shape: tuple[int, int]) -> Cell:

@@ -3,6 +3,11 @@
 The loop figure is the low-level step rate of the whole agent stack (simulate + map + plan + control) under the
 FBE policy with noise on, on one core (torch and numba limited to one thread), as the median of three
 1000-step episodes after a warm-up that compiles the numba kernels.
+
+The steady figure is the rate of late steps against early ones in one long episode (issue 19: planning must not
+slow down as the floor gets explored): ``frontier`` on procedural-small/val episode 3 for 3000 steps, steps
+1000-3000 against steps 0-1000, in this process's CPU seconds (what the code costs, whatever else the machine
+runs) and in wall seconds. The requirement is a ratio of at least 0.7 (docs/planner.md, "Steady speed").
 """
 
 from __future__ import annotations
@@ -10,10 +15,13 @@ from __future__ import annotations
 import json
 import statistics
 import time
+from collections.abc import Sequence
 
 import numpy as np
 
 LOOP_SCENES = ("procedural:small:0", "procedural:small:1", "procedural:small:2")
+STEADY_EPISODE = ("procedural-small/val", 3)
+STEADY_MIN_RATIO = 0.7
 
 
 def _one_core() -> None:
@@ -54,9 +62,49 @@ def bench_loop(steps: int = 1000, scenes: tuple[str, ...] = LOOP_SCENES) -> dict
     }
 
 
+def step_rates(clock: Sequence[float], edges: Sequence[int]) -> list[float]:
+    """Steps per second between consecutive step indices ``edges``, from ``clock[t]``: the time after ``t`` steps
+    (``clock[0]`` at the start)."""
+    return [(b - a) / (clock[b] - clock[a]) for a, b in zip(edges[:-1], edges[1:], strict=True)]
+
+
+def bench_steady(steps: int = 3000, split_at: int = 1000, policy: str = "frontier",
+                 episode: tuple[str, int] = STEADY_EPISODE) -> dict:
+    """Steps per second of steps [0, ``split_at``) and [``split_at``, ``steps``) of one episode, and their ratio
+    (late over early), in CPU and in wall seconds."""
+    from symnav.env import AgentConfig, Explorer, run_episode
+    from symnav.policy import make_policy
+    from symnav.world import episodes, load_scene
+
+    if not 0 < split_at < steps:
+        raise ValueError(f"split_at {split_at} must lie inside the episode's {steps} steps")
+    _one_core()
+    spec = episodes(episode[0])[episode[1]]
+    scene, cfg = load_scene(spec.scene), AgentConfig()
+    run_episode(Explorer(scene, spec, cfg, 0), make_policy(policy), np.random.default_rng(0), 50)  # compile
+    explorer = Explorer(scene, spec, cfg, 0)
+    cpu, wall = [time.process_time()], [time.perf_counter()]
+
+    def tick(_: Explorer) -> None:
+        cpu.append(time.process_time())
+        wall.append(time.perf_counter())
+
+    run_episode(explorer, make_policy(policy), np.random.default_rng(0), steps, on_step=tick)
+    edges = [0, split_at, steps]
+    (early, late), (early_wall, late_wall) = step_rates(cpu, edges), step_rates(wall, edges)
+    return {
+        "steady_episode": f"{episode[0]} #{episode[1]}, {policy}, {steps} steps",
+        "steady_steps_per_cpu_s": [early, late],
+        "steady_ratio": late / early,
+        "steady_steps_per_s": [early_wall, late_wall],
+        "steady_ratio_wall": late_wall / early_wall,
+        "steady_split": split_at,
+    }
+
+
 def run(nets: bool = False, train: bool = False, steps: int = 1000) -> dict:
     """All requested figures as one JSON-ready dict."""
-    figures = bench_loop(steps)
+    figures = {**bench_loop(steps), **bench_steady()}
     if nets:
         from symnav.policy.bench import bench_nets
 
@@ -72,6 +120,11 @@ def format_table(figures: dict) -> str:
     lines = [f"loop: {figures['loop_steps_per_s']:.0f} steps/s on one core (median of "
              f"{len(figures['loop_steps_per_s_runs'])} episodes; {figures['loop_steps_per_cpu_s']:.0f} per CPU second)"]
     lines += [f"  {name}: {share:.0%} of the wall time" for name, share in figures["loop_share"].items()]
+    (early, late), split = figures["steady_steps_per_cpu_s"], figures["steady_split"]
+    verdict = "ok" if figures["steady_ratio"] >= STEADY_MIN_RATIO else f"under the required {STEADY_MIN_RATIO}"
+    lines.append(f"steady ({figures['steady_episode']}): {early:.0f} steps per CPU second before step {split}, "
+                 f"{late:.0f} after: ratio {figures['steady_ratio']:.2f} ({verdict}; "
+                 f"{figures['steady_ratio_wall']:.2f} in wall time)")
     if "nets" in figures:
         from symnav.policy.bench import format_nets
 

@@ -85,10 +85,13 @@ class NearestFrontierPolicy(GlobalPolicy):
       explored area (its bounding box grown by the planner's crop margin). The best cell on the square is the
       nearest on the area when it costs no more than the cheapest cell of the square's border, which every path
       leaving the square crosses; the area's march stops at the best cost found so far.
-    - Giving up: a goal reached yet still a frontier, blocked, or unreachable for the navigator (e.g. behind a
-      collision mark) is barred for the episode with the cells within ``bar_radius_m`` of it.
+    - Giving up: a goal reached yet still a frontier, blocked, unreachable for the navigator (e.g. behind a
+      collision mark), or whose route the navigator finds over ``detour_factor`` times the cost it was chosen at
+      (at least ``search_radius_m``; the way it assumed has closed) is barred for the episode with the cells
+      within ``bar_radius_m`` of it.
     - Fallback, with no reachable frontier left: the reachable explored free cell farthest from the agent, a long
-      sweep through known space that sees it again from new viewpoints, kept until reached.
+      sweep through known space that sees it again from new viewpoints, kept until reached or until a usable
+      frontier cell appears.
     """
 
     name: ClassVar[str] = "frontier"
@@ -98,8 +101,10 @@ class NearestFrontierPolicy(GlobalPolicy):
     bar_radius_m: float = 0.5
     visited_clearance_m: float = 1.5
     turn_weight: float = 1.0
+    detour_factor: float = 3.0
     planner: PlannerConfig = field(default_factory=PlannerConfig)
     _goal: Cell | None = field(default=None, init=False, repr=False)
+    _chosen_m: float = field(default=0.0, init=False, repr=False)  # the goal's path cost when chosen
     _fallback: bool = field(default=False, init=False, repr=False)
     _barred: np.ndarray | None = field(default=None, init=False, repr=False)
 
@@ -108,9 +113,12 @@ class NearestFrontierPolicy(GlobalPolicy):
         self._goal, self._fallback, self._barred = None, False, None
 
     def decide(self, ctx: DecisionContext) -> Cell:
-        if self._goal is None or self._fallback or not self._is_frontier(ctx, self._goal):
+        if self._goal is None:
             return self._choose(ctx)
-        return self._goal
+        if self._fallback:
+            frontier_left = self._frontier(ctx, self._explored_area(ctx), off_path=False).any()
+            return self._choose(ctx) if frontier_left else self._goal
+        return self._goal if self._is_frontier(ctx, self._goal) else self._choose(ctx)
 
     def retarget(self, ctx: DecisionContext, status: NavStatus) -> Cell | None:
         if self._goal is not None and not self._give_up(ctx, status):
@@ -119,7 +127,9 @@ class NearestFrontierPolicy(GlobalPolicy):
 
     def _give_up(self, ctx: DecisionContext, status: NavStatus) -> bool:
         """Whether to leave the current goal now; a frontier goal the agent cannot use is barred."""
-        if status.goal_blocked or status.goal_unreachable:
+        route_m = status.distance_m  # inf before the navigator's first plan for this goal: no verdict yet
+        detour = math.isfinite(route_m) and route_m > self.detour_factor * max(self._chosen_m, self.search_radius_m)
+        if status.goal_blocked or status.goal_unreachable or (detour and not self._fallback):
             self._bar(self._goal, ctx.maps.shape[1:])
             return True
         if self._fallback:
@@ -151,6 +161,7 @@ class NearestFrontierPolicy(GlobalPolicy):
                 bound = float(cost[best])
                 if math.isfinite(bound) and bound <= _exit_cost(field_, area):
                     self._goal, self._fallback = (int(best[0]) + window.i0, int(best[1]) + window.j0), False
+                    self._chosen_m = float(field_.cost[best]) * self.planner.res
                     return self._goal
         self._goal, self._fallback = self._farthest_known(ctx, costs[area][0]), True
         return self._goal
@@ -196,6 +207,8 @@ class NearestFrontierPolicy(GlobalPolicy):
     def _farthest_known(self, ctx: DecisionContext, field_: DistanceField) -> Cell:
         window = field_.costmap.window
         known = (ctx.maps[1][window.slices] > 0.5) & (field_.costmap.classes == FREE) & np.isfinite(field_.cost)
+        if self._barred is not None:  # a sweep goal the navigator could not use is not drawn again
+            known &= ~self._barred[window.slices]
         if not known.any():
             return random_goal(ctx, self.rng)
         best = np.unravel_index(int(np.argmax(np.where(known, field_.cost, -1.0))), known.shape)

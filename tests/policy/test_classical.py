@@ -219,3 +219,36 @@ def test_frontier_plans_from_the_nearest_map_cell_when_the_pose_is_off_the_map()
     policy.reset(np.random.default_rng(0))
     goal = policy.decide(ctx)
     assert not policy._fallback and goal[1] >= 39  # a frontier cell on the explored patch's edge
+
+
+def test_frontier_drops_a_goal_whose_route_grew_far_beyond_its_choice():
+    obstacle, explored = walled_block(240, (40, 200, 40, 200), [(40, 60, 20), (199, 150, 30)])
+    ctx = context(obstacle, explored, (150, 160), theta=np.pi / 2)
+    policy = make_policy("frontier")
+    policy.reset(np.random.default_rng(0))
+    goal = policy.decide(ctx)
+    chosen = policy._chosen_m
+    assert goal[0] == 199 and chosen == pytest.approx(49 * RES, rel=0.05)  # 49 cells straight up
+    assert policy.retarget(ctx, NavStatus(distance_m=2.9 * max(chosen, 3.0))) is None  # a detour: kept
+    other = policy.retarget(ctx, NavStatus(distance_m=3.1 * max(chosen, 3.0)))  # the way has closed: barred
+    assert other is not None and np.hypot(*np.subtract(other, goal)) > 0.5 / RES  # outside the barred disk
+    assert policy._barred[goal] and policy.decide(ctx) == other
+
+
+def test_frontier_keeps_its_sweep_goal_without_a_frontier_and_never_redraws_a_barred_one(monkeypatch):
+    obstacle, explored = walled_block(200, (20, 180, 20, 180), [])
+    ctx = context(obstacle, explored, (30, 30))
+    policy = make_policy("frontier")
+    policy.reset(np.random.default_rng(0))
+    sweep = policy.decide(ctx)
+    assert policy._fallback
+    choices = []
+    choose = policy._choose
+    monkeypatch.setattr(policy, "_choose", lambda c: choices.append(1) or choose(c))
+    assert policy.decide(ctx) == sweep and choices == []  # no frontier appeared: kept, nothing re-solved
+    other = policy.retarget(ctx, NavStatus(goal_unreachable=True))  # e.g. behind a collision mark
+    assert other is not None and other != sweep and policy._barred[sweep]
+    opened = explored.copy()
+    opened[20, 100:130] = False  # part of the top wall is unexplored now: a frontier appears
+    obstacle[20, 100:130] = False
+    assert policy.decide(context(obstacle, opened, (30, 30))) != other and choices == [1, 1]

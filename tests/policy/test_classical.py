@@ -165,12 +165,17 @@ def test_frontier_search_windows_agree_with_the_whole_map_on_random_worlds():
         assert brute_force_nearest(ctx, one) == pytest.approx(brute_force_nearest(ctx, ctx.global_frontier))
 
 
-def test_frontier_keeps_its_goal_until_it_is_seen_and_bars_a_reached_one():
+def facing_the_upper_gap():
+    """A room with gaps in its top and bottom walls, the agent facing the top one; the frontier explorer's goal."""
     obstacle, explored = walled_block(240, (40, 200, 40, 200), [(40, 60, 20), (199, 150, 30)])
     ctx = context(obstacle, explored, (150, 160), theta=np.pi / 2)
     policy = make_policy("frontier")
     policy.reset(np.random.default_rng(0))
-    goal = policy.decide(ctx)
+    return obstacle, explored, ctx, policy, policy.decide(ctx)
+
+
+def test_frontier_keeps_its_goal_until_it_is_seen_and_bars_a_reached_one():
+    obstacle, explored, ctx, policy, goal = facing_the_upper_gap()
     assert goal[0] == 199 and policy.decide(ctx) == goal
     assert policy.retarget(ctx, NavStatus()) is None
     seen = explored.copy()
@@ -222,11 +227,7 @@ def test_frontier_plans_from_the_nearest_map_cell_when_the_pose_is_off_the_map()
 
 
 def test_frontier_drops_a_goal_whose_route_grew_far_beyond_its_choice():
-    obstacle, explored = walled_block(240, (40, 200, 40, 200), [(40, 60, 20), (199, 150, 30)])
-    ctx = context(obstacle, explored, (150, 160), theta=np.pi / 2)
-    policy = make_policy("frontier")
-    policy.reset(np.random.default_rng(0))
-    goal = policy.decide(ctx)
+    _, _, ctx, policy, goal = facing_the_upper_gap()
     chosen = policy._chosen_m
     assert goal[0] == 199 and chosen == pytest.approx(49 * RES, rel=0.05)  # 49 cells straight up
     assert policy.retarget(ctx, NavStatus(distance_m=2.9 * max(chosen, 3.0))) is None  # a detour: kept

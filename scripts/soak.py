@@ -1,0 +1,134 @@
+"""The soak run of issue 19: many episodes across every split and policy, reporting crashes, the slowest steps and
+the step rate by step index (is a late step as fast as an early one?).
+
+    python scripts/soak.py --episodes 5000 --out runs/soak            # the full run (days on two cores)
+    python scripts/soak.py --episodes 5000 --minutes 10 --out runs/soak   # a slice; the same command goes on
+
+Episode k runs split SPLITS[k % 8] (procedural-large/test, mp3d and s3dis floors included), policy k // 8 over
+every registered one (the learned ones with their shipped weights), that split's episode (k * 7919) % size, for
+T = 1000, 2000 or 3000 steps (k // 8 // policies mod 3), noise on, scan-matching poses, seed k. Each finished
+episode is one line of OUT/episodes.jsonl (its step rate in 250-step bins, its five slowest steps, or its crash
+with the traceback), so a killed run loses only the episode in flight and the same command resumes after the
+last one done. OUT/summary.json and the printed summary give the crashes, the ten slowest steps and the steps/s of
+each 250-step bin over all episodes, and per policy.
+"""
+
+import argparse
+import collections
+import json
+import time
+import traceback
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from symnav.bench import step_rates
+from symnav.env import AgentConfig, Explorer, run_episode
+from symnav.eval.evaluate import episode_seed
+from symnav.io import atomic_write, atomic_write_json, ensure_writable_dir
+from symnav.policy import POLICIES, make_policy
+from symnav.world import SPLITS, episodes, load_scene
+
+BIN = 250
+LENGTHS = (1000, 2000, 3000)
+POLICY_NAMES = sorted(POLICIES)
+
+
+def job(k: int) -> dict:
+    """What episode ``k`` of the soak run is."""
+    split = SPLITS[k % len(SPLITS)]
+    turn = k // len(SPLITS)
+    policy = POLICY_NAMES[turn % len(POLICY_NAMES)]
+    index = (k * 7919) % len(episodes(split))
+    steps = LENGTHS[(turn // len(POLICY_NAMES)) % len(LENGTHS)]
+    return {"k": k, "split": split, "index": index, "policy": policy, "steps": steps}
+
+
+def run_job(spec: dict) -> dict:
+    """Run one episode; its step rates by bin, its slowest steps, or its crash."""
+    episode = episodes(spec["split"])[spec["index"]]
+    record = {**spec, "scene": episode.scene}
+    clock = [time.perf_counter()]
+    try:
+        explorer = Explorer(load_scene(episode.scene), episode, AgentConfig(), episode_seed(spec["k"], spec["index"]))
+        clock[0] = time.perf_counter()
+        run_episode(explorer, make_policy(spec["policy"]), np.random.default_rng([spec["k"], 1]), spec["steps"],
+                    on_step=lambda _: clock.append(time.perf_counter()))
+    except Exception as err:  # the finding: kept with its traceback, and the run goes on
+        return {**record, "crashed": f"{type(err).__name__}: {err}", "traceback": traceback.format_exc(),
+                "steps_done": len(clock) - 1}
+    seconds = np.diff(clock)
+    slowest = np.argsort(seconds)[::-1][:5]
+    return {**record, "crashed": "", "steps_done": spec["steps"], "wall_s": round(clock[-1] - clock[0], 3),
+            "bin_steps_per_s": [round(r, 1) for r in step_rates(clock, list(range(0, spec["steps"] + 1, BIN)))],
+            "slowest_steps": [[int(t), round(float(seconds[t]), 4)] for t in slowest]}
+
+
+def read_log(path: Path) -> list[dict]:
+    """The finished episodes of an earlier (possibly killed) run; a torn last line is cut off the log."""
+    if not path.exists():
+        return []
+    text = path.read_text()
+    complete = text[: text.rfind("\n") + 1]
+    if complete != text:
+        atomic_write(path, lambda p: p.write_text(complete))
+    return [json.loads(line) for line in complete.splitlines()]
+
+
+def summarise(done: list[dict]) -> dict:
+    """Crashes, the slowest steps and the steps/s of each bin of step indices (all episodes, and per policy: the
+    bin's steps over the summed seconds of the episodes that reached it)."""
+    ran = [r for r in done if not r["crashed"]]
+
+    def by_bin(records: list[dict]) -> dict[str, float]:
+        seconds, steps = collections.defaultdict(float), collections.defaultdict(int)
+        for r in records:
+            for b, rate in enumerate(r["bin_steps_per_s"]):
+                seconds[b] += BIN / rate
+                steps[b] += BIN
+        return {f"{b * BIN}-{(b + 1) * BIN}": round(steps[b] / seconds[b], 1) for b in sorted(seconds)}
+
+    slowest = sorted(((s, t, r["policy"], r["scene"], r["k"]) for r in ran for t, s in r["slowest_steps"]),
+                     reverse=True)[:10]
+    return {
+        "episodes": len(done),
+        "steps": sum(r["steps_done"] for r in done),
+        "crashes": len(done) - len(ran),
+        "crashed": [{"k": r["k"], "policy": r["policy"], "scene": r["scene"], "error": r["crashed"]}
+                    for r in done if r["crashed"]],
+        "by_split": dict(collections.Counter(r["split"] for r in done)),
+        "slowest_steps": [{"seconds": s, "step": t, "policy": p, "scene": sc, "k": k} for s, t, p, sc, k in slowest],
+        "steps_per_s_by_step": by_bin(ran),
+        "steps_per_s_by_step_per_policy": {p: by_bin([r for r in ran if r["policy"] == p]) for p in POLICY_NAMES},
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--episodes", type=int, default=5000)
+    parser.add_argument("--minutes", type=float, default=float("inf"), help="start no episode after this long")
+    parser.add_argument("--out", default="runs/soak")
+    args = parser.parse_args()
+    torch.set_num_threads(1)  # as the evaluation runs episodes: a decision is one small forward pass
+    out = ensure_writable_dir(args.out)
+    log_path = out / "episodes.jsonl"
+    done = read_log(log_path)
+    t0 = time.perf_counter()
+    with log_path.open("a") as log:
+        for k in range(len(done), args.episodes):
+            if time.perf_counter() - t0 > 60.0 * args.minutes:
+                break
+            record = run_job(job(k))
+            log.write(json.dumps(record) + "\n")
+            log.flush()
+            done.append(record)
+            print(f"{k}: {record['policy']} on {record['scene']}, T={record['steps']}: "
+                  f"{record['crashed'] or str(record['wall_s']) + ' s'}", flush=True)
+    summary = summarise(done)
+    atomic_write_json(out / "summary.json", summary)
+    print(json.dumps(summary, indent=1))
+
+
+if __name__ == "__main__":
+    main()

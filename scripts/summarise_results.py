@@ -7,6 +7,7 @@ the sum of both standard deviations (the learned policies' test against random, 
 
 import argparse
 import json
+import sys
 from pathlib import Path
 
 parser = argparse.ArgumentParser()
@@ -18,6 +19,9 @@ rows = []
 for path in sorted(Path(args.folder).rglob("results.json")):
     res = json.loads(path.read_text())
     cfg, summary = res["config"], res["summary"]
+    if not res.get("complete", True):  # an evaluation with failed episodes is never summarised as a result
+        print(f"skipped {path}: {summary['failed']} episodes failed (see failed.jsonl beside it)", file=sys.stderr)
+        continue
     label = str(path.parent.relative_to(args.folder))
     rows.append((cfg["scenes"], label, summary["mean"], summary["std"], len(summary["per_seed_mean"]),
                  len(res["episodes"])))

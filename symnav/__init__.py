@@ -6,6 +6,14 @@ Stages, in data-flow order (each sub-package imports only the ones before it):
 ``policy`` (global policies) -> ``planning`` (planner, local controller) -> ``env`` (episode loop,
 gymnasium) -> ``rl`` (PPO) -> ``eval`` (evaluation, figures, report) -> ``cli``.
 Conventions shared by every stage are in ``docs/architecture.md``.
+
+Importing ``symnav`` registers the gymnasium environment ``symnav/Explore-v0`` (by name: its module, and torch,
+load only when ``gymnasium.make`` builds it).
 """
 
+import gymnasium as _gym
+
 __version__ = "0.1.0"
+
+if "symnav/Explore-v0" not in _gym.registry:
+    _gym.register(id="symnav/Explore-v0", entry_point="symnav.env.gym_env:ExploreEnv")

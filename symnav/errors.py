@@ -1,9 +1,18 @@
-"""The one exception type for bad user input.
+"""The one exception type for bad user input, and the "did you mean ...?" hint of its messages.
 
 Every bad input ends as a :class:`SymnavError` whose message is one sentence naming the input and the fix;
 the command line prints it without a traceback and exits with status 2.
 """
 
+from difflib import get_close_matches
+
 
 class SymnavError(Exception):
     """A user-facing error: ``str(err)`` is one clear sentence naming the input and what to do."""
+
+
+def did_you_mean(word: str, choices) -> str:
+    """``" (did you mean 'x'?)"`` for the choice closest to a misspelled ``word`` (difflib), else ``""``: the
+    hint every "unknown name" error appends after naming the input."""
+    close = get_close_matches(word, list(choices), n=1, cutoff=0.6)
+    return f" (did you mean '{close[0]}'?)" if close else ""

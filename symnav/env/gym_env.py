@@ -21,7 +21,7 @@ from gymnasium import spaces
 
 from symnav.env.agent import AgentConfig, Explorer
 from symnav.errors import SymnavError
-from symnav.policy.base import GRID, goal_cell
+from symnav.policy.base import GRID
 from symnav.world import episodes, load_scene
 
 
@@ -74,7 +74,7 @@ class ExploreEnv(gym.Env):
         if self.explorer is None:
             raise RuntimeError("call reset() before step()")
         ctx = self.explorer.context()
-        goal = goal_cell(int(action), ctx.window_origin, ctx.map_size)
+        goal = ctx.goal_cell(int(action))
         for _ in range(self.cfg.decision_period):
             self.explorer.step(goal)
             if self.explorer.steps >= self.cfg.episode_steps:

@@ -1,10 +1,12 @@
 """Global policies: the non-learned ones (``fbe``, ``frontier``, ``random``) and the networks, behind one
 interface (:class:`~symnav.policy.base.GlobalPolicy`) and one registry (:func:`make_policy`).
 
-Design doc, "Global policy"; docs/architecture.md, "Global policies". The registry maps each name to
+docs/design.md, "Global policy"; docs/architecture.md, "Global policies". The registry maps each name to
 ``"module:attribute"`` of a factory (a :class:`GlobalPolicy` class or a function returning one) and the leading
 arguments it takes, imported only when that policy is made, so that the classical policies never import torch.
-A policy joins by adding its line here.
+A policy joins by adding its line here. The learned names come from the networks' architecture table
+(:mod:`symnav.policy.architectures`, torch-free); :func:`build_global_policy` and :class:`NetConfig` are
+imported from :mod:`symnav.policy.networks` (and torch) only on first use.
 """
 
 from __future__ import annotations
@@ -14,10 +16,12 @@ import importlib
 import inspect
 from types import MappingProxyType
 
-from symnav.errors import SymnavError
+from symnav.errors import SymnavError, did_you_mean
+from symnav.policy.architectures import POLICY_NAMES
 from symnav.policy.base import GRID, DecisionContext, GlobalPolicy, goal_cell
 
-LEARNED = ("ans", "s-ans", "e-ans", "g-ans", "fbe-rl", "s-ans-fc")  # symnav.policy.networks.POLICY_NAMES
+LEARNED = POLICY_NAMES  # every network of the architecture table is a learned policy
+_NETWORK_ATTRIBUTES = ("build_global_policy", "net_config", "NetConfig")  # imported lazily (torch)
 
 POLICIES = MappingProxyType(
     {
@@ -33,7 +37,8 @@ def make_policy(name: str, **options) -> GlobalPolicy:
     """The global policy registered as ``name``, built with ``options``; options given as None are left out, so
     that a caller can pass its optional settings (``checkpoint=None``) to every policy."""
     if name not in POLICIES:
-        raise SymnavError(f"unknown global policy '{name}'; choose one of: {', '.join(sorted(POLICIES))}.")
+        raise SymnavError(f"unknown global policy '{name}'{did_you_mean(name, POLICIES)}; choose one of: "
+                          f"{', '.join(sorted(POLICIES))}.")
     target, leading = POLICIES[name]
     module, attribute = target.split(":")
     factory = functools.partial(getattr(importlib.import_module(module), attribute), *leading)
@@ -57,5 +62,13 @@ def weights_sha256(name: str, checkpoint: str | None = None) -> str | None:
     return weights_digest(checkpoint or shipped_checkpoint(name))
 
 
-__all__ = ["GRID", "LEARNED", "POLICIES", "DecisionContext", "GlobalPolicy", "goal_cell", "make_policy",
-           "weights_sha256"]
+def __getattr__(name: str):
+    """``build_global_policy``, ``net_config`` and ``NetConfig`` of :mod:`symnav.policy.networks`, imported (with
+    torch) on first use, so that ``import symnav.policy`` stays torch-free for the classical policies."""
+    if name in _NETWORK_ATTRIBUTES:
+        return getattr(importlib.import_module("symnav.policy.networks"), name)
+    raise AttributeError(f"module 'symnav.policy' has no attribute '{name}'")
+
+
+__all__ = ["GRID", "LEARNED", "POLICIES", "DecisionContext", "GlobalPolicy", "NetConfig", "build_global_policy",
+           "goal_cell", "make_policy", "net_config", "weights_sha256"]

@@ -4,7 +4,9 @@ docs/architecture.md, "Global policies").
 A global policy picks a long-term goal (a map cell) every 25 low-level steps (:meth:`GlobalPolicy.decide`) and
 may replace it at the steps in between (:meth:`GlobalPolicy.retarget`, given the navigator's
 :class:`~symnav.planning.NavStatus`). The learned policies act on the 16 x 16 goal grid over the agent's local
-G x G window: action ``a = 16 row + col`` is window pixel ``(15 row + 7, 15 col + 7)`` (:func:`goal_cell`).
+G x G window: action ``a = 16 row + col`` is window pixel ``(s row + s // 2, s col + s // 2)`` with the cell
+size ``s = G // 16`` (15 and ``(15 row + 7, 15 col + 7)`` for the paper's G = 240; :func:`goal_cell`). A window
+that the grid does not divide is refused.
 """
 
 from __future__ import annotations
@@ -16,24 +18,34 @@ from typing import ClassVar
 
 import numpy as np
 
+from symnav.errors import SymnavError
 from symnav.mapping.frontier import frontier_mask
 from symnav.mapping.state import LOCAL_SIZE, policy_state, window_origin
 from symnav.planning import NavStatus
 
 GRID = 16  # the goal grid is GRID x GRID cells over the local window
-GRID_STEP = 15  # window pixels per goal-grid cell
-GRID_OFFSET = 7  # the goal pixel within its grid cell (its centre)
 
 Cell = tuple[int, int]
 
 
-def goal_cell(action: int, window_origin: Cell, map_size: int | None = None) -> Cell:
-    """The map cell of goal-grid ``action`` over the window whose pixel (0, 0) is map cell ``window_origin``:
-    ``(i0 + 15 row + 7, j0 + 15 col + 7)`` with ``row, col = divmod(action, 16)``; clamped onto an
-    ``map_size`` x ``map_size`` map when ``map_size`` is given (a window near the map's edge reaches past it)."""
+def grid_step(local_size: int) -> int:
+    """Window pixels per goal-grid cell, ``local_size // 16`` (15 for G = 240); a window the 16 x 16 grid does not
+    divide into whole cells is refused."""
+    if local_size < GRID or local_size % GRID:
+        raise SymnavError(f"the local window size local_size = {local_size} is not a multiple of the {GRID} x "
+                          f"{GRID} goal grid; use a multiple of {GRID} (the paper's is {LOCAL_SIZE}).")
+    return local_size // GRID
+
+
+def goal_cell(action: int, window_origin: Cell, map_size: int | None = None, local_size: int = LOCAL_SIZE) -> Cell:
+    """The map cell of goal-grid ``action`` over the ``local_size`` window whose pixel (0, 0) is map cell
+    ``window_origin``: ``(i0 + s row + s // 2, j0 + s col + s // 2)`` with ``row, col = divmod(action, 16)`` and
+    ``s = grid_step(local_size)``; clamped onto an ``map_size`` x ``map_size`` map when ``map_size`` is given (a
+    window near the map's edge reaches past it)."""
+    step = grid_step(local_size)
     row, col = divmod(int(action), GRID)
-    i = window_origin[0] + GRID_STEP * row + GRID_OFFSET
-    j = window_origin[1] + GRID_STEP * col + GRID_OFFSET
+    i = window_origin[0] + step * row + step // 2
+    j = window_origin[1] + step * col + step // 2
     if map_size is not None:
         i, j = min(max(i, 0), map_size - 1), min(max(j, 0), map_size - 1)
     return i, j
@@ -48,6 +60,13 @@ class DecisionContext:
     pose: np.ndarray  # map-frame (x, y, theta)
     agent_cell: Cell
     local_size: int = LOCAL_SIZE  # G
+
+    def __post_init__(self) -> None:
+        grid_step(self.local_size)
+
+    def goal_cell(self, action: int) -> Cell:
+        """The map cell of goal-grid ``action`` over this context's window, clamped onto the map."""
+        return goal_cell(action, self.window_origin, self.map_size, self.local_size)
 
     @property
     def map_size(self) -> int:
@@ -70,7 +89,7 @@ class DecisionContext:
 
     @cached_property
     def state(self) -> np.ndarray:
-        """The float32 (8, G, G) policy state (design doc, "Global policy")."""
+        """The float32 (8, G, G) policy state (docs/design.md, "Global policy")."""
         return policy_state(self.maps, self.agent_cell, self.local_size)
 
     @cached_property

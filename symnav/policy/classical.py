@@ -14,12 +14,12 @@ from scipy import ndimage
 from symnav.mapping.frontier import frontier_components, frontier_mask
 from symnav.planning import DistanceField, NavStatus, PlannerConfig, Window, build_costmap, distance_field
 from symnav.planning.costmap import FREE
-from symnav.policy.base import GRID, Cell, DecisionContext, GlobalPolicy, goal_cell
+from symnav.policy.base import GRID, Cell, DecisionContext, GlobalPolicy
 
 
 def random_goal(ctx: DecisionContext, rng: np.random.Generator) -> Cell:
     """The centre of a uniformly drawn cell of the 16 x 16 goal grid over the local window, clamped onto the map."""
-    return goal_cell(int(rng.integers(GRID * GRID)), ctx.window_origin, ctx.map_size)
+    return ctx.goal_cell(int(rng.integers(GRID * GRID)))
 
 
 @dataclass(eq=False)

@@ -14,7 +14,7 @@ import numpy as np
 import torch
 
 from symnav.errors import SymnavError
-from symnav.policy.base import Cell, DecisionContext, GlobalPolicy, goal_cell
+from symnav.policy.base import Cell, DecisionContext, GlobalPolicy
 from symnav.policy.checkpoint import load_policy
 from symnav.policy.networks import GlobalPolicyNet
 
@@ -55,7 +55,7 @@ class NetworkPolicy(GlobalPolicy):
             action = int(logits[0].argmax())
         else:
             action = int(torch.multinomial(torch.softmax(logits[0].double(), 0), 1, generator=self.generator))
-        return goal_cell(action, ctx.window_origin, ctx.map_size)
+        return ctx.goal_cell(action)
 
 
 def load_network_policy(name: str, checkpoint: str | Path | None = None, deterministic: bool = False) -> NetworkPolicy:

@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import types
 from dataclasses import dataclass
 
 import torch
@@ -34,28 +33,10 @@ from torch import nn
 
 from symnav.errors import SymnavError
 from symnav.nn import ORIENTATIONS, BlurPool, GroupPool, P4ConvP4, P4ConvZ2, SemiGlobalPolarPool, exact_output_size
+from symnav.policy.architectures import ARCHITECTURES, POLICY_NAMES, Architecture
 from symnav.policy.base import GRID as GOAL_GRID
 
 PRESETS = ("default", "paper", "tiny")
-
-
-@dataclass(frozen=True)
-class _Architecture:
-    trunk: str  # "plain" | "p4"
-    actor: str  # "fc" | "p4conv"
-    critic: str  # "flatten" | "sgpp" | "gap"
-    masks_frontiers: bool = False
-
-
-ARCHITECTURES = types.MappingProxyType({
-    "ans": _Architecture("plain", "fc", "flatten"),
-    "s-ans": _Architecture("p4", "fc", "sgpp"),
-    "e-ans": _Architecture("p4", "fc", "flatten"),
-    "g-ans": _Architecture("p4", "fc", "gap"),
-    "fbe-rl": _Architecture("plain", "fc", "flatten", masks_frontiers=True),
-    "s-ans-fc": _Architecture("p4", "p4conv", "sgpp"),
-})
-POLICY_NAMES = tuple(ARCHITECTURES)
 
 
 @dataclass(frozen=True)
@@ -170,7 +151,7 @@ def net_config(name: str, preset: str = "default") -> NetConfig:
     raise SymnavError(f"network preset '{preset}' is unknown; use one of {PRESETS}.")
 
 
-def _architecture(name: str) -> _Architecture:
+def _architecture(name: str) -> Architecture:
     if name not in ARCHITECTURES:
         raise SymnavError(f"policy network '{name}' is unknown; use one of {POLICY_NAMES}.")
     return ARCHITECTURES[name]

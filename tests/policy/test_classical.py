@@ -205,3 +205,22 @@ def test_frontier_falls_back_to_the_farthest_known_cell():
     assert goal[0] > 160 and goal[1] > 160  # the far corner of the room
     assert policy.retarget(ctx, NavStatus()) is None
     assert policy.retarget(ctx, NavStatus(goal_reached=True)) is not None
+
+
+def test_goal_grid_follows_the_window_size_and_refuses_one_it_does_not_divide():
+    assert goal_cell(255, (0, 0), local_size=480) == (30 * 15 + 15, 30 * 15 + 15)
+    assert goal_cell(17, (0, 0), local_size=64) == (4 + 2, 4 + 2)
+    obstacle, explored = walled_block(600, (200, 400, 200, 400), [(200, 220, 30)])
+    ctx = context(obstacle, explored, (300, 300), local_size=480)
+    assert ctx.goal_cell(255) == (ctx.window_origin[0] + 465, ctx.window_origin[1] + 465)
+    with pytest.raises(SymnavError, match="local_size = 250 is not a multiple of the 16 x 16 goal grid"):
+        context(obstacle, explored, (300, 300), local_size=250)
+
+
+def test_learned_names_come_from_the_architecture_table_and_misspellings_get_a_hint():
+    from symnav.policy import LEARNED
+    from symnav.policy.architectures import ARCHITECTURES
+
+    assert tuple(ARCHITECTURES) == LEARNED and all(POLICIES[name][1] == (name,) for name in LEARNED)
+    with pytest.raises(SymnavError, match=r"unknown global policy 'frontir' \(did you mean 'frontier'\?\)"):
+        make_policy("frontir")

@@ -57,6 +57,8 @@ def _coerce(hint: Any, value: Any, path: str) -> Any:
             return None
         return _coerce(options[0], value, path)
     if origin is tuple:
+        if not isinstance(value, list | tuple):
+            raise SymnavError(f"config key '{path}' must be a list, got {value!r}.")
         return tuple(_coerce(typing.get_args(hint)[0], v, path) for v in value)
     if origin is typing.Literal:
         if value not in typing.get_args(hint):
@@ -83,9 +85,12 @@ def apply_overrides(data: dict, overrides: list[str]) -> dict:
     return data
 
 
-def load_config(cls: type[T], path: str | Path | None = None, overrides: list[str] | None = None) -> T:
-    """``cls`` from defaults, then the YAML file at ``path``, then ``overrides``."""
-    data = to_dict(cls())
+def load_config(
+    cls: type[T], path: str | Path | None = None, overrides: list[str] | None = None, base: T | None = None
+) -> T:
+    """``cls`` from its defaults (or from ``base``, e.g. a network's preset), then the YAML file at ``path``, then
+    ``overrides``."""
+    data = to_dict(cls() if base is None else base)
     if path is not None:
         try:
             loaded = yaml.safe_load(Path(path).read_text()) or {}

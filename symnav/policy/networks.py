@@ -24,13 +24,13 @@ entering the critic's first fully connected layer, for the paper's similarity an
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 
 import torch
 from torch import nn
 
+from symnav.config import from_dict, to_dict
 from symnav.errors import SymnavError
 from symnav.nn import ORIENTATIONS, BlurPool, GroupPool, P4ConvP4, P4ConvZ2, SemiGlobalPolarPool, exact_output_size
 from symnav.policy.architectures import ARCHITECTURES, POLICY_NAMES, Architecture
@@ -88,33 +88,14 @@ class NetConfig:
             raise SymnavError(f"network config: group_pool '{self.group_pool}' is unknown; use 'max' or 'mean'.")
 
     def to_dict(self) -> dict:
-        """Plain JSON types (tuples become lists)."""
-        return dataclasses.asdict(self)
+        """Plain JSON types (tuples become lists), as :func:`symnav.config.to_dict`."""
+        return to_dict(self)
 
     @classmethod
     def from_dict(cls, data: dict) -> NetConfig:
-        """Inverse of ``to_dict``; SymnavError on unknown keys or values of the wrong type."""
-        names = [f.name for f in dataclasses.fields(cls)]
-        if not isinstance(data, dict):
-            raise SymnavError(f"network config must be a mapping of settings, got {data!r}.")
-        unknown = sorted(set(data) - set(names))
-        if unknown:
-            raise SymnavError(f"network config has unknown keys {unknown}; use only {names}.")
-        return cls(**{key: _config_value(key, value, getattr(cls, key)) for key, value in data.items()})
-
-
-def _config_value(key: str, value: object, default: object) -> object:
-    """``value`` as the type of ``default`` (JSON lists become tuples); SymnavError if it is another type."""
-    if isinstance(default, tuple):
-        ok = isinstance(value, (list, tuple)) and all(type(v) is type(default[0]) for v in value)
-        value = tuple(value) if ok else value
-    elif default is None:
-        ok = value is None or type(value) is int
-    else:
-        ok = type(value) is type(default)
-    if not ok:
-        raise SymnavError(f"network config '{key}' = {value!r} has the wrong type; give a value like {default!r}.")
-    return value
+        """Inverse of ``to_dict``, with the config loader of every stage (:func:`symnav.config.from_dict`):
+        SymnavError naming an unknown key or a value of the wrong type."""
+        return from_dict(cls, data, "net")
 
 
 def net_config(name: str, preset: str = "default") -> NetConfig:

@@ -19,10 +19,12 @@ from symnav.rl.ppo import PPOConfig
 
 @dataclass
 class TrainSettings:
-    """What ``symnav train --config FILE --set key=value`` can change: PPO and the task (``env.agent.sim...``)."""
+    """What ``symnav train --config FILE --set key=value`` can change: PPO, the task (``env.agent.sim...``) and
+    the network's sizes (``net.widths...``, over the policy's preset)."""
 
     ppo: PPOConfig = field(default_factory=PPOConfig)
     env: EnvConfig = field(default_factory=EnvConfig)
+    net: NetConfig = field(default_factory=NetConfig)
 
 
 def train(

@@ -100,7 +100,7 @@ def test_bad_configs_are_refused(tmp_path):
         load_policy(tmp_path)
     save_policy(tmp_path, model, model.cfg)
     edit_config(tmp_path, lambda c: c["config"].update(depth=3))
-    with pytest.raises(SymnavError, match=r"unknown keys \['depth'\]"):
+    with pytest.raises(SymnavError, match="config key 'net.depth' does not exist"):
         load_policy(tmp_path)
     save_policy(tmp_path, model, model.cfg)
     edit_config(tmp_path, lambda c: c.update(policy="ppo"))

@@ -195,11 +195,11 @@ def test_config_round_trip_and_errors():
     cfg = net_config("s-ans")
     assert NetConfig.from_dict(cfg.to_dict()) == cfg
     assert NetConfig.from_dict({"widths": [4, 8], "pools": [True, False], "sgpp_radii": 3}).widths == (4, 8)
-    with pytest.raises(SymnavError, match="unknown keys \\['depth'\\]"):
+    with pytest.raises(SymnavError, match="config key 'net.depth' does not exist"):
         NetConfig.from_dict({"depth": 3})
-    with pytest.raises(SymnavError, match="'widths'"):
+    with pytest.raises(SymnavError, match="'net.widths' must be a list"):
         NetConfig.from_dict({"widths": "wide"})
-    with pytest.raises(SymnavError, match="'actor_hidden'"):
+    with pytest.raises(SymnavError, match="'net.actor_hidden' must be a int"):
         NetConfig.from_dict({"actor_hidden": 1.5})
     with pytest.raises(SymnavError, match="multiple of 16"):
         NetConfig(input_size=250)

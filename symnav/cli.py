@@ -1,6 +1,8 @@
-"""The ``symnav`` command line: explore, data, bench (more subcommands join as their stages land).
+"""The symnav command line: explore, train, evaluate and analyse exploration policies (S-ANS, CVPR 2022).
 
-Every bad input ends as one ``error: ...`` sentence on stderr and exit status 2, without a traceback.
+Every bad input ends as one ``error: ...`` sentence on stderr and exit status 2, without a traceback; the library
+names its inputs, and this layer names the options that set them. A subcommand joins with one parser function
+(listed in ``SUBCOMMANDS``) and one ``cmd_*`` function.
 """
 
 from __future__ import annotations
@@ -8,9 +10,13 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import textwrap
 from pathlib import Path
 
-from symnav.errors import SymnavError
+from symnav.errors import SymnavError, did_you_mean
+from symnav.policy import LEARNED, POLICIES
+
+DEFAULT_OUT = Path("runs/explore")
 
 
 def _start(text: str) -> tuple[float, float, float]:
@@ -19,6 +25,31 @@ def _start(text: str) -> tuple[float, float, float]:
     except ValueError:
         raise argparse.ArgumentTypeError(f"'{text}' is not X,Y,THETA (metres, metres, radians)") from None
     return x, y, theta
+
+
+def _count(least: int):
+    """An argparse type: a whole number >= ``least``."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = None
+        if value is None or value < least:
+            raise argparse.ArgumentTypeError(f"'{text}' is not a whole number >= {least}")
+        return value
+
+    return parse
+
+
+def _fresh_run_dir(base: Path = DEFAULT_OUT) -> Path:
+    """``base`` if it does not exist yet, else the first of ``base-2``, ``base-3``, ... that does not: ``explore``
+    without ``--out`` never overwrites an earlier run."""
+    candidate, n = base, 1
+    while candidate.exists():
+        n += 1
+        candidate = base.with_name(f"{base.name}-{n}")
+    return candidate
 
 
 def _agent_config(args: argparse.Namespace):
@@ -36,22 +67,24 @@ def _agent_config(args: argparse.Namespace):
 def cmd_explore(args: argparse.Namespace) -> int:
     from symnav.eval.explore import ExploreRequest, explore
 
+    out = _fresh_run_dir() if args.out is None else Path(args.out)
     metrics = explore(
         ExploreRequest(
             scene=args.scene,
             policy=args.policy,
             steps=args.steps,
             seed=args.seed,
-            out=Path(args.out),
+            out=out,
             agent=_agent_config(args),
             checkpoint=args.checkpoint,
             start=args.start,
             episode=args.episode,
             video=args.video,
+            progress=sys.stderr if sys.stderr.isatty() else None,
         )
     )
     print(f"{metrics['final_area_m2']:.2f} m2 seen by {args.policy} on {metrics['scene']} in {args.steps} steps "
-          f"(wrote {args.out}/metrics.json, map.png{', episode.gif' if args.video else ''})")
+          f"(wrote {out}/metrics.json, map.png{', episode.gif' if args.video else ''})")
     return 0
 
 
@@ -60,11 +93,11 @@ def cmd_train(args: argparse.Namespace) -> int:
     from symnav.policy.networks import net_config
     from symnav.rl.trainer import TrainSettings, train
 
-    settings = load_config(TrainSettings, args.config, args.set)
+    preset = TrainSettings(net=net_config(args.policy, args.preset or "default"))
+    settings = load_config(TrainSettings, args.config, args.set, base=preset)
     result = train(
         args.policy, args.scenes, args.steps, envs=args.envs, seed=args.seed, out=args.out,
-        net=net_config(args.policy, args.preset) if args.preset else None,
-        ppo=settings.ppo, env=settings.env, threads=args.threads,
+        net=settings.net, ppo=settings.ppo, env=settings.env, threads=args.threads,
     )
     state = result.state
     area = f"; last mean episode area {state.curve[-1][1]:.1f} m2" if state.curve else ""
@@ -79,8 +112,26 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     cfg = EvalConfig(policy=args.policy, scenes=args.scenes, seeds=args.seeds, steps=args.steps,
                      checkpoint=args.checkpoint, deterministic=args.deterministic, agent=_agent_config(args))
     summary = evaluate(cfg, args.out, workers=args.workers)["summary"]
-    print(f"{args.policy} on {args.scenes}: {summary['mean']:.2f} +- {summary['std']:.2f} m2 at T={args.steps} "
-          f"over {args.seeds} runs (wrote {args.out}/results.json)")
+    spread = (f"{summary['mean']:.2f} m2 at T={args.steps} in one run (no standard deviation from one run; pass "
+              "--seeds 2 or more for one)" if args.seeds == 1 else
+              f"{summary['mean']:.2f} +- {summary['std']:.2f} m2 at T={args.steps} over {args.seeds} runs")
+    print(f"{args.policy} on {args.scenes}: {spread} (wrote {args.out}/results.json)")
+    return 0
+
+
+def cmd_states(args: argparse.Namespace) -> int:
+    from symnav.eval.evaluate import EvalConfig
+    from symnav.experiments.states import sample_states, write_states
+    from symnav.world import episodes
+
+    cfg = EvalConfig(policy=args.policy, scenes=args.scenes, seeds=1, steps=args.steps, checkpoint=args.checkpoint,
+                     agent=_agent_config(args))
+    indices = list(range(min(args.episodes, len(episodes(args.scenes)))))
+    tensors = sample_states(cfg, indices, args.count)
+    write_states(Path(args.out), tensors)
+    plural = "s" if len(indices) > 1 else ""
+    print(f"wrote {args.out}: {len(tensors['states'])} decision states of {args.policy} from the first "
+          f"{len(indices)} episode{plural} of {args.scenes} (for `symnav invariance --states {args.out}`)")
     return 0
 
 
@@ -98,6 +149,15 @@ def cmd_data(args: argparse.Namespace) -> int:
 
     if args.data_command == "fetch":
         gibson.fetch()
+    elif args.data_command == "export-rosmap":
+        from symnav.world import load_scene
+        from symnav.world.rosmap import export_scene
+
+        scene = load_scene(args.scene)
+        yaml_path = export_scene(scene, args.out)
+        print(f"wrote {yaml_path} and its map.pgm: {scene.name}, {scene.shape[1]} x {scene.shape[0]} cells of "
+              f"{scene.res:g} m, {scene.navigable_area_m2:.1f} m2 navigable (explore it with --scene "
+              f"rosmap:{yaml_path})")
     else:
         status = gibson.data_status()
         print(f"cache {status.cache}: {status.cached} of {len(status.floors)} real floors converted"
@@ -125,87 +185,207 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+class _Formatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
+    """Help with every option's default (left out where there is none, or where the help text says it), and scene
+    specs such as procedural-small/train never broken at a hyphen."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        default = action.default
+        if default is None or default is False or default == [] or "default" in (action.help or ""):
+            return action.help or ""
+        return super()._get_help_string(action)
+
+    def _split_lines(self, text: str, width: int) -> list[str]:
+        return textwrap.wrap(" ".join(text.split()), width, break_on_hyphens=False)  # keep specs whole
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argparse parser whose usage errors are one ``error: ...`` line and exit status 2, as every bad input;
+    ``commands`` are its subcommands."""
+
+    summary = ""
+    commands: dict[str, _Parser] = {}  # noqa: RUF012 (replaced, never mutated, per parser)
+
+    def error(self, message: str):
+        self.exit(2, f"error: {self.prog}: {message}; see `{self.prog} --help`.\n")
+
+
 def _agent_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-noise", action="store_true", help="turn actuation and odometry noise off")
-    p.add_argument("--pose-mode", choices=["oracle", "odometry", "scanmatch"])
-    p.add_argument("--config", help="YAML file of agent settings (sim, mapper, planner)")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override one setting")
+    p.add_argument("--pose-mode", choices=["oracle", "odometry", "scanmatch"],
+                   help="pose estimate of the mapper (default: mapper.pose_mode of the config, scanmatch)")
+    p.add_argument("--config", metavar="FILE.yaml", help="YAML file of agent settings (sim, mapper, planner)")
+    _set_option(p)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="symnav", description=__doc__.splitlines()[0])
-    sub = parser.add_subparsers(dest="command", required=True)
+def _set_option(p: argparse.ArgumentParser, example: str = "mapper.map_size=1201") -> None:
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help=f"override one setting, e.g. {example} (repeatable)")
 
-    p = sub.add_parser("explore", help="run one episode and write metrics.json and map.png")
+
+def _policy_options(p: argparse.ArgumentParser, default: str | None = None) -> None:
+    names = ", ".join(POLICIES)
+    if default is None:
+        p.add_argument("--policy", required=True, help=f"global policy: {names}")
+    else:
+        p.add_argument("--policy", default=default, help=f"global policy: {names}")
+    p.add_argument("--checkpoint", metavar="DIR",
+                   help="folder with model.safetensors + config.json of a learned policy (default: the shipped "
+                        "weights)")
+
+
+def _explore_parser(sub) -> None:
+    p = _command(sub, "explore", "run one episode and write metrics.json and map.png", cmd_explore)
     p.add_argument("--scene", default="procedural:small:0", help="scene or split spec (see `symnav data list`)")
-    p.add_argument("--policy", default="fbe", help="fbe, frontier, random or a learned policy name")
-    p.add_argument("--checkpoint", help="folder with model.safetensors + config.json for a learned policy")
-    p.add_argument("--steps", type=int, default=1000)
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--episode", type=int, default=0, help="index of the episode when --scene is a split")
-    p.add_argument("--start", type=_start, help="start pose X,Y,THETA in the scene frame (metres, radians)")
+    _policy_options(p, default="fbe")
+    p.add_argument("--steps", type=_count(0), default=1000, help="low-level steps of the episode")
+    p.add_argument("--seed", type=_count(0), default=0, help="seed of the noise and of the policy")
+    p.add_argument("--episode", type=_count(0), default=0, help="index of the episode when --scene is a split")
+    p.add_argument("--start", type=_start, metavar="X,Y,THETA",
+                   help="start pose in the scene frame, metres and radians (default: the episode's start)")
     _agent_options(p)
     p.add_argument("--video", action="store_true", help="also write episode.gif")
-    p.add_argument("--out", default="runs/explore")
-    p.set_defaults(run=cmd_explore)
+    p.add_argument("--out", metavar="DIR",
+                   help=f"output folder (default: a new folder {DEFAULT_OUT}, {DEFAULT_OUT}-2, ..., never an "
+                        "earlier run's)")
 
-    p = sub.add_parser("train", help="train a global-policy network with PPO (also under torchrun)")
-    p.add_argument("--policy", required=True, help="ans, s-ans, e-ans, g-ans, fbe-rl or s-ans-fc")
-    p.add_argument("--scenes", default="procedural-small/train")
-    p.add_argument("--steps", type=int, required=True, help="low-level environment steps over all ranks")
-    p.add_argument("--envs", type=int, default=4, help="subprocess environments per rank")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--preset", choices=["default", "paper"], help="network sizes (default: default)")
-    p.add_argument("--threads", type=int, default=1, help="torch threads per rank")
-    p.add_argument("--config", help="YAML file of training settings (ppo, env)")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override one setting")
-    p.add_argument("--out", required=True)
-    p.set_defaults(run=cmd_train)
 
-    p = sub.add_parser("evaluate", help="every episode of a split once per seed; results.json")
-    p.add_argument("--policy", required=True)
-    p.add_argument("--checkpoint")
-    p.add_argument("--scenes", required=True)
-    p.add_argument("--seeds", type=int, default=5)
-    p.add_argument("--steps", type=int, default=1000)
+def _train_parser(sub) -> None:
+    p = _command(sub, "train", "train a global-policy network with PPO (also under torchrun)", cmd_train)
+    p.add_argument("--policy", required=True, help=f"network to train: {', '.join(LEARNED)}")
+    p.add_argument("--scenes", default="procedural-small/train", help="split of the training episodes")
+    p.add_argument("--steps", type=_count(1), required=True, help="low-level environment steps over all ranks")
+    p.add_argument("--envs", type=_count(1), default=4, help="subprocess environments per rank")
+    p.add_argument("--seed", type=_count(0), default=0, help="training seed")
+    p.add_argument("--preset", choices=["default", "paper"],
+                   help="network sizes, before --config and --set net.* (default: the default preset)")
+    p.add_argument("--threads", type=_count(1), default=1, help="torch threads per rank")
+    p.add_argument("--config", metavar="FILE.yaml", help="YAML file of training settings (ppo, env, net)")
+    _set_option(p, "ppo.lr=0.0001 or net.actor_hidden=256")
+    p.add_argument("--out", required=True, metavar="DIR", help="run folder (a new one, or this run's to resume)")
+
+
+def _evaluate_parser(sub) -> None:
+    p = _command(sub, "evaluate", "every episode of a split once per seed; results.json", cmd_evaluate)
+    _policy_options(p)
+    p.add_argument("--scenes", required=True, help="split or scene spec, e.g. mp3d/test")
+    p.add_argument("--seeds", type=_count(1), default=5, help="runs over the split (seeds 0 .. SEEDS-1)")
+    p.add_argument("--steps", type=_count(1), default=1000, help="low-level steps per episode (T)")
     p.add_argument("--deterministic", action="store_true", help="take the most likely goal instead of sampling")
-    p.add_argument("--workers", type=int, help="parallel worker processes (default: one per core)")
+    p.add_argument("--workers", type=_count(1), help="parallel worker processes (default: one per core)")
     _agent_options(p)
-    p.add_argument("--out", required=True)
-    p.set_defaults(run=cmd_evaluate)
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder (the same command resumes it)")
 
-    p = sub.add_parser("invariance", help="the critic's rotation spread and feature similarity (paper's appendix)")
-    p.add_argument("--policy", required=True)
-    p.add_argument("--checkpoint")
-    p.add_argument("--states", required=True, help="safetensors file with key 'states' (N, 8, G, G)")
-    p.add_argument("--rotations", type=int, default=24)
-    p.add_argument("--seed", type=int, default=0, help="initialisation seed when no --checkpoint is given")
-    p.add_argument("--out", required=True)
-    p.set_defaults(run=cmd_invariance)
 
-    p = sub.add_parser("reproduce", help="the paper's experiments from a benchmark file, ending in report.html")
+def _states_parser(sub) -> None:
+    p = _command(sub, "states", "sample decision states of a policy's evaluation episodes, for `invariance`",
+                 cmd_states)
+    _policy_options(p, default="fbe")
+    p.add_argument("--scenes", required=True, help="split or scene spec whose episodes are replayed")
+    p.add_argument("--episodes", type=_count(1), default=8, help="replay the first EPISODES episodes (run 0)")
+    p.add_argument("--count", type=_count(1), default=64, help="states kept, evenly spaced over the decisions")
+    p.add_argument("--steps", type=_count(1), default=1000, help="low-level steps per episode")
+    _agent_options(p)
+    p.add_argument("--out", required=True, metavar="FILE.safetensors",
+                   help="states file: 'states' (N, 8, G, G) float32 and 'frontiers' (N, G, G) uint8")
+
+
+def _invariance_parser(sub) -> None:
+    p = _command(sub, "invariance", "the critic's rotation spread and feature similarity (paper's appendix)",
+                 cmd_invariance)
+    _policy_options(p)
+    p.add_argument("--states", required=True, metavar="FILE.safetensors",
+                   help="states with key 'states' (N, 8, G, G), e.g. from `symnav states`")
+    p.add_argument("--rotations", type=_count(2), default=24, help="rotations K over the full turn")
+    p.add_argument("--seed", type=_count(0), default=0, help="initialisation seed when no --checkpoint is given")
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
+
+
+def _reproduce_parser(sub) -> None:
+    p = _command(sub, "reproduce", "the paper's experiments from a benchmark file, ending in report.html",
+                 cmd_reproduce)
     p.add_argument("benchmark", help="benchmark YAML file, e.g. benchmarks/paper.yaml")
-    p.add_argument("--out", default="results/paper", help="output folder (re-run the same command to resume)")
-    p.add_argument("--workers", type=int, help="parallel evaluation workers (default: one per CPU core)")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override one setting")
-    p.set_defaults(run=cmd_reproduce)
+    p.add_argument("--out", default="results/paper", metavar="DIR",
+                   help="output folder (re-run the same command to resume)")
+    p.add_argument("--workers", type=_count(1), help="parallel evaluation workers (default: one per CPU core)")
+    _set_option(p)
 
-    p = sub.add_parser("data", help="fetch or list the real floor maps (Matterport3D, S3DIS)")
-    p.add_argument("data_command", choices=["fetch", "list"])
-    p.set_defaults(run=cmd_data)
 
-    p = sub.add_parser("bench", help="measure the speed of the loop, the networks and training")
-    p.add_argument("--json", action="store_true")
+def _data_parser(sub) -> None:
+    p = _command(sub, "data", "fetch, list or export the floor maps", cmd_data)
+    data = _subcommands(p, "data_command")
+    _command(data, "fetch", "download and convert the Matterport3D and S3DIS floors (SHA-256 checked)", cmd_data)
+    _command(data, "list", "every floor: area, cached or not, excluded and why", cmd_data)
+    export = _command(data, "export-rosmap", "write a scene as a ROS map_server map (map.yaml + map.pgm)", cmd_data)
+    export.add_argument("scene", help="scene spec: procedural:small:SEED, mp3d:<floor>, s3dis:<floor>, rosmap:PATH")
+    export.add_argument("--out", required=True, metavar="DIR", help="folder for map.yaml and map.pgm")
+    _list_commands(p, data, p.summary)
+
+
+def _bench_parser(sub) -> None:
+    p = _command(sub, "bench", "measure the speed of the loop, the networks and training", cmd_bench)
+    p.add_argument("--json", action="store_true", help="print the figures as JSON instead of a table")
     p.add_argument("--nets", action="store_true", help="also time every network and preset")
     p.add_argument("--train", action="store_true", help="also measure PPO training throughput")
-    p.add_argument("--steps", type=int, default=1000, help="low-level steps per loop measurement")
-    p.set_defaults(run=cmd_bench)
+    p.add_argument("--steps", type=_count(1), default=1000, help="low-level steps per loop measurement")
+
+
+SUBCOMMANDS = (_explore_parser, _train_parser, _evaluate_parser, _states_parser, _invariance_parser,
+               _reproduce_parser, _data_parser, _bench_parser)  # one parser function per subcommand, in --help order
+
+
+def _subcommands(parser: _Parser, dest: str):
+    """The subcommands of ``parser``, kept in ``parser.commands``; its description lists them once built."""
+    parser.commands = {}
+    return parser.add_subparsers(dest=dest, required=True, metavar="COMMAND", parser_class=_Parser,
+                                 help="one of the commands listed above")
+
+
+def _command(sub, name: str, summary: str, run) -> _Parser:
+    """Subcommand ``name`` of ``sub`` (its summary is its description), running ``run``."""
+    p = sub.add_parser(name, description=summary[0].upper() + summary[1:] + ".", formatter_class=_Formatter)
+    p.summary = p.description
+    p.set_defaults(run=run)
+    return p
+
+
+def _list_commands(parser: _Parser, sub, title: str) -> None:
+    """Name every subcommand, with its summary, in ``parser``'s description."""
+    parser.commands = dict(sub.choices)
+    width = max(map(len, parser.commands))
+    listing = "\n".join(f"  {name:<{width}}  {p.summary}" for name, p in parser.commands.items())
+    parser.description = f"{title}\n\ncommands (`{parser.prog} COMMAND --help` for each):\n{listing}"
+
+
+def build_parser() -> _Parser:
+    parser = _Parser(prog="symnav", formatter_class=_Formatter)
+    sub = _subcommands(parser, "command")
+    for add in SUBCOMMANDS:
+        add(sub)
+    _list_commands(parser, sub, __doc__.splitlines()[0])
     return parser
+
+
+def _check_command(parser: _Parser, argv: list[str]) -> None:
+    """A misspelled subcommand (or data subcommand) gets a "did you mean ...?" (argparse only lists the choices)."""
+    for word in (a for a in argv if not a.startswith("-")):
+        if not parser.commands:
+            return
+        if word not in parser.commands:
+            names = list(parser.commands)
+            parser.exit(2, f"error: unknown command '{word}' of {parser.prog}{did_you_mean(word, names)}; the "
+                           f"commands are: {', '.join(names)}.\n")
+        parser = parser.commands[word]
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    try:
+        _check_command(parser, argv)
+        args = parser.parse_args(argv)
+    except SystemExit as done:  # --help (0) or a usage error (2), already printed
+        return int(done.code or 0)
     try:
         return args.run(args)
     except SymnavError as err:

@@ -12,7 +12,9 @@ class SymnavError(Exception):
 
 
 def did_you_mean(word: str, choices) -> str:
-    """``" (did you mean 'x'?)"`` for the choice closest to a misspelled ``word`` (difflib), else ``""``: the
-    hint every "unknown name" error appends after naming the input."""
-    close = get_close_matches(word, list(choices), n=1, cutoff=0.6)
+    """``" (did you mean 'x'?)"`` for the one choice ``word`` begins, else the closest to it (difflib), else
+    ``""``: the hint every "unknown name" error appends after naming the input."""
+    choices = [str(c) for c in choices]
+    begun = [c for c in choices if word and c.startswith(word)]
+    close = begun if len(begun) == 1 else get_close_matches(word, choices, n=1, cutoff=0.6)
     return f" (did you mean '{close[0]}'?)" if close else ""

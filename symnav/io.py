@@ -24,7 +24,7 @@ def ensure_writable_dir(path: str | Path) -> Path:
             pass
     except OSError as exc:
         raise SymnavError(
-            f"output folder '{path}' cannot be written ({exc.strerror or exc}); pass a writable folder with --out."
+            f"output folder '{path}' cannot be written ({exc.strerror or exc}); choose a writable output folder."
         ) from None
     return path
 

@@ -10,19 +10,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from symnav.cli import main
+from symnav.cli import build_parser, main
+from symnav.world.rosmap import save_rosmap
 
 
 def write_rosmap(folder: Path, occupied: np.ndarray, image: str = "map.pgm") -> Path:
-    """A ROS map_server map (P5 PGM, 5 cm) with ``occupied`` cells black and the rest white."""
-    pixels = np.where(occupied, 0, 254).astype(np.uint8)
-    header = f"P5\n# made by a test\n{pixels.shape[1]} {pixels.shape[0]}\n255\n".encode()
-    (folder / "map.pgm").write_bytes(header + pixels.tobytes())
-    yaml_path = folder / "map.yaml"
-    yaml_path.write_text(
-        f"image: {image}\nresolution: 0.05\norigin: [0.0, 0.0, 0.0]\nnegate: 0\n"
-        "occupied_thresh: 0.65\nfree_thresh: 0.196\n"
-    )
+    """A ROS map_server map (5 cm) with ``occupied`` cells occupied and the rest free, naming ``image``."""
+    yaml_path = save_rosmap(folder, ~occupied, occupied, 0.05)
+    yaml_path.write_text(yaml_path.read_text().replace("image: map.pgm", f"image: {image}"))
     return yaml_path
 
 
@@ -129,3 +124,118 @@ def test_invariance_and_evaluate_commands(tmp_path, capsys):
     results = json.loads((tmp_path / "ev" / "results.json").read_text())
     assert len(results["episodes"]) == 2 and results["summary"]["ddof"] == 1
     assert "m2 at T=25 over 2 runs" in capsys.readouterr().out
+
+
+def parsers(parser=None, prog="symnav"):
+    """Every (sub)command parser of the CLI, by its full command."""
+    parser = parser or build_parser()
+    yield prog, parser
+    for name, sub in parser.commands.items():
+        yield from parsers(sub, f"{prog} {name}")
+
+
+def test_help_gives_every_option_a_text_and_its_default_and_names_every_command():
+    top = build_parser()
+    for name in top.commands:
+        assert f"\n  {name} " in top.description
+    assert "export-rosmap" in top.commands["data"].description
+    for prog, parser in parsers(top):
+        text = " ".join(parser.format_help().split())
+        for action in parser._actions:
+            if action.option_strings and action.dest != "help":
+                option = f"{prog} {action.option_strings[0]}"
+                assert action.help, f"{option} has no help text"
+                if action.default not in (None, False, []):
+                    assert f"default: {action.default}" in text, f"{option} does not show its default"
+
+
+@pytest.mark.parametrize(
+    ("argv", "hint"),
+    [
+        (["explor"], "unknown command 'explor' of symnav (did you mean 'explore'?)"),
+        (["data", "expor"], "unknown command 'expor' of symnav data (did you mean 'export-rosmap'?)"),
+        (["explore", "--policy", "frontir", "--steps", "0"], "(did you mean 'frontier'?)"),
+        (["explore", "--scene", "mp3:house12_floor_0", "--steps", "0"], "(did you mean 'mp3d'?)"),
+        (["explore", "--scene", "procedural-small/tset", "--steps", "0"], "(did you mean 'procedural-small/test'?)"),
+    ],
+)
+def test_misspelled_command_policy_or_scene_kind_gets_a_did_you_mean(argv, hint, tmp_path, capsys):
+    out = ["--out", str(tmp_path / "o")] if argv[0] == "explore" else []
+    assert main([*argv, *out]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and hint in err and err.count("\n") == 1
+
+
+def test_explore_without_out_never_overwrites_an_earlier_run_and_no_bar_off_a_terminal(tmp_path, monkeypatch,
+                                                                                         capsys):
+    monkeypatch.chdir(tmp_path)
+    for expected in ("runs/explore", "runs/explore-2", "runs/explore-3"):
+        assert main(["explore", "--scene", "procedural:small:1", "--steps", "5", "--no-noise"]) == 0
+        captured = capsys.readouterr()
+        assert f"wrote {expected}/metrics.json" in captured.out and captured.err == ""
+        assert (tmp_path / expected / "metrics.json").is_file()
+
+
+def test_explore_draws_a_progress_bar_with_steps_area_and_speed(tmp_path):
+    import io
+
+    from symnav.env import AgentConfig
+    from symnav.eval.explore import ExploreRequest, explore
+
+    bar = io.StringIO()
+    explore(ExploreRequest(scene="procedural:small:1", policy="frontier", steps=50, seed=0, out=tmp_path,
+                           agent=AgentConfig(), progress=bar))
+    text = bar.getvalue()
+    assert "50/50" in text and "m2 seen" in text and "step/s" in text
+
+
+def test_evaluate_with_one_seed_says_one_run_not_a_zero_std(tmp_path, capsys):
+    assert main(["evaluate", "--policy", "random", "--scenes", "procedural:small:2", "--seeds", "1", "--steps",
+                 "25", "--workers", "1", "--out", str(tmp_path / "ev")]) == 0
+    out = capsys.readouterr().out
+    assert "in one run (no standard deviation from one run" in out and "+-" not in out
+
+
+def test_states_command_samples_what_invariance_reads(tmp_path, capsys):
+    from safetensors.torch import load_file
+
+    states = tmp_path / "states.safetensors"
+    assert main(["states", "--scenes", "procedural:small:2", "--steps", "100", "--count", "3", "--out",
+                 str(states)]) == 0
+    tensors = load_file(str(states))
+    assert tuple(tensors["states"].shape) == (3, 8, 240, 240) and tuple(tensors["frontiers"].shape) == (3, 240, 240)
+    assert tensors["states"][:, 1].sum() > 0  # explored cells: real decision states, not zeros
+    assert "3 decision states of fbe from the first 1 episode of procedural:small:2" in capsys.readouterr().out
+    assert main(["invariance", "--policy", "ans", "--states", str(states), "--rotations", "4", "--out",
+                 str(tmp_path / "inv")]) == 0
+    assert json.loads((tmp_path / "inv" / "invariance.json").read_text())["rotations"] == 4
+
+
+def test_export_rosmap_reads_back_to_the_same_navigable_area(tmp_path, capsys):
+    from symnav.world import load_scene
+
+    scene = load_scene("procedural:small:1")
+    assert main(["data", "export-rosmap", "procedural:small:1", "--out", str(tmp_path / "map")]) == 0
+    assert f"{scene.navigable_area_m2:.1f} m2 navigable" in capsys.readouterr().out
+    back = load_scene(f"rosmap:{tmp_path / 'map' / 'map.yaml'}")
+    assert np.array_equal(back.obstacle, scene.obstacle) and back.navigable_area_m2 == scene.navigable_area_m2
+
+
+def test_train_config_and_set_reach_the_network_sizes(tmp_path, monkeypatch):
+    import symnav.rl.trainer as trainer
+
+    seen = {}
+
+    def fake_train(policy, scenes, steps, **kwargs):
+        seen.update(kwargs, policy=policy)
+        raise SystemExit(0)
+
+    monkeypatch.setattr(trainer, "train", fake_train)
+    config = tmp_path / "train.yaml"
+    config.write_text("net:\n  actor_hidden: 64\nppo:\n  lr: 0.001\n")
+    with pytest.raises(SystemExit):
+        main(["train", "--policy", "s-ans", "--steps", "1000", "--out", str(tmp_path / "run"), "--config",
+              str(config), "--set", "net.critic_hidden=[32, 16]"])
+    net = seen["net"]
+    assert (net.actor_hidden, net.critic_hidden, seen["ppo"].lr) == (64, (32, 16), 0.001)
+    assert net.widths == (16, 32, 64, 32, 8) and net.leading_pool == 4  # the rest from s-ans's default preset

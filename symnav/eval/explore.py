@@ -1,11 +1,17 @@
-"""``symnav explore``: one episode of one policy on one scene, with its metrics, map picture and video."""
+"""``symnav explore``: one episode of one policy on one scene, with its metrics, map picture and video.
+
+A progress bar (steps, area seen, steps/s) is drawn
+on the stream the caller passes (the command line passes its terminal, and nothing when output is not a terminal).
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TextIO
 
 import numpy as np
+from tqdm import tqdm
 
 from symnav.config import to_dict
 from symnav.env import AgentConfig, Explorer, run_episode
@@ -32,16 +38,22 @@ class ExploreRequest:
     episode: int = 0
     video: bool = False
     video_every: int = 4
+    progress: TextIO | None = None  # where to draw a progress bar (None: no bar)
+
+
+RECORD_EVERY = 25  # steps between two points of the area curve (and of the progress bar's area)
 
 
 def explore(req: ExploreRequest) -> dict:
     """Run the episode, then write ``metrics.json``, ``map.png`` (and ``episode.gif``) into ``req.out``."""
     if req.steps < 0:
-        raise SymnavError(f"--steps {req.steps} is negative; pass a number of steps >= 0 (the paper uses 1000).")
+        raise SymnavError(f"the step count {req.steps} is negative; give a number of steps >= 0 (the paper uses "
+                          "1000).")
     policy = make_policy(req.policy, checkpoint=req.checkpoint)
     split = episodes(req.scene)
     if not 0 <= req.episode < len(split):
-        raise SymnavError(f"--episode {req.episode} is outside '{req.scene}', which has {len(split)} episodes.")
+        raise SymnavError(f"episode index {req.episode} is outside '{req.scene}', which has {len(split)} episodes; "
+                          f"give 0 to {len(split) - 1}.")
     episode = split[req.episode]
     if req.start is not None:
         episode = Episode(scene=episode.scene, start=req.start)
@@ -50,14 +62,19 @@ def explore(req: ExploreRequest) -> dict:
     out = ensure_writable_dir(req.out)
 
     frames: list[np.ndarray] = []
+    bar = tqdm(total=req.steps, unit="step", desc=f"{req.policy} on {episode.scene}", file=req.progress,
+               disable=req.progress is None, dynamic_ncols=True)
 
-    def grab(ex: Explorer) -> None:
-        if ex.steps % req.video_every == 0:
+    def on_step(ex: Explorer) -> None:
+        if req.video and ex.steps % req.video_every == 0:
             frames.append(draw_map(ex.scene.obstacle, ex.sim.seen, np.array(ex.true_path), ex.scene.res))
+        bar.update()
+        if ex.steps % RECORD_EVERY == 0:
+            bar.set_postfix_str(f"{ex.area_seen_m2():.1f} m2 seen", refresh=False)
 
-    record = run_episode(
-        explorer, policy, np.random.default_rng(req.seed), steps=req.steps, on_step=grab if req.video else None
-    )
+    with bar:
+        record = run_episode(explorer, policy, np.random.default_rng(req.seed), steps=req.steps,
+                             record_every=RECORD_EVERY, on_step=on_step)
     metrics = {
         "scene": episode.scene,
         "start": list(episode.start),

@@ -1,4 +1,4 @@
-"""Policy states sampled from evaluation episodes, the inputs of the critic and symmetry analyses (design doc,
+"""Policy states sampled from evaluation episodes, the inputs of the critic and symmetry analyses (docs/design.md,
 "Evaluation", Table 3).
 
 An evaluation episode is deterministic given its run and index (:func:`symnav.eval.evaluate.replay`), so re-running
@@ -53,10 +53,15 @@ def sample_states(cfg: EvalConfig, indices: list[int], count: int) -> dict[str, 
     }
 
 
+def write_states(path: Path, tensors: dict[str, torch.Tensor]) -> Path:
+    """Save :func:`sample_states`' tensors as the safetensors file ``path`` (atomically; what ``symnav
+    invariance --states`` reads)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return atomic_write(path, lambda tmp: save_file(tensors, str(tmp)))
+
+
 def cached_states(path: Path, cfg: EvalConfig, indices: list[int], count: int) -> dict[str, torch.Tensor]:
     """:func:`sample_states`, kept in the safetensors file ``path`` (computed only if the file is missing)."""
     if not path.is_file():
-        tensors = sample_states(cfg, indices, count)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        atomic_write(path, lambda tmp: save_file(tensors, str(tmp)))
+        write_states(path, sample_states(cfg, indices, count))
     return load_file(str(path))

@@ -36,7 +36,7 @@ import yaml
 from scipy import ndimage
 from tqdm import tqdm
 
-from symnav.errors import SymnavError
+from symnav.errors import SymnavError, did_you_mean
 from symnav.io import atomic_write, atomic_write_json, ensure_writable_dir
 from symnav.world.raster import resample_blocked
 from symnav.world.scene import CELL_M, Scene, agent_fits
@@ -310,7 +310,8 @@ def load_floor(spec: str, cache: Path | None = None) -> Scene:
     dataset = spec.split(":", 1)[0]
     if spec not in catalogue()["floors"]:
         raise SymnavError(
-            f"{dataset} has no floor '{spec}'; `symnav data list` shows the floors ({dataset}:<env>_floor_<k>)."
+            f"{dataset} has no floor '{spec}'{did_you_mean(spec, catalogue()['floors'])}; `symnav data list` shows "
+            f"the floors ({dataset}:<env>_floor_<k>)."
         )
     path = floor_path(spec, cache)
     if not path.exists():

@@ -1,4 +1,4 @@
-"""ROS map_server maps as scenes: ``rosmap:PATH.yaml`` (design doc, "World": unknown cells are not navigable).
+"""ROS map_server maps as scenes: ``rosmap:PATH.yaml`` (docs/design.md, "World": unknown cells are not navigable).
 
 A map is a YAML file (``image``, ``resolution`` m/pixel, ``origin`` [x, y, yaw] of the lower-left pixel,
 ``negate``, ``occupied_thresh``, ``free_thresh``, optional ``mode``) beside a PGM or PNG image. As map_server does
@@ -10,6 +10,7 @@ so rows are flipped to make the row index grow with y, then resampled to 5 cm (:
 :func:`save_rosmap` is the project's one writer of such maps (scenes, the agent's own map): a P5 PGM in
 map_saver's trinary grey values (free 254, occupied 0, unknown 205) with ``negate: 0``, ``occupied_thresh:
 0.65`` and ``free_thresh: 0.196``, which :func:`load_rosmap` reads back to the same free cells.
+:func:`export_scene` writes any scene with it (``symnav data export-rosmap``).
 """
 
 from __future__ import annotations
@@ -68,6 +69,12 @@ def save_rosmap(
         "free_thresh": 0.196,
     }
     return atomic_write_bytes(directory / f"{name}.yaml", yaml.safe_dump(meta, sort_keys=False).encode())
+
+
+def export_scene(scene: Scene, directory: str | Path, name: str = "map") -> Path:
+    """Write ``scene`` as a ROS map with :func:`save_rosmap` (its free cells free, its obstacle cells occupied, at
+    its resolution and origin); ``rosmap:`` reads it back to the same obstacle grid and navigable area."""
+    return save_rosmap(directory, ~scene.obstacle, scene.obstacle, scene.res, scene.origin, name)
 
 
 def read_pgm(path: Path) -> np.ndarray:

@@ -16,7 +16,7 @@ from importlib import resources
 
 import numpy as np
 
-from symnav.errors import SymnavError
+from symnav.errors import SymnavError, did_you_mean
 from symnav.world.gibson import DATASETS, load_floor
 from symnav.world.procedural import PRESETS, generate_scene
 from symnav.world.rosmap import load_rosmap
@@ -32,6 +32,7 @@ SPLITS = (
     "mp3d/test",
     "s3dis/all",
 )
+SCENE_KINDS = ("procedural", *DATASETS, "rosmap")
 _FORMS = (
     f"procedural:<{'|'.join(PRESETS)}>:SEED, mp3d:<floor>, s3dis:<floor>, rosmap:PATH.yaml, or a split "
     f"({', '.join(SPLITS)})"
@@ -51,8 +52,8 @@ def load_scene(spec: str) -> Scene:
         preset, _, seed = rest.partition(":")
         if preset not in PRESETS or not seed.isdigit():
             raise SymnavError(
-                f"scene spec '{spec}' is not procedural:<{'|'.join(PRESETS)}>:SEED with a whole-number SEED, "
-                "e.g. procedural:small:0."
+                f"scene spec '{spec}'{did_you_mean(preset, PRESETS)} is not procedural:<{'|'.join(PRESETS)}>:SEED "
+                "with a whole-number SEED, e.g. procedural:small:0."
             )
         return generate_scene(PRESETS[preset], int(seed))
     if kind in DATASETS and rest:
@@ -61,7 +62,8 @@ def load_scene(spec: str) -> Scene:
         return load_rosmap(rest)
     if spec in SPLITS:
         raise SymnavError(f"'{spec}' is a split of many scenes, not one; read it with episodes('{spec}').")
-    raise SymnavError(f"scene spec '{spec}' names nothing; use {_FORMS}.")
+    hint = did_you_mean(spec, SPLITS) if "/" in spec else did_you_mean(kind, SCENE_KINDS)
+    raise SymnavError(f"scene spec '{spec}' names nothing{hint}; use {_FORMS}.")
 
 
 def read_split(name: str) -> dict:

@@ -1,11 +1,13 @@
-"""ROS map_server maps: PGM P2/P5 and PNG, negate, thresholds, resampling to 5 cm, row flip, bad inputs."""
+"""ROS map_server maps: PGM P2/P5 and PNG, negate, thresholds, resampling to 5 cm, row flip, bad inputs; the
+writer and the export of every scene kind."""
 
 import imageio.v3 as iio
 import numpy as np
 import pytest
 
 from symnav.errors import SymnavError
-from symnav.world.rosmap import load_rosmap, read_pgm
+from symnav.world import data_status, load_scene
+from symnav.world.rosmap import export_scene, load_rosmap, read_pgm
 
 FREE, OCCUPIED, UNKNOWN = 254, 0, 205
 
@@ -170,3 +172,20 @@ def test_save_rosmap_refuses_grids_of_different_shapes(tmp_path):
     with pytest.raises(SymnavError, match="one 2-D shape"):
         save_rosmap(tmp_path, np.zeros((3, 4), bool), np.zeros((4, 3), bool), 0.05)
     assert not any(tmp_path.iterdir())
+
+
+REAL = pytest.mark.skipif(not any(f.cached for f in data_status().floors), reason="real floors not fetched")
+
+
+@pytest.mark.parametrize(
+    "spec", ["procedural:small:4", "procedural:large:2", pytest.param("mp3d:house12_floor_0", marks=REAL),
+             pytest.param("s3dis:area2_floor_0", marks=REAL)]
+)
+def test_export_scene_reads_back_to_the_same_obstacles_navigable_area_and_origin(spec, tmp_path):
+    scene = load_scene(spec)
+    yaml_path = export_scene(scene, tmp_path / "map")
+    back = load_scene(f"rosmap:{yaml_path}")
+    assert np.array_equal(back.obstacle, scene.obstacle) and back.navigable_area_m2 == scene.navigable_area_m2
+    assert back.origin == pytest.approx(scene.origin)
+    again = load_rosmap(export_scene(back, tmp_path / "again"))  # a rosmap scene exports to itself
+    assert np.array_equal(again.obstacle, scene.obstacle)

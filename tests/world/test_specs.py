@@ -53,12 +53,11 @@ def test_single_scene_spec_is_one_episode_with_a_start_stable_across_processes()
 
 
 def test_rosmap_spec(tmp_path):
-    grey = np.full((40, 40), 254, dtype=np.uint8)
-    grey[0], grey[-1], grey[:, 0], grey[:, -1] = 0, 0, 0, 0
-    (tmp_path / "m.pgm").write_bytes(b"P5\n40 40\n255\n" + grey.tobytes())
-    (tmp_path / "m.yaml").write_text("image: m.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\n"
-                                     "occupied_thresh: 0.65\nfree_thresh: 0.196\n")
-    spec = f"rosmap:{tmp_path / 'm.yaml'}"
+    from symnav.world.rosmap import save_rosmap
+
+    wall = np.zeros((40, 40), bool)
+    wall[0], wall[-1], wall[:, 0], wall[:, -1] = True, True, True, True
+    spec = f"rosmap:{save_rosmap(tmp_path, ~wall, wall, 0.05, name='m')}"
     (episode,) = episodes(spec)
     assert load_scene(spec).is_navigable(*episode.start[:2]) and load_scene(spec).source == "rosmap"
 

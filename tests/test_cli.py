@@ -239,3 +239,21 @@ def test_train_config_and_set_reach_the_network_sizes(tmp_path, monkeypatch):
     net = seen["net"]
     assert (net.actor_hidden, net.critic_hidden, seen["ppo"].lr) == (64, (32, 16), 0.001)
     assert net.widths == (16, 32, 64, 32, 8) and net.leading_pool == 4  # the rest from s-ans's default preset
+
+
+def test_library_errors_name_their_inputs_not_the_command_line_flags():
+    import ast
+    import re
+
+    flagged = []
+    package = Path(__file__).resolve().parents[1] / "symnav"
+    for path in sorted(package.rglob("*.py")):
+        if path.name == "cli.py":
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Call) and getattr(node.func, "id", None) == "SymnavError":
+                text = "".join(c.value for c in ast.walk(node) if isinstance(c, ast.Constant) and
+                               isinstance(c.value, str))
+                if re.search(r"(?<![\w-])--[a-z]", text):
+                    flagged.append(f"{path}:{node.lineno}")
+    assert flagged == []

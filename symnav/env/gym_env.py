@@ -104,7 +104,7 @@ def make_vector_env(cfg: EnvConfig, num_envs: int) -> gym.vector.VectorEnv:
     Seed it with ``vec.reset(seed=s)``: copy ``k`` gets seed ``s + k``.
     """
     if num_envs <= 0:
-        raise SymnavError(f"--envs {num_envs} is not a positive number of environments; pass --envs 1 or more.")
+        raise SymnavError(f"{num_envs} is not a positive number of environments; give 1 or more.")
     return gym.vector.AsyncVectorEnv(
         [lambda: ExploreEnv(cfg) for _ in range(num_envs)],
         autoreset_mode=gym.vector.AutoresetMode.SAME_STEP,

@@ -115,7 +115,7 @@ def _identity(cfg: EvalConfig, cfg_dict: dict) -> dict:
 def evaluate(cfg: EvalConfig, out: str | Path, workers: int | None = None, progress: bool = True) -> dict:
     """Run (or finish) the evaluation ``cfg`` into ``out`` and return the results."""
     if cfg.seeds <= 0:
-        raise SymnavError(f"--seeds {cfg.seeds} is not a positive number of runs; pass --seeds 1 or more.")
+        raise SymnavError(f"seeds = {cfg.seeds} is not a positive number of runs; give 1 or more.")
     split = episodes(cfg.scenes)
     make_policy(cfg.policy, checkpoint=cfg.checkpoint, deterministic=cfg.deterministic or None)  # fail early
     out = ensure_writable_dir(out)
@@ -128,7 +128,7 @@ def evaluate(cfg: EvalConfig, out: str | Path, workers: int | None = None, progr
             what = ("an evaluation of other weights of this policy (retrained since?)"
                     if {**stored, "weights_sha256": None} == {**identity, "weights_sha256": None}
                     else "a different evaluation (its config.json differs)")
-            raise SymnavError(f"output folder '{out}' holds {what}; pass another --out or delete that folder.")
+            raise SymnavError(f"output folder '{out}' holds {what}; choose another output folder or delete that one.")
     else:
         atomic_write_json(config_path, identity)
     done = _read_log(log_path)

@@ -61,7 +61,7 @@ def critic_rotation_analysis(model: GlobalPolicyNet, states: torch.Tensor, rotat
     ``states``: ``(N, 8, G, G)`` on the model's device. Runs in batches of about ``batch_size`` rotated states.
     """
     if rotations < 2:
-        raise SymnavError(f"--rotations {rotations} is too few to measure a spread; use at least 2 (the paper: 24).")
+        raise SymnavError(f"{rotations} rotations are too few to measure a spread; use at least 2 (the paper: 24).")
     model.eval()
     per_chunk = max(1, batch_size // rotations)
     stds, values, upright = [], [], []
@@ -100,7 +100,8 @@ def load_states(path: str | Path, input_size: int) -> torch.Tensor:
     """The ``states`` tensor ``(N, 8, G, G)`` of a safetensors file, as float32; SymnavError if it is not one."""
     path = Path(path)
     if not path.is_file():
-        raise SymnavError(f"states file '{path}' does not exist; pass a safetensors file with --states.")
+        raise SymnavError(f"states file '{path}' does not exist; give a safetensors file of states (symnav states "
+                          "makes one).")
     try:
         tensors = load_file(str(path))
     except (SafetensorError, OSError) as exc:

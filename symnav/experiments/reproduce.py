@@ -96,8 +96,8 @@ def claim(out: str | Path, spec: BenchmarkSpec) -> Path:
     out = ensure_writable_dir(out)
     marker, identity = out / "benchmark.json", to_dict(spec)
     if marker.exists() and json.loads(marker.read_text()) != identity:
-        raise SymnavError(f"output folder '{out}' holds a different benchmark (its benchmark.json differs); pass "
-                          f"another --out or delete that folder.")
+        raise SymnavError(f"output folder '{out}' holds a different benchmark (its benchmark.json differs); choose "
+                          f"another output folder or delete that one.")
     atomic_write_json(marker, identity)
     return out
 

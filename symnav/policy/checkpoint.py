@@ -77,8 +77,8 @@ def load_policy(directory: str | Path, expected_name: str | None = None) -> tupl
     config = _read_config(directory)
     name = config["policy"]
     if expected_name is not None and name != expected_name:
-        raise SymnavError(f"checkpoint '{directory}' holds a '{name}' policy, not '{expected_name}'; pass the "
-                          f"matching --policy or another checkpoint.")
+        raise SymnavError(f"checkpoint '{directory}' holds a '{name}' policy, not '{expected_name}'; load it as "
+                          f"policy '{name}' or choose another checkpoint.")
     cfg = NetConfig.from_dict(config["config"])
     weights = directory / WEIGHTS
     if not weights.is_file():

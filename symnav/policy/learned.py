@@ -26,8 +26,8 @@ def shipped_checkpoint(name: str) -> Path:
     folder = SHIPPED / name
     if not (folder / "config.json").exists():
         raise SymnavError(
-            f"no trained weights for '{name}' are shipped in {folder}; train them with `symnav train --policy "
-            f"{name} ...` and pass the run's policy/ folder with --checkpoint."
+            f"no trained weights for '{name}' are shipped in {folder}; train them (`symnav train`) and load "
+            f"the run's policy/ folder as the checkpoint."
         )
     return folder
 

@@ -72,12 +72,12 @@ def check_run_folder(out: Path, identity: dict) -> None:
             key, (theirs, ours) = next(iter(differences.items()))
             raise SymnavError(
                 f"output folder '{out}' holds a different run ({key}: {theirs!r} there, {ours!r} here); "
-                "pass a new --out, or that run's own settings to resume it."
+                "choose a new output folder, or that run's own settings to resume it."
             )
         return
     if out.exists() and any(out.iterdir()):
         raise SymnavError(
-            f"output folder '{out}' is not empty and holds no symnav training run; pass a new or empty --out."
+            f"output folder '{out}' is not empty and holds no symnav training run; choose a new or empty output folder."
         )
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_json(run_file, identity)

@@ -122,11 +122,11 @@ def run_training(
 
 def _validate(run: TrainRun, steps: int) -> None:
     if steps < 1:
-        raise SymnavError(f"--steps {steps} is not a positive number of environment steps; pass 1 or more.")
+        raise SymnavError(f"steps = {steps} is not a positive number of environment steps; give 1 or more.")
     if run.envs < 1:
-        raise SymnavError(f"--envs {run.envs} is not a positive number of environments; pass 1 or more.")
+        raise SymnavError(f"envs = {run.envs} is not a positive number of environments; give 1 or more.")
     if run.seed < 0:
-        raise SymnavError(f"--seed {run.seed} is negative; pass a seed of 0 or more.")
+        raise SymnavError(f"seed = {run.seed} is negative; give a seed of 0 or more.")
     if run.env.episode_steps % run.env.decision_period:
         raise SymnavError(
             f"episode_steps {run.env.episode_steps} is not a whole number of decisions of "
@@ -140,7 +140,8 @@ def _validate(run: TrainRun, steps: int) -> None:
     if (run.ppo.rollout * run.envs) % run.ppo.minibatches:
         raise SymnavError(
             f"a rollout of {run.ppo.rollout} decisions x {run.envs} environments does not split into "
-            f"ppo.minibatches={run.ppo.minibatches} equal parts; pass --envs or minibatches that divide it."
+            f"ppo.minibatches={run.ppo.minibatches} equal parts; give a number of environments or minibatches that "
+            "divide it."
         )
 
 
@@ -197,7 +198,7 @@ class _Trainer:
         if ckpt.seeds != self._seeds_of_all_ranks(self.state.episode):
             raise SymnavError(
                 f"checkpoint in '{self.out}' was written by a symnav that seeds episodes differently; resume "
-                "it with that version or pass a new --out."
+                "it with that version or choose a new output folder."
             )
 
     def _seeds_of_all_ranks(self, episode: int) -> list[dict]:

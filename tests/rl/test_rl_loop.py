@@ -124,9 +124,9 @@ def test_an_unknown_policy_is_refused_before_anything_is_written(tmp_path):
 @pytest.mark.parametrize(
     ("change", "message"),
     [
-        ({"steps": 0}, "--steps 0 is not a positive number"),
-        ({"envs": 0}, "--envs 0 is not a positive number"),
-        ({"seed": -1}, "--seed -1 is negative"),
+        ({"steps": 0}, "steps = 0 is not a positive number"),
+        ({"envs": 0}, "envs = 0 is not a positive number"),
+        ({"seed": -1}, "seed = -1 is negative"),
         ({"episode_steps": 110}, "episode_steps 110 is not a whole number of decisions"),
         ({"episode_steps": 75}, "an episode of 3 decisions does not split into rollouts of ppo.rollout=2"),
         ({"envs": 3, "minibatches": 4}, "does not split into ppo.minibatches=4 equal parts"),

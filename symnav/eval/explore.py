@@ -1,7 +1,8 @@
 """``symnav explore``: one episode of one policy on one scene, with its metrics, map picture and video.
 
-A progress bar (steps, area seen, steps/s) is drawn
-on the stream the caller passes (the command line passes its terminal, and nothing when output is not a terminal).
+``map.png`` and every frame of ``episode.gif`` show the ground truth beside the agent's map in the ground truth's
+frame (:class:`~symnav.eval.figures.EpisodeFigure`). A progress bar (steps, area seen, steps/s) is drawn on the
+stream the caller passes (the command line passes its terminal, and nothing when output is not a terminal).
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from tqdm import tqdm
 from symnav.config import to_dict
 from symnav.env import AgentConfig, Explorer, run_episode
 from symnav.errors import SymnavError
-from symnav.eval.figures import draw_map, save_gif, save_map_png
+from symnav.eval.figures import Box, EpisodeFigure, Panel, crop_box, map_grid_in_scene, map_to_scene, save_gif
 from symnav.io import atomic_write_json, ensure_writable_dir
 from symnav.policy import make_policy
 from symnav.world import episodes, load_scene
@@ -38,10 +39,23 @@ class ExploreRequest:
     episode: int = 0
     video: bool = False
     video_every: int = 4
+    video_dpi: int = 72
     progress: TextIO | None = None  # where to draw a progress bar (None: no bar)
 
 
 RECORD_EVERY = 25  # steps between two points of the area curve (and of the progress bar's area)
+MAP_NAMES = ["ground truth", "agent's map, in the ground truth's frame (placed by the true start pose)"]
+
+
+def episode_panels(explorer: Explorer, box: Box) -> list[Panel]:
+    """The ground truth and the agent's map (carried into the scene frame) on the crop ``box``, as they are now."""
+    scene, maps = explorer.scene, explorer.mapper.maps
+    start, map_start = np.asarray(explorer.episode.start), explorer.cfg.mapper.start_pose()
+    agent = [map_grid_in_scene(maps[k] > 0, box, scene.res, start, map_start) for k in (0, 1)]
+    return [
+        Panel(MAP_NAMES[0], scene.obstacle[box], explorer.sim.seen[box], np.array(explorer.true_path)[:, :2]),
+        Panel(MAP_NAMES[1], *agent, map_to_scene(np.array(explorer.estimated_path), start, map_start)),
+    ]
 
 
 def explore(req: ExploreRequest) -> dict:
@@ -61,13 +75,17 @@ def explore(req: ExploreRequest) -> dict:
     explorer = Explorer(scene, episode, req.agent, req.seed)
     out = ensure_writable_dir(req.out)
 
+    box = crop_box(~scene.obstacle, margin=20)
+    video = EpisodeFigure(MAP_NAMES, box, scene.res, dpi=req.video_dpi) if req.video else None
     frames: list[np.ndarray] = []
     bar = tqdm(total=req.steps, unit="step", desc=f"{req.policy} on {episode.scene}", file=req.progress,
                disable=req.progress is None, dynamic_ncols=True)
 
     def on_step(ex: Explorer) -> None:
-        if req.video and ex.steps % req.video_every == 0:
-            frames.append(draw_map(ex.scene.obstacle, ex.sim.seen, np.array(ex.true_path), ex.scene.res))
+        if video is not None and (ex.steps % req.video_every == 0 or ex.steps == req.steps):
+            video.show(episode_panels(ex, box), f"{req.policy} on {episode.scene}, step {ex.steps}: "
+                                                f"{ex.area_seen_m2():.1f} m2 seen")
+            frames.append(video.rgb())
         bar.update()
         if ex.steps % RECORD_EVERY == 0:
             bar.set_postfix_str(f"{ex.area_seen_m2():.1f} m2 seen", refresh=False)
@@ -91,16 +109,10 @@ def explore(req: ExploreRequest) -> dict:
         "seconds": explorer.seconds,
         "config": to_dict(req.agent),
     }
-    maps = explorer.mapper.maps
-    save_map_png(
-        out / "map.png",
-        [
-            ("ground truth", scene.obstacle, explorer.sim.seen, record.true_path, ~scene.obstacle),
-            ("agent's map", maps[0] > 0, maps[1] > 0, record.estimated_path, maps[1] > 0),
-        ],
-        scene.res,
-        f"{req.policy} on {episode.scene}, seed {req.seed}: {record.final_area_m2:.1f} m2 seen in {req.steps} steps",
-    )
+    still = EpisodeFigure(MAP_NAMES, box, scene.res)
+    still.show(episode_panels(explorer, box), f"{req.policy} on {episode.scene}, seed {req.seed}: "
+                                              f"{record.final_area_m2:.1f} m2 seen in {req.steps} steps")
+    still.save_png(out / "map.png")
     if req.video:
         save_gif(out / "episode.gif", frames)
     atomic_write_json(out / "metrics.json", metrics)

@@ -1,5 +1,6 @@
 """The report's figures as PNG bytes: coverage curves (the paper's ablation figure), paths of two methods on the
-same episodes (its path figure) and sample layouts of each domain (its dataset figure)."""
+same episodes (its path figure) and sample layouts of each domain (its dataset figure); and the caption of the
+critic's similarity heat maps."""
 
 from __future__ import annotations
 
@@ -10,6 +11,19 @@ from matplotlib.figure import Figure
 
 from symnav.eval.figures import crop_box, draw_map
 from symnav.world.scene import Scene
+
+SOLID_RANGE = 0.01  # a similarity matrix spanning less than this shows as one colour on the 0-1 scale
+
+
+def heatmap_caption(similarity: np.ndarray) -> str:
+    """The caption of a critic's K x K rotation cosine-similarity heat map
+    (:func:`symnav.eval.invariance.save_heatmap`): says why a map is a solid colour, where it is one."""
+    similarity = np.asarray(similarity)
+    lo, hi = float(similarity.min()), float(similarity.max())
+    if hi - lo < SOLID_RANGE:
+        return (f"A solid colour because the similarity is {lo:.3f} or more at every pair of rotations (at most "
+                f"{hi:.3f}): the critic's features barely change when the state is rotated.")
+    return f"The similarity ranges from {lo:.2f} to {hi:.2f} over the pairs of rotations (colour scale 0 to 1)."
 
 
 def png_bytes(fig: Figure) -> bytes:

@@ -68,7 +68,8 @@ def save_rosmap(
         "occupied_thresh": 0.65,
         "free_thresh": 0.196,
     }
-    return atomic_write_bytes(directory / f"{name}.yaml", yaml.safe_dump(meta, sort_keys=False).encode())
+    text = yaml.safe_dump(meta, sort_keys=False, default_flow_style=None)  # origin: [x, y, yaw], as map_saver
+    return atomic_write_bytes(directory / f"{name}.yaml", text.encode())
 
 
 def export_scene(scene: Scene, directory: str | Path, name: str = "map") -> Path:

@@ -1,6 +1,8 @@
 """ROS map_server maps: PGM P2/P5 and PNG, negate, thresholds, resampling to 5 cm, row flip, bad inputs; the
 writer and the export of every scene kind."""
 
+from pathlib import Path
+
 import imageio.v3 as iio
 import numpy as np
 import pytest
@@ -189,3 +191,11 @@ def test_export_scene_reads_back_to_the_same_obstacles_navigable_area_and_origin
     assert back.origin == pytest.approx(scene.origin)
     again = load_rosmap(export_scene(back, tmp_path / "again"))  # a rosmap scene exports to itself
     assert np.array_equal(again.obstacle, scene.obstacle)
+
+
+def test_the_shipped_example_map_is_the_export_of_procedural_small_4(tmp_path):
+    example = Path(__file__).resolve().parents[2] / "examples" / "flat"
+    export_scene(load_scene("procedural:small:4"), tmp_path)
+    for name in ("map.yaml", "map.pgm"):
+        assert (tmp_path / name).read_bytes() == (example / name).read_bytes()
+    assert load_scene(f"rosmap:{example / 'map.yaml'}").navigable_area_m2 == pytest.approx(65.2, abs=0.05)

@@ -1,4 +1,4 @@
-"""``symnav bench``: speed figures measured on this machine (design doc, "Performance").
+"""``symnav bench``: speed figures measured on this machine (docs/design.md, "Performance").
 
 The loop figure is the low-level step rate of the whole agent stack (simulate + map + plan + control) under the
 FBE policy with noise on, on one core (torch and numba limited to one thread), as the median of three

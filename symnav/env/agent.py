@@ -1,4 +1,4 @@
-"""The agent stack on one episode: simulator, mapper and navigator stepped together (design doc, "The pipeline").
+"""The agent stack on one episode: simulator, mapper and navigator stepped together (docs/design.md, "The pipeline").
 
 An :class:`Explorer` owns one :class:`~symnav.sim.Simulator` (the world's truth), one
 :class:`~symnav.mapping.Mapper` (what the agent knows) and one :class:`~symnav.planning.Navigator`. Each

@@ -1,4 +1,4 @@
-"""One exploration episode driven by a global policy, and its record (design doc, "Evaluation").
+"""One exploration episode driven by a global policy, and its record (docs/design.md, "Evaluation").
 
 The global policy decides every ``decision_period`` steps (25, the paper's) and may re-target in between
 (:meth:`~symnav.policy.base.GlobalPolicy.retarget`); the area seen (the paper's metric) is logged at step 0 and

@@ -2,13 +2,11 @@
 
 One ``step`` is one global decision of the paper (Sec. 3.2): the action ``a = 16 * row + col`` picks a cell of the
 16 x 16 goal grid over the agent's local window, whose centre pixel becomes the long-term goal, and the agent
-stack then runs ``decision_period`` (25) low-level steps toward it. The observation is the 8 x G x G state of the
-design doc; the reward is the newly seen area in m2 times ``reward_scale``: 0.02 as Neural-SLAM (OccAnt's 1e-4 per
-cell is 0.04 per m2), so an episode's return is of order one (about 2 in procedural-small) and the value loss
-(coefficient 0.5, on the trunk the actor shares) stays on the scale of the policy loss; with our first 0.25,
-returns near 20 gave value losses of 3-16 against policy losses of 0.01-0.02. An episode is ``episode_steps``
-(1000) low-level steps = 40 decisions, then it is truncated. ``info`` carries ``area_seen_m2`` and the local
-``frontier`` map (for FBE-RL).
+stack then runs ``decision_period`` (25) low-level steps toward it. The observation is the 8 x G x G state
+(docs/design.md, "Global policy"); the reward is the newly seen area in m2 times ``reward_scale``, 0.02 as
+Neural-SLAM's, so that an episode's return is of order one (docs/training.md, "Settings"; the scale tried first:
+"Tuning history"). An episode is ``episode_steps`` (1000) low-level steps = 40 decisions, then it is truncated.
+``info`` carries ``area_seen_m2`` and the local ``frontier`` map (for FBE-RL).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""``symnav evaluate``: every episode of a split once per seed, in parallel workers, resumable (design doc,
+"""``symnav evaluate``: every episode of a split once per seed, in parallel workers, resumable (docs/design.md,
 "Evaluation").
 
 A run is one pass over the split's fixed episode list with one seed; the paper's "five runs" are seeds 0..4. Each

@@ -24,7 +24,7 @@ from symnav.errors import SymnavError
 from symnav.policy.base import GRID
 from symnav.policy.networks import GlobalPolicyNet
 
-EXPLORED_CHANNEL = 1  # the local explored map (design doc, "Global policy")
+EXPLORED_CHANNEL = 1  # the local explored map (docs/design.md, "Global policy")
 
 
 def cell_fraction(channel: torch.Tensor) -> torch.Tensor:

@@ -1,4 +1,4 @@
-"""``symnav reproduce BENCHMARK.yaml --out DIR``: the paper's experiments in one resumable command (design doc,
+"""``symnav reproduce BENCHMARK.yaml --out DIR``: the paper's experiments in one resumable command (docs/design.md,
 "Evaluation").
 
 Stages, each skipping what is done: train every run of the file (:mod:`symnav.experiments.runs`; a finished run is

@@ -1,6 +1,6 @@
 """Mapping: depth frames and odometry -> 4 x M x M global map and pose estimate; the 8 x G x G policy state.
 
-Design doc, "Mapping"; paper Sec. 3.1 (the ANS global map ``h_t``). The frontier mask lives in
+docs/design.md, "Mapping"; paper Sec. 3.1 (the ANS global map ``h_t``). The frontier mask lives in
 :mod:`symnav.mapping.frontier`.
 """
 

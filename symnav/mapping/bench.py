@@ -1,4 +1,4 @@
-"""Mapper timing on recorded frames, and the reactive driver that records them (design doc, "Performance").
+"""Mapper timing on recorded frames, and the reactive driver that records them (docs/design.md, "Performance").
 
 :func:`benchmark_mapper` drives a noisy simulator with :class:`ReactiveDriver`, records the frames, then replays
 them through a :class:`~symnav.mapping.Mapper` in each pose mode and prints the update time, so that the

@@ -1,7 +1,7 @@
 """The map-frame pose estimate: oracle, odometry dead reckoning, or odometry corrected by scan matching.
 
 ANS corrects the noisy odometry with a learned pose estimator (paper Sec. 3.1); symnav uses a classical
-correction instead (design doc, "Mapping"): correlative scan matching (Olson, ICRA 2009) of the current frame's
+correction instead (docs/design.md, "Mapping"): correlative scan matching (Olson, ICRA 2009) of the current frame's
 obstacle points against the map built so far, over a small window around the odometry prediction.
 
 - Map side: a likelihood field ``exp(-d^2 / 2 sigma^2)`` of the distance ``d`` (cells) to the nearest mapped

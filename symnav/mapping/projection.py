@@ -1,4 +1,4 @@
-"""Depth image -> point cloud -> agent frame -> global-map cells (paper Sec. 3.1, design doc "Mapping").
+"""Depth image -> point cloud -> agent frame -> global-map cells (paper Sec. 3.1, docs/design.md, "Mapping").
 
 The ANS mapper turns each frame into an egocentric top-down grid ``p_t`` (obstacle, explored) and registers it
 into the global map ``h_t`` with the pose estimate. Here, as in Occupancy Anticipation's analytic mapper, the

@@ -1,4 +1,4 @@
-"""The global policy's input: 8 x G x G from the 4 x M x M global map (paper Sec. 3.1; design doc, "Global policy").
+"""The global policy's input: 8 x G x G from the 4 x M x M global map (paper Sec. 3.1; docs/design.md, "Global policy").
 
 Channels 0-3 are a G x G window of the map around the agent (obstacle, explored, agent, visited), zero outside
 the map; the agent channel is the centred 2 x 2 block (window pixels G/2 - 1 and G/2), so the window channels are

@@ -1,5 +1,5 @@
 """Planning: shortest paths on the dilated obstacle map, short-term goals and the local controller (paper Sec.
-3.1; design doc, "Planner and local controller"; interface in docs/architecture.md, "Planning")."""
+3.1; docs/design.md, "Planner and local controller"; interface in docs/architecture.md, "Planning")."""
 
 from symnav.planning.config import PlannerConfig
 from symnav.planning.costmap import CostMap, Window, build_costmap

@@ -1,4 +1,4 @@
-"""Navigator timing on a 961 x 961 map as the agent stack sees it (design doc, "Performance": the planner must
+"""Navigator timing on a 961 x 961 map as the agent stack sees it (docs/design.md, "Performance": the planner must
 not re-solve the whole map every step).
 
 :func:`benchmark_planner` drives the noise-free simulator and the oracle-pose mapper through a procedural

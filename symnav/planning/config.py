@@ -1,5 +1,5 @@
-"""Planner and local-controller settings (design doc, "Planner and local controller"; reference.md, "planner",
-"collisions").
+"""Planner and local-controller settings (docs/design.md, "Planner and local controller"; docs/reference.md,
+"Planner", "Collisions").
 
 The motion figures (``forward_m``, ``turn_deg``, ``res``) must match the simulator's and the mapper's; the defaults
 are the paper's (ANS's LoCoBot: forward 0.25 m, turns 10 degrees, 5 cm cells).

@@ -1,4 +1,4 @@
-"""The deterministic local controller (design doc, "Planner and local controller"; it stands in for ANS's
+"""The deterministic local controller (docs/design.md, "Planner and local controller"; it stands in for ANS's
 learned local policy, as the heuristic policies of Neural-SLAM and OccAnt do).
 
 Turn toward the short-term goal while the heading error exceeds ``align`` (half a turn: with exact 10 degree turns

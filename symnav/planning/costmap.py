@@ -1,5 +1,5 @@
 """The cost map the planner works on: a window of the obstacle map with its cells classed free, inflated or lethal
-(design doc, "Planner": the obstacle map dilated by the agent's radius, unknown space free).
+(docs/design.md, "Planner and local controller": the obstacle map dilated by the agent's radius, unknown space free).
 
 Lethal cells are obstacle cells (and the navigator's collision marks); a path never enters them. Inflated cells
 lie within ``PlannerConfig.inflation_radius_cells`` of a lethal cell (centre to centre), where the agent's disk

@@ -1,6 +1,6 @@
-"""The short-term goal: where along the path the local controller aims (design doc, "Planner": a short-term goal
-about 0.5 m along the path; OccAnt takes the point 0.5 m along its A* path, Neural-SLAM the cell of least
-distance within reach).
+"""The short-term goal: where along the path the local controller aims (docs/design.md, "Planner and local
+controller": a short-term goal about 0.5 m along the path; OccAnt takes the point 0.5 m along its A* path,
+Neural-SLAM the cell of least distance within reach).
 
 The target, if the agent sees it within ``short_term_goal_m``. Else the point of least (bilinearly interpolated)
 distance-field cost on the circle of that radius around the agent, among the points it sees that are at least as

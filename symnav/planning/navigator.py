@@ -1,5 +1,5 @@
 """The navigator: from the mapper's obstacle map, the pose estimate and a long-term goal to one action (paper
-Sec. 3.1, ANS's planner and local policy; design doc, "Planner and local controller").
+Sec. 3.1, ANS's planner and local policy; docs/design.md, "Planner and local controller").
 
 Each :meth:`Navigator.act`:
 

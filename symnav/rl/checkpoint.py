@@ -1,6 +1,6 @@
 """The training output folder: the run's identity, and checkpoints that a killed run resumes from.
 
-Layout of ``--out`` (design doc, "Training": safetensors plus JSON, no pickle)::
+Layout of ``--out`` (docs/design.md, "Training": safetensors plus JSON, no pickle)::
 
     run.json                       what defines the run (policy, network config, env, PPO, envs, seed, ranks)
     checkpoints/episode-000012/    the latest checkpoint, after 12 episode rounds

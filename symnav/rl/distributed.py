@@ -1,4 +1,4 @@
-"""Decentralised PPO across processes and machines with ``torch.distributed`` (design doc, "Training").
+"""Decentralised PPO across processes and machines with ``torch.distributed`` (docs/design.md, "Training").
 
 Every rank runs its own environments and collects its own rollouts; the ranks meet only to average gradients
 (one all-reduce per minibatch, as habitat-baselines' DD-PPO does), to normalise advantages over the union of

@@ -1,4 +1,4 @@
-"""The PPO training loop: episode rounds of rollouts and updates, checkpoints, logs (design doc, "Training").
+"""The PPO training loop: episode rounds of rollouts and updates, checkpoints, logs (docs/design.md, "Training").
 
 Every episode has the same ``episode_steps / decision_period`` decisions (40), so all environments of all ranks
 end together and the run proceeds in *episode rounds*: reset every environment, then ``40 / rollout`` (1)

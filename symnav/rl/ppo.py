@@ -1,4 +1,4 @@
-"""PPO with generalised advantage estimation for the global policy (paper Sec. 3.2; design doc, "Training").
+"""PPO with generalised advantage estimation for the global policy (paper Sec. 3.2; docs/design.md, "Training").
 
 One PPO update consumes one rollout of ``rollout`` global decisions in every environment of every rank: GAE
 (Schulman et al. 2016) gives advantages and returns, the advantages are normalised over the whole rollout of all
@@ -28,16 +28,15 @@ STAT_NAMES = ("policy_loss", "value_loss", "entropy", "approx_kl", "clip_fractio
 
 @dataclass(frozen=True)
 class PPOConfig:
-    """PPO settings (reference.md, "RL" row), adapted to training on a CPU (docs/training.md, "Settings").
+    """PPO settings (docs/reference.md, "RL"), adapted to training on a CPU (docs/training.md, "Settings").
 
     From Neural-SLAM: ``clip`` 0.2, ``epochs`` 4, ``value_coef`` 0.5, ``max_grad_norm`` 0.5, ``gamma`` 0.99 and
     ``rollout`` 40 decisions (a whole 1000-step episode, so no rollout ends mid-episode); from OccAnt's ANS
     ``gae_lambda`` 0.95. Those systems update on 720 (OccAnt, lr 2.5e-4) to 2,880 samples (Neural-SLAM, lr
     2.5e-5); 4 CPU environments give 160, in ``minibatches`` 2 of 80, so ``lr`` is 1e-4, between the two, and
-    ``entropy_coef`` 0.01, PPO's setting for discrete actions (Schulman et al. 2017), not their 1e-3: with
-    minibatches of 40, lr 2.5e-4 and entropy 1e-3 (or 0.01), ANS drifted onto four fixed goal cells whatever the
-    state (entropy 5.5 -> 1.5 within 250k steps) while its area did not change. The value loss is
-    ``0.5 (return - value)^2`` (unclipped), ``adam_eps`` 1e-5 as habitat-baselines, the learning rate constant.
+    ``entropy_coef`` 0.01, PPO's setting for discrete actions (Schulman et al. 2017), not their 1e-3 (the runs
+    that led here: docs/training.md, "Tuning history"). The value loss is ``0.5 (return - value)^2``
+    (unclipped), ``adam_eps`` 1e-5 as habitat-baselines, the learning rate constant.
     """
 
     lr: float = 1e-4

@@ -1,4 +1,4 @@
-"""``symnav train``: PPO for a global-policy network on the exploration env (design doc, "Training").
+"""``symnav train``: PPO for a global-policy network on the exploration env (docs/design.md, "Training").
 
     symnav train --policy s-ans --scenes procedural-small/train --steps 1000000 --envs 4 --seed 0 --out runs/s-ans
 

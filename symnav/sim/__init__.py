@@ -1,5 +1,5 @@
 """Simulator stage: actions, motion, LoCoBot noise, depth camera, collisions, ground-truth area seen
-(design doc, "Simulator"; interface in docs/architecture.md)."""
+(docs/design.md, "Simulator"; interface in docs/architecture.md)."""
 
 from symnav.sim.actions import Action
 from symnav.sim.camera import CameraConfig, DepthCamera

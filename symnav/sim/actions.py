@@ -1,4 +1,4 @@
-"""The simulator's discrete actions (design doc, "Simulator"; ANS's action space: forward 0.25 m, turns 10 deg)."""
+"""The simulator's discrete actions (docs/design.md, "Simulator"; ANS's action space: forward 0.25 m, turns 10 deg)."""
 
 from __future__ import annotations
 

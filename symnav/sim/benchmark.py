@@ -1,4 +1,4 @@
-"""Speed of the simulator stage (design doc, "Performance"): steps per second of :meth:`Simulator.step`
+"""Speed of the simulator stage (docs/design.md, "Performance"): steps per second of :meth:`Simulator.step`
 (motion, noise, collision, 128 x 128 render, seen update) on one core, measured, never asserted."""
 
 from __future__ import annotations

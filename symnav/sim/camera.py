@@ -1,4 +1,4 @@
-"""The depth camera: exact 2.5-D ray casting of a scene's obstacle prisms and its floor (design doc, "Simulator").
+"""The depth camera: exact 2.5-D ray casting of a scene's obstacle prisms and its floor (docs/design.md, "Simulator").
 
 Obstacle cells are square prisms from the floor (z = 0) to ``WALL_HEIGHT_M``; the floor is flat; there is no
 ceiling. All pixels of one image column share one horizontal direction, so one exact grid traversal per column

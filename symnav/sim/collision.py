@@ -1,4 +1,4 @@
-"""Exact collisions of the agent's disk with obstacle cells (design doc, "Simulator": the agent stops where its
+"""Exact collisions of the agent's disk with obstacle cells (docs/design.md, "Simulator": the agent stops where its
 disk would first touch an obstacle).
 
 The disk of radius r centred on p overlaps square cell Q iff dist(p, Q) < r, i.e. iff p lies in Q grown by r (a

@@ -1,5 +1,5 @@
 """LoCoBot actuation and odometry noise: the Gaussian mixtures measured on the real robot (ANS, Chaplot et al.
-2020, noise_models; design doc, "Simulator"), shipped as ``symnav/data/locobot_noise.json``.
+2020, noise_models; docs/design.md, "Simulator"), shipped as ``symnav/data/locobot_noise.json``.
 
 Each mixture draws ``(dx, dy, dtheta)`` in metres, metres and degrees, in the frame the JSON names:
 

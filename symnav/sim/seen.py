@@ -1,4 +1,4 @@
-"""The ground-truth seen grid: the paper's area-seen metric (design doc, "Ground-truth seen map").
+"""The ground-truth seen grid: the paper's area-seen metric (docs/design.md, "Ground-truth seen map").
 
 Every scene cell hit by a depth point within the vision range (3.25 m, horizontal distance from the agent) is
 seen, floor or obstacle face alike, accumulated over an episode with the true pose. The points are exactly the

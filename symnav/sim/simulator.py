@@ -1,5 +1,5 @@
 """The simulator: true pose, discrete actions with LoCoBot noise, disk collisions, depth camera and the
-ground-truth area seen (design doc, "Simulator"; docs/architecture.md, "Simulator").
+ground-truth area seen (docs/design.md, "Simulator"; docs/architecture.md, "Simulator").
 
 One :meth:`Simulator.step`: the commanded body-frame motion (forward 0.25 m or a 10 degree turn) is perturbed by
 an actuation-noise sample; the agent translates along the straight segment of that displacement (in the frame of

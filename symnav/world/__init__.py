@@ -1,4 +1,4 @@
-"""World: scenes (procedural, Matterport3D, S3DIS, ROS maps), episodes and splits (design doc, "World")."""
+"""World: scenes (procedural, Matterport3D, S3DIS, ROS maps), episodes and splits (docs/design.md, "World")."""
 
 from symnav.world.gibson import DataStatus, FloorStatus, data_status, fetch, list_floors
 from symnav.world.procedural import LARGE, PRESETS, SMALL, Layout, LayoutPreset, generate_layout, generate_scene

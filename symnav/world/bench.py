@@ -1,4 +1,4 @@
-"""Speed of the World stage (design doc, "Performance"): ``python -m symnav.world.bench`` prints the figures.
+"""Speed of the World stage (docs/design.md, "Performance"): ``python -m symnav.world.bench`` prints the figures.
 
 Milliseconds per procedural plan (generator alone, and the whole :class:`Scene` with its navigable mask), median
 over seeds, and per real floor loaded from the cache when the data is fetched.

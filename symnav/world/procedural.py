@@ -1,4 +1,4 @@
-"""Seeded procedural buildings at 5 cm: rooms, corridors, doors and furniture (design doc, "World").
+"""Seeded procedural buildings at 5 cm: rooms, corridors, doors and furniture (docs/design.md, "World").
 
 The procedural scenes stand in for Gibson, the paper's training domain (Sec. 5), with an unlimited, download-free
 supply of floor plans. A :class:`LayoutPreset` fixes the band of navigable area and the mix of families:

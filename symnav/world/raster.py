@@ -1,4 +1,4 @@
-"""Resampling of a source occupancy image onto the 5 cm scene grid (design doc, "World": thin walls survive).
+"""Resampling of a source occupancy image onto the 5 cm scene grid (docs/design.md, "World": thin walls survive).
 
 A source pixel and an output cell are squares in the same metric frame, both anchored at the grid corner, with
 row index increasing with y. A finer source is max-pooled: each source pixel belongs to the cell holding its

@@ -1,4 +1,4 @@
-"""Scenes and episodes: the 2-D worlds every later stage runs on (design doc, "World").
+"""Scenes and episodes: the 2-D worlds every later stage runs on (docs/design.md, "World").
 
 A :class:`Scene` is a boolean obstacle grid at ``res`` metres per cell (5 cm), with obstacles read as vertical
 prisms from the floor to :data:`WALL_HEIGHT_M`; every cell that is neither free floor nor obstacle in the source

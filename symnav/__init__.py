@@ -1,11 +1,11 @@
 """symnav: symmetry-aware Active Neural SLAM exploration (S-ANS, Liu & Okatani, CVPR 2022) on a CPU.
 
-Stages, in data-flow order (each sub-package imports only the ones before it):
-``world`` (scenes, splits) -> ``sim`` (motion, noise, depth camera, ground-truth area seen) ->
-``mapping`` (depth to global map, pose estimate, policy state) -> ``nn`` (p4 layers) ->
-``policy`` (global policies) -> ``planning`` (planner, local controller) -> ``env`` (episode loop,
-gymnasium) -> ``rl`` (PPO) -> ``eval`` (evaluation, figures, report) -> ``cli``.
-Conventions shared by every stage are in ``docs/architecture.md``.
+Stages, in import order (each sub-package imports only the ones before it): ``world`` (scenes, splits) -> ``sim``
+(motion, noise, depth camera, ground-truth area seen) -> ``mapping`` (depth to global map, pose estimate, policy
+state) -> ``planning`` (planner, local controller) -> ``nn`` (p4 layers) -> ``policy`` (global policies) -> ``env``
+(agent stack, episode loop, gymnasium) -> ``rl`` (PPO) -> ``eval`` (explore, evaluate, invariance) ->
+``experiments`` (reproduce, report) -> ``cli``. Conventions shared by every stage are in docs/architecture.md, the
+reasons in docs/design.md.
 
 Importing ``symnav`` registers the gymnasium environment ``symnav/Explore-v0`` (by name: its module, and torch,
 load only when ``gymnasium.make`` builds it).

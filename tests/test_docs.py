@@ -31,3 +31,26 @@ def test_the_code_cites_no_document_outside_the_repository():
     stale = [str(p.relative_to(ROOT)) for p in sources() if p.name != "test_docs.py" and
              re.search(r"design doc|(?<!docs/)reference\.md|\.\./shared", p.read_text(), re.IGNORECASE)]
     assert stale == []
+
+
+def test_architecture_lists_the_stages_in_import_order():
+    """No module imports a stage that docs/architecture.md lists below its own."""
+    import ast
+
+    block = (ROOT / "docs" / "architecture.md").read_text().split("```")[1]
+    order = [name.strip().removesuffix("/").removesuffix(".py") for line in block.splitlines()[1:]
+             for name in line.split("  ")[0].split(",") if name.strip()]
+    rank = {name: k for k, name in enumerate(order)}
+    assert {"world", "sim", "mapping", "planning", "nn", "policy", "env", "rl", "eval", "experiments",
+            "cli"} <= set(rank)
+    upward = []
+    for path in (ROOT / "symnav").rglob("*.py"):
+        stage = path.relative_to(ROOT / "symnav").parts[0].removesuffix(".py")
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = [node.module or ""] if isinstance(node, ast.ImportFrom) else \
+                [a.name for a in node.names] if isinstance(node, ast.Import) else []
+            for name in names:
+                parts = [*name.split("."), ""]
+                if parts[0] == "symnav" and stage in rank and rank.get(parts[1], -1) > rank[stage]:
+                    upward.append(f"{path.relative_to(ROOT)} imports {name}")
+    assert upward == []

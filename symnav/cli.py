@@ -81,36 +81,71 @@ def cmd_explore(args: argparse.Namespace) -> int:
             episode=args.episode,
             video=args.video,
             progress=sys.stderr if sys.stderr.isatty() else None,
+            record=Path(args.record) if args.record else None,
         )
     )
     print(f"{metrics['final_area_m2']:.2f} m2 seen by {args.policy} on {metrics['scene']} in {args.steps} steps "
-          f"(wrote {out}/metrics.json, map.png{', episode.gif' if args.video else ''})")
+          f"(wrote {out}/metrics.json, map.png{', episode.gif' if args.video else ''}"
+          f"{f'; {args.record}/recording.npz' if args.record else ''})")
     return 0
 
 
-def cmd_train(args: argparse.Namespace) -> int:
+def cmd_replay(args: argparse.Namespace) -> int:
+    from symnav.eval.replay import replay
+
+    result = replay(args.recording, args.out, pose_mode=args.pose_mode)
+    print(f"{result['explored_m2']:.2f} m2 explored over {result['frames']} frames ({result['pose_mode']}; wrote "
+          f"{args.out}/map.png, map.yaml, map.pgm, poses.csv, replay.json)")
+    return 0
+
+
+def _train_settings(args: argparse.Namespace):
+    """``train``'s and ``imitate``'s settings: the network's ``--preset`` sizes, then ``--config``, then ``--set``."""
     from symnav.config import load_config
     from symnav.policy.networks import net_config
-    from symnav.rl.trainer import TrainSettings, train
+    from symnav.rl.trainer import TrainSettings
 
     preset = TrainSettings(net=net_config(args.policy, args.preset or "default"))
-    settings = load_config(TrainSettings, args.config, args.set, base=preset)
+    return load_config(TrainSettings, args.config, args.set, base=preset)
+
+
+def cmd_train(args: argparse.Namespace) -> int:
+    from symnav.rl.trainer import train
+
+    settings = _train_settings(args)
     result = train(
         args.policy, args.scenes, args.steps, envs=args.envs, seed=args.seed, out=args.out,
-        net=settings.net, ppo=settings.ppo, env=settings.env, threads=args.threads,
+        net=settings.net, ppo=settings.ppo, env=settings.env, init=args.init, threads=args.threads,
     )
+    _print_trained(args, result)
+    return 0
+
+
+def cmd_imitate(args: argparse.Namespace) -> int:
+    from symnav.rl.trainer import imitate
+
+    settings = _train_settings(args)
+    result = imitate(
+        args.policy, args.teacher, args.scenes, args.steps, envs=args.envs, seed=args.seed, out=args.out,
+        net=settings.net, imitation=settings.imitation, env=settings.env, threads=args.threads,
+    )
+    _print_trained(args, result)
+    return 0
+
+
+def _print_trained(args: argparse.Namespace, result) -> None:
     state = result.state
     area = f"; last mean episode area {state.curve[-1][1]:.1f} m2" if state.curve else ""
     print(f"trained {args.policy}: {state.steps} steps, {state.updates} updates in {state.wall_s:.0f} s{area} "
           f"(weights for --checkpoint in {result.out / 'policy'})")
-    return 0
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
     from symnav.eval.evaluate import EvalConfig, evaluate
 
     cfg = EvalConfig(policy=args.policy, scenes=args.scenes, seeds=args.seeds, steps=args.steps,
-                     checkpoint=args.checkpoint, deterministic=args.deterministic, agent=_agent_config(args))
+                     checkpoint=args.checkpoint, deterministic=args.deterministic, early=args.early_decisions,
+                     agent=_agent_config(args))
     summary = evaluate(cfg, args.out, workers=args.workers)["summary"]
     spread = (f"{summary['mean']:.2f} m2 at T={args.steps} in one run (no standard deviation from one run; pass "
               "--seeds 2 or more for one)" if args.seeds == 1 else
@@ -223,6 +258,21 @@ def _set_option(p: argparse.ArgumentParser, example: str = "mapper.map_size=1201
                    help=f"override one setting, e.g. {example} (repeatable)")
 
 
+def _training_options(p: argparse.ArgumentParser) -> None:
+    """The options ``train`` and ``imitate`` share."""
+    p.add_argument("--policy", required=True, help=f"network to train: {', '.join(LEARNED)}")
+    p.add_argument("--scenes", default="procedural-small/train", help="split of the training episodes")
+    p.add_argument("--steps", type=_count(1), required=True, help="low-level environment steps over all ranks")
+    p.add_argument("--envs", type=_count(1), default=4, help="subprocess environments per rank")
+    p.add_argument("--seed", type=_count(0), default=0, help="training seed")
+    p.add_argument("--preset", choices=["default", "paper"],
+                   help="network sizes, before --config and --set net.* (default: the default preset)")
+    p.add_argument("--threads", type=_count(1), default=1, help="torch threads per rank")
+    p.add_argument("--config", metavar="FILE.yaml", help="YAML file of training settings (ppo, imitation, env, net)")
+    _set_option(p, "ppo.lr=0.0001 or net.actor_hidden=256")
+    p.add_argument("--out", required=True, metavar="DIR", help="run folder (a new one, or this run's to resume)")
+
+
 def _policy_options(p: argparse.ArgumentParser, default: str | None = None) -> None:
     names = ", ".join(POLICIES)
     if default is None:
@@ -245,24 +295,31 @@ def _explore_parser(sub) -> None:
                    help="start pose in the scene frame, metres and radians (default: the episode's start)")
     _agent_options(p)
     p.add_argument("--video", action="store_true", help="also write episode.gif")
+    p.add_argument("--record", metavar="DIR", help="also write what the agent sensed to DIR/recording.npz")
     p.add_argument("--out", metavar="DIR",
                    help=f"output folder (default: a new folder {DEFAULT_OUT}, {DEFAULT_OUT}-2, ..., never an "
                         "earlier run's)")
 
 
+def _replay_parser(sub) -> None:
+    p = _command(sub, "replay", "map a recording (symnav explore --record) without the simulator", cmd_replay)
+    p.add_argument("recording", help="folder with recording.npz (format in docs/robot.md)")
+    p.add_argument("--pose-mode", choices=["odometry", "scanmatch"],
+                   help="pose estimate of the mapper (default: the recording's)")
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
+
+
 def _train_parser(sub) -> None:
     p = _command(sub, "train", "train a global-policy network with PPO (also under torchrun)", cmd_train)
-    p.add_argument("--policy", required=True, help=f"network to train: {', '.join(LEARNED)}")
-    p.add_argument("--scenes", default="procedural-small/train", help="split of the training episodes")
-    p.add_argument("--steps", type=_count(1), required=True, help="low-level environment steps over all ranks")
-    p.add_argument("--envs", type=_count(1), default=4, help="subprocess environments per rank")
-    p.add_argument("--seed", type=_count(0), default=0, help="training seed")
-    p.add_argument("--preset", choices=["default", "paper"],
-                   help="network sizes, before --config and --set net.* (default: the default preset)")
-    p.add_argument("--threads", type=_count(1), default=1, help="torch threads per rank")
-    p.add_argument("--config", metavar="FILE.yaml", help="YAML file of training settings (ppo, env, net)")
-    _set_option(p, "ppo.lr=0.0001 or net.actor_hidden=256")
-    p.add_argument("--out", required=True, metavar="DIR", help="run folder (a new one, or this run's to resume)")
+    _training_options(p)
+    p.add_argument("--init", metavar="DIR",
+                   help="start from this exported policy/ folder (same network), e.g. after imitate")
+
+
+def _imitate_parser(sub) -> None:
+    p = _command(sub, "imitate", "train a global-policy network by DAgger on a teacher's labels", cmd_imitate)
+    _training_options(p)
+    p.add_argument("--teacher", required=True, help="frontier or oracle (privileged: sees the true floor)")
 
 
 def _evaluate_parser(sub) -> None:
@@ -272,6 +329,8 @@ def _evaluate_parser(sub) -> None:
     p.add_argument("--seeds", type=_count(1), default=5, help="runs over the split (seeds 0 .. SEEDS-1)")
     p.add_argument("--steps", type=_count(1), default=1000, help="low-level steps per episode (T)")
     p.add_argument("--deterministic", action="store_true", help="take the most likely goal instead of sampling")
+    p.add_argument("--early-decisions", action="store_true",
+                   help="decide again as soon as the goal is reached, blocked or unreachable (oracle, frontier-labels)")
     p.add_argument("--workers", type=_count(1), help="parallel worker processes (default: one per core)")
     _agent_options(p)
     p.add_argument("--out", required=True, metavar="DIR", help="output folder (the same command resumes it)")
@@ -330,8 +389,9 @@ def _bench_parser(sub) -> None:
     p.add_argument("--steps", type=_count(1), default=1000, help="low-level steps per loop measurement")
 
 
-SUBCOMMANDS = (_explore_parser, _train_parser, _evaluate_parser, _states_parser, _invariance_parser,
-               _reproduce_parser, _data_parser, _bench_parser)  # one parser function per subcommand, in --help order
+# one parser function per subcommand, in --help order
+SUBCOMMANDS = (_explore_parser, _replay_parser, _train_parser, _imitate_parser, _evaluate_parser, _states_parser,
+               _invariance_parser, _reproduce_parser, _data_parser, _bench_parser)
 
 
 def _subcommands(parser: _Parser, dest: str):

@@ -6,11 +6,14 @@ stack then runs ``decision_period`` (25) low-level steps toward it. The observat
 (docs/design.md, "Global policy"); the reward is the newly seen area in m2 times ``reward_scale``, 0.02 as
 Neural-SLAM's, so that an episode's return is of order one (docs/training.md, "Settings"; the scale tried first:
 "Tuning history"). An episode is ``episode_steps`` (1000) low-level steps = 40 decisions, then it is truncated.
-``info`` carries ``area_seen_m2`` and the local ``frontier`` map (for FBE-RL).
+``info`` carries ``area_seen_m2`` and the local ``frontier`` map (for FBE-RL); with ``teacher`` set (imitation,
+:mod:`symnav.policy.teachers`) also the teacher's label of the state just observed, ``teacher_action`` and
+``teacher_logits`` (256,), computed here, where the ground truth is, and never part of the observation.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import gymnasium as gym
@@ -20,6 +23,7 @@ from gymnasium import spaces
 from symnav.env.agent import AgentConfig, Explorer
 from symnav.errors import SymnavError
 from symnav.policy.base import GRID
+from symnav.policy.teachers import TEACHERS, Teacher, make_teacher
 from symnav.world import episodes, load_scene
 
 
@@ -32,8 +36,11 @@ class EnvConfig:
     episode_steps: int = 1000
     decision_period: int = 25
     reward_scale: float = 0.02
+    teacher: str | None = None  # label every decision in ``info`` (one of symnav.policy.teachers.TEACHERS)
 
     def __post_init__(self) -> None:
+        if self.teacher is not None and self.teacher not in TEACHERS:
+            raise SymnavError(f"unknown teacher '{self.teacher}'; choose one of: {', '.join(TEACHERS)}.")
         if self.episode_steps <= 0 or self.decision_period <= 0:
             raise SymnavError(
                 f"episode_steps ({self.episode_steps}) and decision_period ({self.decision_period}) must be "
@@ -53,6 +60,9 @@ class ExploreEnv(gym.Env):
         self.observation_space = spaces.Box(0.0, 1.0, (8, g, g), np.float32)
         self.action_space = spaces.Discrete(GRID * GRID)
         self.explorer: Explorer | None = None
+        self.teacher: Teacher | None = None
+        if self.cfg.teacher is not None:
+            self.teacher = make_teacher(self.cfg.teacher, self.cfg.agent.planner)
         self._area = 0.0
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -65,6 +75,8 @@ class ExploreEnv(gym.Env):
             load_scene(episode.scene), episode, self.cfg.agent, int(self.np_random.integers(2**31))
         )
         self.explorer.reset()
+        if self.teacher is not None:
+            self.teacher.reset(np.random.default_rng(int(self.np_random.integers(2**31))))
         self._area = self.explorer.area_seen_m2()
         return self._observe()
 
@@ -91,6 +103,11 @@ class ExploreEnv(gym.Env):
             "frontier": ctx.frontier.astype(np.uint8),
             "steps": self.explorer.steps,
         }
+        if self.teacher is not None:
+            if self.teacher.privileged:
+                ctx = dataclasses.replace(ctx, truth=self.explorer.ground_truth())
+            label = self.teacher.label(ctx)
+            info["teacher_action"], info["teacher_logits"] = label.action, label.logits
         return ctx.state, info
 
 

@@ -1,4 +1,5 @@
-"""``symnav explore``: one episode of one policy on one scene, with its metrics, map picture and video.
+"""``symnav explore``: one episode of one policy on one scene, with its metrics, map picture and video, and
+optionally the recording of what the agent sensed (docs/robot.md).
 
 ``map.png`` and every frame of ``episode.gif`` show the ground truth beside the agent's map in the ground truth's
 frame (:class:`~symnav.eval.figures.EpisodeFigure`). A progress bar (steps, area seen, steps/s) is drawn on the
@@ -20,6 +21,7 @@ from symnav.errors import SymnavError
 from symnav.eval.figures import Box, EpisodeFigure, Panel, crop_box, map_grid_in_scene, map_to_scene, save_gif
 from symnav.io import atomic_write_json, ensure_writable_dir
 from symnav.policy import make_policy
+from symnav.robot import Recorder
 from symnav.world import episodes, load_scene
 from symnav.world.scene import Episode
 
@@ -41,6 +43,7 @@ class ExploreRequest:
     video_every: int = 4
     video_dpi: int = 72
     progress: TextIO | None = None  # where to draw a progress bar (None: no bar)
+    record: Path | None = None  # folder for recording.npz
 
 
 RECORD_EVERY = 25  # steps between two points of the area curve (and of the progress bar's area)
@@ -59,7 +62,8 @@ def episode_panels(explorer: Explorer, box: Box) -> list[Panel]:
 
 
 def explore(req: ExploreRequest) -> dict:
-    """Run the episode, then write ``metrics.json``, ``map.png`` (and ``episode.gif``) into ``req.out``."""
+    """Run the episode, then write ``metrics.json``, ``map.png`` (and ``episode.gif``) into ``req.out`` and, with
+    ``req.record``, ``recording.npz`` into that folder."""
     if req.steps < 0:
         raise SymnavError(f"the step count {req.steps} is negative; give a number of steps >= 0 (the paper uses "
                           "1000).")
@@ -72,8 +76,11 @@ def explore(req: ExploreRequest) -> dict:
     if req.start is not None:
         episode = Episode(scene=episode.scene, start=req.start)
     scene = load_scene(episode.scene)
-    explorer = Explorer(scene, episode, req.agent, req.seed)
+    recorder = None if req.record is None else Recorder()
+    explorer = Explorer(scene, episode, req.agent, req.seed, recorder)
     out = ensure_writable_dir(req.out)
+    if req.record is not None:
+        ensure_writable_dir(req.record)
 
     box = crop_box(~scene.obstacle, margin=20)
     video = EpisodeFigure(MAP_NAMES, box, scene.res, dpi=req.video_dpi) if req.video else None
@@ -103,6 +110,7 @@ def explore(req: ExploreRequest) -> dict:
         "pose_mode": req.agent.mapper.pose_mode,
         "map_size": req.agent.mapper.map_size,
         "final_area_m2": round(record.final_area_m2, 4),
+        "map_explored_m2": explorer.agent.map.explored_m2,  # the agent's own map, of its pose estimate
         "area_seen_m2": [[s, round(a, 4)] for s, a in record.area_seen_m2],
         "navigable_area_m2": scene.navigable_area_m2,
         "final_pose_error_m": record.pose_error_m,
@@ -115,5 +123,9 @@ def explore(req: ExploreRequest) -> dict:
     still.save_png(out / "map.png")
     if req.video:
         save_gif(out / "episode.gif", frames)
+    if recorder is not None:
+        source = {key: metrics[key] for key in ("scene", "start", "policy", "seed", "steps", "map_explored_m2")}
+        meta = {"mapper": to_dict(req.agent.mapper), "source": {**source, "camera": to_dict(req.agent.sim.camera)}}
+        recorder.recording(req.agent.sim.camera, meta).save(req.record)
     atomic_write_json(out / "metrics.json", metrics)
     return metrics

@@ -31,6 +31,7 @@ PATH = np.array([215, 25, 28], np.uint8)
 START, END = "#1a9641", "#fdae61"
 CHARS_PER_INCH = 13  # characters of a 9-point title per inch of panel, to wrap titles onto narrow panels
 STACK_ASPECT = 2.0  # a crop this many times wider than tall stacks the panels one above the other
+LEGEND_4_COLUMNS_INCHES = 8.0  # the legend's width in four columns at 8 points
 
 Box = tuple[slice, slice]
 
@@ -137,6 +138,7 @@ class EpisodeFigure:
         size = (panel_w + 0.9, len(names) * (panel_h + 0.5) + 1.4) if stacked else \
             (len(names) * (panel_w + 0.9), panel_h + 1.9)
         self.fig = Figure(figsize=size, dpi=dpi, layout="constrained")
+        self.fig.get_layout_engine().set(h_pad=0.1)  # inches: keeps a wrapped title clear of the panels' titles
         self.canvas = FigureCanvasAgg(self.fig)
         self.axes = self.fig.subplots(*shape, squeeze=False).ravel()
         extent = (box[1].start * res, box[1].stop * res, box[0].start * res, box[0].stop * res)
@@ -152,7 +154,8 @@ class EpisodeFigure:
             ax.set_ylabel("y (m)")
         self.title_width = int(CHARS_PER_INCH * 0.8 * size[0])  # the title's font is larger
         self.title = self.fig.suptitle("")
-        self.fig.legend(handles=LEGEND, loc="outside lower center", ncols=4, fontsize=8, frameon=False)
+        ncols = 4 if size[0] >= LEGEND_4_COLUMNS_INCHES else 2  # a narrow figure takes the legend in two columns
+        self.fig.legend(handles=LEGEND, loc="outside lower center", ncols=ncols, fontsize=8, frameon=False)
 
     def show(self, panels: list[Panel], title: str) -> None:
         for k, panel in enumerate(panels):

@@ -22,8 +22,9 @@ def test_a_map_point_ahead_of_the_start_lands_ahead_of_the_true_start_pose():
     assert placed.sum() >= 1 and np.all(np.abs(rows - 2.0 / RES) <= 1) and np.all(np.abs(cols - 2.0 / RES) <= 1)
 
 
+@pytest.mark.parametrize("panels", [1, 2])  # replay's one map, explore's two
 @pytest.mark.parametrize("shape", [(200, 200), (120, 480), (560, 190)])  # square, a wide floor, a tall map
-def test_nothing_is_cut_off_and_the_end_of_the_path_is_marked(shape):
+def test_nothing_is_cut_off_and_the_end_of_the_path_is_marked(shape, panels):
     h, w = shape
     solid = np.zeros(shape, bool)
     solid[[0, -1]], solid[:, [0, -1]] = True, True
@@ -31,7 +32,7 @@ def test_nothing_is_cut_off_and_the_end_of_the_path_is_marked(shape):
     seen[: h // 2] = True
     path = np.array([[0.5, 0.5], [w * RES / 2, h * RES / 2], [w * RES - 0.5, h * RES - 0.5]])
     box = (slice(0, h), slice(0, w))
-    names = ["ground truth", "agent's map, in the ground truth's frame (placed by the true start pose)"]
+    names = ["ground truth", "agent's map, in the ground truth's frame (placed by the true start pose)"][:panels]
     figure = EpisodeFigure(names, box, RES)
     figure.show([Panel(name, solid, seen, path) for name in names], "a policy on rosmap:/a/long/path/map.yaml, "
                 "seed 0: 12.3 m2 seen in 1000 steps")
@@ -46,8 +47,9 @@ def test_nothing_is_cut_off_and_the_end_of_the_path_is_marked(shape):
             assert not box_px.overlaps(other)
     for end, start in zip(figure.ends, figure.starts, strict=True):
         assert list(end.get_xydata()[0]) == list(path[-1]) and list(start.get_xydata()[0]) == list(path[0])
-    stacked = figure.axes[1].get_position().y1 <= figure.axes[0].get_position().y0
-    assert stacked == (w / h > 2)  # a wide floor stacks its panels
+    if panels == 2:
+        stacked = figure.axes[1].get_position().y1 <= figure.axes[0].get_position().y0
+        assert stacked == (w / h > 2)  # a wide floor stacks its panels
 
 
 def test_legend_names_free_obstacle_seen_path_start_and_end():

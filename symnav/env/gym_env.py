@@ -2,15 +2,13 @@
 
 One ``step`` is one global decision of the paper (Sec. 3.2): the action ``a = 16 * row + col`` picks a cell of the
 16 x 16 goal grid over the agent's local window, whose centre pixel becomes the long-term goal, and the agent
-stack then runs ``decision_period`` (25) low-level steps toward it. The observation is the 8 x G x G state of the
-design doc; the reward is the newly seen area in m2 times ``reward_scale``: 0.02 as Neural-SLAM (OccAnt's 1e-4 per
-cell is 0.04 per m2), so an episode's return is of order one (about 2 in procedural-small) and the value loss
-(coefficient 0.5, on the trunk the actor shares) stays on the scale of the policy loss; with our first 0.25,
-returns near 20 gave value losses of 3-16 against policy losses of 0.01-0.02. An episode is ``episode_steps``
-(1000) low-level steps = 40 decisions, then it is truncated. ``info`` carries ``area_seen_m2`` and the local
-``frontier`` map (for FBE-RL); with ``teacher`` set (imitation, :mod:`symnav.policy.teachers`) also the teacher's
-label of the state just observed, ``teacher_action`` and ``teacher_logits`` (256,), computed here, where the
-ground truth is, and never part of the observation.
+stack then runs ``decision_period`` (25) low-level steps toward it. The observation is the 8 x G x G state
+(docs/design.md, "Global policy"); the reward is the newly seen area in m2 times ``reward_scale``, 0.02 as
+Neural-SLAM's, so that an episode's return is of order one (docs/training.md, "Settings"; the scale tried first:
+"Tuning history"). An episode is ``episode_steps`` (1000) low-level steps = 40 decisions, then it is truncated.
+``info`` carries ``area_seen_m2`` and the local ``frontier`` map (for FBE-RL); with ``teacher`` set (imitation,
+:mod:`symnav.policy.teachers`) also the teacher's label of the state just observed, ``teacher_action`` and
+``teacher_logits`` (256,), computed here, where the ground truth is, and never part of the observation.
 """
 
 from __future__ import annotations
@@ -26,7 +24,7 @@ from gymnasium import spaces
 
 from symnav.env.agent import AgentConfig, Explorer
 from symnav.errors import SymnavError
-from symnav.policy.base import GRID, goal_cell
+from symnav.policy.base import GRID
 from symnav.policy.teachers import TEACHERS, Teacher, make_teacher
 from symnav.world import episodes, load_scene
 
@@ -92,7 +90,7 @@ class ExploreEnv(gym.Env):
             raise RuntimeError("call reset() before step()")
         with self._named_failures():
             ctx = self.explorer.context()
-            goal = goal_cell(int(action), ctx.window_origin, ctx.map_size)
+            goal = ctx.goal_cell(int(action))
             for _ in range(self.cfg.decision_period):
                 self.explorer.step(goal)
                 if self.explorer.steps >= self.cfg.episode_steps:
@@ -143,7 +141,7 @@ def make_vector_env(cfg: EnvConfig, num_envs: int) -> gym.vector.VectorEnv:
     Seed it with ``vec.reset(seed=s)``: copy ``k`` gets seed ``s + k``.
     """
     if num_envs <= 0:
-        raise SymnavError(f"--envs {num_envs} is not a positive number of environments; pass --envs 1 or more.")
+        raise SymnavError(f"{num_envs} is not a positive number of environments; give 1 or more.")
     return gym.vector.AsyncVectorEnv(
         [lambda: ExploreEnv(cfg) for _ in range(num_envs)],
         autoreset_mode=gym.vector.AutoresetMode.SAME_STEP,

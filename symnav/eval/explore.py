@@ -1,17 +1,24 @@
 """``symnav explore``: one episode of one policy on one scene, with its metrics, map picture and video, and
-optionally the recording of what the agent sensed (docs/robot.md)."""
+optionally the recording of what the agent sensed (docs/robot.md).
+
+``map.png`` and every frame of ``episode.gif`` show the ground truth beside the agent's map in the ground truth's
+frame (:class:`~symnav.eval.figures.EpisodeFigure`). A progress bar (steps, area seen, steps/s) is drawn on the
+stream the caller passes (the command line passes its terminal, and nothing when output is not a terminal).
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TextIO
 
 import numpy as np
+from tqdm import tqdm
 
 from symnav.config import to_dict
 from symnav.env import AgentConfig, Explorer, run_episode
 from symnav.errors import SymnavError
-from symnav.eval.figures import draw_map, save_gif, save_map_png
+from symnav.eval.figures import Box, EpisodeFigure, Panel, crop_box, map_grid_in_scene, map_to_scene, save_gif
 from symnav.io import atomic_write_json, ensure_writable_dir
 from symnav.policy import make_policy
 from symnav.robot import Recorder
@@ -34,18 +41,37 @@ class ExploreRequest:
     episode: int = 0
     video: bool = False
     video_every: int = 4
+    video_dpi: int = 72
+    progress: TextIO | None = None  # where to draw a progress bar (None: no bar)
     record: Path | None = None  # folder for recording.npz
+
+
+RECORD_EVERY = 25  # steps between two points of the area curve (and of the progress bar's area)
+MAP_NAMES = ["ground truth", "agent's map, in the ground truth's frame (placed by the true start pose)"]
+
+
+def episode_panels(explorer: Explorer, box: Box) -> list[Panel]:
+    """The ground truth and the agent's map (carried into the scene frame) on the crop ``box``, as they are now."""
+    scene, maps = explorer.scene, explorer.mapper.maps
+    start, map_start = np.asarray(explorer.episode.start), explorer.cfg.mapper.start_pose()
+    agent = [map_grid_in_scene(maps[k] > 0, box, scene.res, start, map_start) for k in (0, 1)]
+    return [
+        Panel(MAP_NAMES[0], scene.obstacle[box], explorer.sim.seen[box], np.array(explorer.true_path)[:, :2]),
+        Panel(MAP_NAMES[1], *agent, map_to_scene(np.array(explorer.estimated_path), start, map_start)),
+    ]
 
 
 def explore(req: ExploreRequest) -> dict:
     """Run the episode, then write ``metrics.json``, ``map.png`` (and ``episode.gif``) into ``req.out`` and, with
     ``req.record``, ``recording.npz`` into that folder."""
     if req.steps < 0:
-        raise SymnavError(f"--steps {req.steps} is negative; pass a number of steps >= 0 (the paper uses 1000).")
+        raise SymnavError(f"the step count {req.steps} is negative; give a number of steps >= 0 (the paper uses "
+                          "1000).")
     policy = make_policy(req.policy, checkpoint=req.checkpoint)
     split = episodes(req.scene)
     if not 0 <= req.episode < len(split):
-        raise SymnavError(f"--episode {req.episode} is outside '{req.scene}', which has {len(split)} episodes.")
+        raise SymnavError(f"episode index {req.episode} is outside '{req.scene}', which has {len(split)} episodes; "
+                          f"give 0 to {len(split) - 1}.")
     episode = split[req.episode]
     if req.start is not None:
         episode = Episode(scene=episode.scene, start=req.start)
@@ -56,15 +82,24 @@ def explore(req: ExploreRequest) -> dict:
     if req.record is not None:
         ensure_writable_dir(req.record)
 
+    box = crop_box(~scene.obstacle, margin=20)
+    video = EpisodeFigure(MAP_NAMES, box, scene.res, dpi=req.video_dpi) if req.video else None
     frames: list[np.ndarray] = []
+    bar = tqdm(total=req.steps, unit="step", desc=f"{req.policy} on {episode.scene}", file=req.progress,
+               disable=req.progress is None, dynamic_ncols=True)
 
-    def grab(ex: Explorer) -> None:
-        if ex.steps % req.video_every == 0:
-            frames.append(draw_map(ex.scene.obstacle, ex.sim.seen, np.array(ex.true_path), ex.scene.res))
+    def on_step(ex: Explorer) -> None:
+        if video is not None and (ex.steps % req.video_every == 0 or ex.steps == req.steps):
+            video.show(episode_panels(ex, box), f"{req.policy} on {episode.scene}, step {ex.steps}: "
+                                                f"{ex.area_seen_m2():.1f} m2 seen")
+            frames.append(video.rgb())
+        bar.update()
+        if ex.steps % RECORD_EVERY == 0:
+            bar.set_postfix_str(f"{ex.area_seen_m2():.1f} m2 seen", refresh=False)
 
-    record = run_episode(
-        explorer, policy, np.random.default_rng(req.seed), steps=req.steps, on_step=grab if req.video else None
-    )
+    with bar:
+        record = run_episode(explorer, policy, np.random.default_rng(req.seed), steps=req.steps,
+                             record_every=RECORD_EVERY, on_step=on_step)
     metrics = {
         "scene": episode.scene,
         "start": list(episode.start),
@@ -82,16 +117,10 @@ def explore(req: ExploreRequest) -> dict:
         "seconds": explorer.seconds,
         "config": to_dict(req.agent),
     }
-    maps = explorer.mapper.maps
-    save_map_png(
-        out / "map.png",
-        [
-            ("ground truth", scene.obstacle, explorer.sim.seen, record.true_path, ~scene.obstacle),
-            ("agent's map", maps[0] > 0, maps[1] > 0, record.estimated_path, maps[1] > 0),
-        ],
-        scene.res,
-        f"{req.policy} on {episode.scene}, seed {req.seed}: {record.final_area_m2:.1f} m2 seen in {req.steps} steps",
-    )
+    still = EpisodeFigure(MAP_NAMES, box, scene.res)
+    still.show(episode_panels(explorer, box), f"{req.policy} on {episode.scene}, seed {req.seed}: "
+                                              f"{record.final_area_m2:.1f} m2 seen in {req.steps} steps")
+    still.save_png(out / "map.png")
     if req.video:
         save_gif(out / "episode.gif", frames)
     if recorder is not None:

@@ -16,7 +16,7 @@ import numpy as np
 
 from symnav.config import from_dict
 from symnav.errors import SymnavError
-from symnav.eval.figures import save_map_png
+from symnav.eval.figures import EpisodeFigure, Panel, crop_box
 from symnav.io import atomic_write_bytes, atomic_write_json, ensure_writable_dir
 from symnav.mapping import MapperConfig
 from symnav.robot import AgentConfig, ExplorationAgent, load_recording
@@ -32,7 +32,7 @@ def replay(recording_dir: str | Path, out: str | Path, pose_mode: str | None = N
     if mapper.pose_mode not in PUBLIC_POSE_MODES:
         raise SymnavError(
             f"recording '{recording_dir}' was made with pose_mode '{mapper.pose_mode}', which needs the simulator's "
-            "true motion; replay it with --pose-mode scanmatch or --pose-mode odometry."
+            "true motion; replay it with pose_mode scanmatch or odometry."
         )
     agent = ExplorationAgent.from_config(AgentConfig(sim=SimConfig(camera=rec.camera), mapper=mapper))
     agent.reset()
@@ -46,10 +46,12 @@ def replay(recording_dir: str | Path, out: str | Path, pose_mode: str | None = N
         poses.append(agent.pose)
     out = ensure_writable_dir(out)
     m = agent.map
-    save_map_png(
-        out / "map.png", [("replayed map", m.obstacle, m.explored, np.array(map_path), m.explored)], m.resolution_m,
-        f"replay of {recording_dir}: {rec.frames} frames, {m.explored_m2:.1f} m2 explored ({mapper.pose_mode})",
-    )
+    box = crop_box(m.explored, margin=20)
+    name = "replayed map, in the agent's map frame (the start pose, heading 0)"
+    figure = EpisodeFigure([name], box, m.resolution_m)
+    figure.show([Panel(name, m.obstacle[box], m.explored[box], np.array(map_path)[:, :2])],
+                f"replay of {recording_dir}: {rec.frames} frames, {m.explored_m2:.1f} m2 explored ({mapper.pose_mode})")
+    figure.save_png(out / "map.png")
     agent.save_map(out / "map.yaml")
     table = np.column_stack([np.arange(rec.frames), rec.timestamps_s, np.array(poses)])
     text = io.StringIO()

@@ -1,4 +1,4 @@
-"""``symnav reproduce BENCHMARK.yaml --out DIR``: the paper's experiments in one resumable command (design doc,
+"""``symnav reproduce BENCHMARK.yaml --out DIR``: the paper's experiments in one resumable command (docs/design.md,
 "Evaluation").
 
 Stages, each skipping what is done: train every run of the file (:mod:`symnav.experiments.runs`; a finished run is
@@ -112,8 +112,8 @@ def claim(out: str | Path, spec: BenchmarkSpec) -> Path:
     out = ensure_writable_dir(out)
     marker, identity = out / "benchmark.json", to_dict(spec)
     if marker.exists() and json.loads(marker.read_text()) != identity:
-        raise SymnavError(f"output folder '{out}' holds a different benchmark (its benchmark.json differs); pass "
-                          f"another --out or delete that folder.")
+        raise SymnavError(f"output folder '{out}' holds a different benchmark (its benchmark.json differs); choose "
+                          f"another output folder or delete that one.")
     atomic_write_json(marker, identity)
     return out
 
@@ -301,8 +301,9 @@ def _sections(spec: BenchmarkSpec, path: Path, out: Path, results: tables.Result
         note="paper: trained on MP3D, tested on MP3D.")])
 
     heatmaps = [Image(f"{label} on {test}", (out / "analysis" / test.replace(":", "_") /
-                                             f"critic-{label.split('@')[0]}.png").read_bytes())
-                for test in t2.tests for label in analysis["critic"][test]]
+                                             f"critic-{label.split('@')[0]}.png").read_bytes(),
+                      figures.heatmap_caption(result["cosine_similarity"]))
+                for test in t2.tests for label, result in analysis["critic"][test].items()]
     critic = Section("Critic invariance (the paper's appendix)", tables=tables.critic_tables(
         analysis["critic"], list(t2.tests)), images=heatmaps, columns=len(spec.analysis.critic_policies))
     symmetry = Section("Symmetries measured (the paper's Table 1)", tables=[

@@ -1,5 +1,6 @@
 """The non-learned global policies: ``fbe`` (the paper's FBE baseline), ``frontier`` (the classical nearest-frontier
-explorer) and ``random`` (paper Sec. 4.2; reference.md, "Frontier-based exploration" and "A calibration prototype").
+explorer) and ``random`` (paper Sec. 4.2; docs/reference.md, "Frontier-based exploration" and "A calibration
+prototype").
 """
 
 from __future__ import annotations
@@ -22,12 +23,12 @@ from symnav.planning import (
     planning_position,
 )
 from symnav.planning.costmap import FREE
-from symnav.policy.base import GRID, Cell, DecisionContext, GlobalPolicy, goal_cell
+from symnav.policy.base import GRID, Cell, DecisionContext, GlobalPolicy
 
 
 def random_goal(ctx: DecisionContext, rng: np.random.Generator) -> Cell:
     """The centre of a uniformly drawn cell of the 16 x 16 goal grid over the local window, clamped onto the map."""
-    return goal_cell(int(rng.integers(GRID * GRID)), ctx.window_origin, ctx.map_size)
+    return ctx.goal_cell(int(rng.integers(GRID * GRID)))
 
 
 @dataclass(eq=False)

@@ -17,7 +17,7 @@ import numpy as np
 import torch
 
 from symnav.errors import SymnavError
-from symnav.policy.base import Cell, DecisionContext, GlobalPolicy, goal_cell
+from symnav.policy.base import Cell, DecisionContext, GlobalPolicy
 from symnav.policy.checkpoint import load_policy
 from symnav.policy.networks import GlobalPolicyNet
 
@@ -43,8 +43,7 @@ def shipped_checkpoint(name: str) -> Path:
     if relative is None or not (folder / "config.json").exists():
         raise SymnavError(
             f"no trained weights for '{name}' are shipped (checkpoints/default.json names none, or its folder is "
-            f"missing); train them with `symnav train --policy {name} ...` and pass the run's policy/ folder with "
-            "--checkpoint."
+            f"missing); train them (`symnav train`) and load the run's policy/ folder as the checkpoint."
         )
     return folder
 
@@ -68,7 +67,7 @@ class NetworkPolicy(GlobalPolicy):
         state = torch.from_numpy(ctx.state)[None]
         frontier = torch.from_numpy(ctx.frontier)[None] if self.model.masks_frontiers else None
         step = self.model.act(state, frontier, deterministic=self.deterministic, generator=self.generator)
-        return goal_cell(int(step.action[0]), ctx.window_origin, ctx.map_size)
+        return ctx.goal_cell(int(step.action[0]))
 
 
 def load_network_policy(name: str, checkpoint: str | Path | None = None, deterministic: bool = False) -> NetworkPolicy:

@@ -24,39 +24,20 @@ entering the critic's first fully connected layer, for the paper's similarity an
 
 from __future__ import annotations
 
-import dataclasses
 import math
-import types
 from dataclasses import dataclass
 
 import torch
 from torch import nn
 from torch.distributions import Categorical
 
+from symnav.config import from_dict, to_dict
 from symnav.errors import SymnavError
 from symnav.nn import ORIENTATIONS, BlurPool, GroupPool, P4ConvP4, P4ConvZ2, SemiGlobalPolarPool, exact_output_size
+from symnav.policy.architectures import ARCHITECTURES, POLICY_NAMES, Architecture
 from symnav.policy.base import GRID as GOAL_GRID
 
 PRESETS = ("default", "paper", "tiny")
-
-
-@dataclass(frozen=True)
-class _Architecture:
-    trunk: str  # "plain" | "p4"
-    actor: str  # "fc" | "p4conv"
-    critic: str  # "flatten" | "sgpp" | "gap"
-    masks_frontiers: bool = False
-
-
-ARCHITECTURES = types.MappingProxyType({
-    "ans": _Architecture("plain", "fc", "flatten"),
-    "s-ans": _Architecture("p4", "fc", "sgpp"),
-    "e-ans": _Architecture("p4", "fc", "flatten"),
-    "g-ans": _Architecture("p4", "fc", "gap"),
-    "fbe-rl": _Architecture("plain", "fc", "flatten", masks_frontiers=True),
-    "s-ans-fc": _Architecture("p4", "p4conv", "sgpp"),
-})
-POLICY_NAMES = tuple(ARCHITECTURES)
 
 
 @dataclass(frozen=True)
@@ -108,33 +89,14 @@ class NetConfig:
             raise SymnavError(f"network config: group_pool '{self.group_pool}' is unknown; use 'max' or 'mean'.")
 
     def to_dict(self) -> dict:
-        """Plain JSON types (tuples become lists)."""
-        return dataclasses.asdict(self)
+        """Plain JSON types (tuples become lists), as :func:`symnav.config.to_dict`."""
+        return to_dict(self)
 
     @classmethod
     def from_dict(cls, data: dict) -> NetConfig:
-        """Inverse of ``to_dict``; SymnavError on unknown keys or values of the wrong type."""
-        names = [f.name for f in dataclasses.fields(cls)]
-        if not isinstance(data, dict):
-            raise SymnavError(f"network config must be a mapping of settings, got {data!r}.")
-        unknown = sorted(set(data) - set(names))
-        if unknown:
-            raise SymnavError(f"network config has unknown keys {unknown}; use only {names}.")
-        return cls(**{key: _config_value(key, value, getattr(cls, key)) for key, value in data.items()})
-
-
-def _config_value(key: str, value: object, default: object) -> object:
-    """``value`` as the type of ``default`` (JSON lists become tuples); SymnavError if it is another type."""
-    if isinstance(default, tuple):
-        ok = isinstance(value, (list, tuple)) and all(type(v) is type(default[0]) for v in value)
-        value = tuple(value) if ok else value
-    elif default is None:
-        ok = value is None or type(value) is int
-    else:
-        ok = type(value) is type(default)
-    if not ok:
-        raise SymnavError(f"network config '{key}' = {value!r} has the wrong type; give a value like {default!r}.")
-    return value
+        """Inverse of ``to_dict``, with the config loader of every stage (:func:`symnav.config.from_dict`):
+        SymnavError naming an unknown key or a value of the wrong type."""
+        return from_dict(cls, data, "net")
 
 
 def net_config(name: str, preset: str = "default") -> NetConfig:
@@ -148,7 +110,7 @@ def net_config(name: str, preset: str = "default") -> NetConfig:
       weights), the last one matches ANS's 32 output channels, so every actor sees 15 x 15 x 32 = 7,200
       features and the heads have the same size for all networks. Fully connected widths of 128 keep every
       network's weights under 10 MB (``symnav bench --nets`` gives the cost a state on one core).
-    - ``paper``: the widths of the paper's code (reference.md, "The trunks"): no leading downsample, 30 x 30
+    - ``paper``: the widths of the paper's code (docs/reference.md, "The trunks"): no leading downsample, 30 x 30
       trunk output, ANS 28,800 -> 512 features, S-ANS fields (32, 64, 128, 64, 32) and 115,200 -> 512, critic
       512 -> 256, SGPP with 30 rings (the paper's 3,840 = 128 raw channels x 30 becomes 32 pooled fields x 30,
       as exact invariance needs). Days to train on a CPU; kept for reference and timing. Where the paper's
@@ -171,7 +133,7 @@ def net_config(name: str, preset: str = "default") -> NetConfig:
     raise SymnavError(f"network preset '{preset}' is unknown; use one of {PRESETS}.")
 
 
-def _architecture(name: str) -> _Architecture:
+def _architecture(name: str) -> Architecture:
     if name not in ARCHITECTURES:
         raise SymnavError(f"policy network '{name}' is unknown; use one of {POLICY_NAMES}.")
     return ARCHITECTURES[name]
@@ -195,7 +157,8 @@ def _append_blur_pool(layers: list[nn.Module], cfg: NetConfig, size: int) -> int
 
 
 class PlainTrunk(nn.Module):
-    """The ANS convolutional block: 3 x 3 conv + ReLU layers with 2 x 2 max pooling (reference.md)."""
+    """The ANS convolutional block: 3 x 3 conv + ReLU layers with 2 x 2 max pooling (docs/reference.md, "The
+    trunks")."""
 
     def __init__(self, cfg: NetConfig):
         super().__init__()

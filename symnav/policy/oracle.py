@@ -27,7 +27,7 @@ from numba import njit
 
 from symnav.errors import SymnavError
 from symnav.planning import DistanceField, PlannerConfig
-from symnav.policy.base import GRID, Cell, DecisionContext, GroundTruth, goal_cell
+from symnav.policy.base import GRID, Cell, DecisionContext, GroundTruth
 
 
 @dataclass(frozen=True)
@@ -100,7 +100,7 @@ class OracleScorer:
         from symnav.policy.teachers import agent_field
 
         truth = _truth(ctx)
-        cells = [goal_cell(a, ctx.window_origin, ctx.map_size) for a in range(GRID * GRID)]
+        cells = [ctx.goal_cell(a) for a in range(GRID * GRID)]
         field_ = agent_field(ctx, [cells[0], cells[-1]], self.planner)
         path_m = np.array([math.inf if field_ is None else field_.metres(c) for c in cells])
         reachable = np.isfinite(path_m)

@@ -29,7 +29,7 @@ import numpy as np
 from symnav.errors import SymnavError
 from symnav.planning import DistanceField, NavStatus, PlannerConfig, Window, build_costmap, distance_field
 from symnav.planning.costmap import LETHAL
-from symnav.policy.base import GRID, GRID_STEP, Cell, DecisionContext, GlobalPolicy, goal_cell
+from symnav.policy.base import GRID, Cell, DecisionContext, GlobalPolicy, grid_step
 
 TEACHERS = ("frontier", "oracle")
 FRONTIER_TEMPERATURE = 1.0  # goal-grid cells
@@ -62,7 +62,8 @@ def window_cell(ctx: DecisionContext, cell: Cell) -> int | None:
     i, j = cell[0] - ctx.window_origin[0], cell[1] - ctx.window_origin[1]
     if not (0 <= i < ctx.local_size and 0 <= j < ctx.local_size):
         return None
-    return GRID * min(i // GRID_STEP, GRID - 1) + min(j // GRID_STEP, GRID - 1)
+    step = grid_step(ctx.local_size)
+    return GRID * min(i // step, GRID - 1) + min(j // step, GRID - 1)
 
 
 def window_action(ctx: DecisionContext, target: Cell, planner: PlannerConfig) -> int:
@@ -128,7 +129,7 @@ class FrontierTeacher(Teacher):
         arrived = self._sent is not None and math.dist(ctx.agent_cell, self._sent) * self.planner.res <= ARRIVED_M
         target = self.explorer.teacher_target(ctx, arrived)
         action = window_action(ctx, target, self.planner)
-        self._sent = goal_cell(action, ctx.window_origin, ctx.map_size)
+        self._sent = ctx.goal_cell(action)
         return Label(action, one_hot_logits(action))
 
 
@@ -181,7 +182,7 @@ class TeacherPolicy(GlobalPolicy):
         self.teacher.reset(rng)
 
     def decide(self, ctx: DecisionContext) -> Cell:
-        return goal_cell(self.teacher.label(ctx).action, ctx.window_origin, ctx.map_size)
+        return ctx.goal_cell(self.teacher.label(ctx).action)
 
     def retarget(self, ctx: DecisionContext, status: NavStatus) -> Cell | None:
         if self.early and (status.goal_reached or status.goal_blocked or status.goal_unreachable):

@@ -1,4 +1,4 @@
-"""The one training loop: episode rounds, checkpoints, resume, ``torchrun``, logs (design doc, "Training").
+"""The one training loop: episode rounds, checkpoints, resume, ``torchrun``, logs (docs/design.md, "Training").
 
 An :class:`~symnav.rl.algorithm.Algorithm` (PPO, or imitation by DAgger) plugs into it. Every episode has the
 same ``episode_steps / decision_period`` decisions (40), so all environments of all ranks end together and the run
@@ -128,11 +128,11 @@ def run_training(
 
 def _validate(run: TrainRun, steps: int) -> None:
     if steps < 1:
-        raise SymnavError(f"--steps {steps} is not a positive number of environment steps; pass 1 or more.")
+        raise SymnavError(f"steps = {steps} is not a positive number of environment steps; give 1 or more.")
     if run.envs < 1:
-        raise SymnavError(f"--envs {run.envs} is not a positive number of environments; pass 1 or more.")
+        raise SymnavError(f"envs = {run.envs} is not a positive number of environments; give 1 or more.")
     if run.seed < 0:
-        raise SymnavError(f"--seed {run.seed} is negative; pass a seed of 0 or more.")
+        raise SymnavError(f"seed = {run.seed} is negative; give a seed of 0 or more.")
     if run.env.episode_steps % run.env.decision_period:
         raise SymnavError(
             f"episode_steps {run.env.episode_steps} is not a whole number of decisions of "
@@ -225,7 +225,7 @@ class RoundLoop:
         if ckpt.seeds != self._seeds_of_all_ranks(self.state.episode):
             raise SymnavError(
                 f"checkpoint in '{self.out}' was written by a symnav that seeds episodes differently; resume "
-                "it with that version or pass a new --out."
+                "it with that version or choose a new output folder."
             )
         self.algorithm.resume(self)
 

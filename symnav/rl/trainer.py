@@ -1,5 +1,5 @@
 """``symnav train`` (PPO) and ``symnav imitate`` (DAgger) for a global-policy network on the exploration env
-(design doc, "Training"; docs/training.md).
+(docs/design.md, "Training"; docs/training.md).
 
     symnav imitate --policy s-ans --teacher oracle --scenes procedural-small/train --steps 200000 --out runs/im
     symnav train --policy s-ans --init runs/im/policy --steps 300000 --out runs/ft
@@ -24,11 +24,13 @@ from symnav.rl.ppo import PPO, PPOConfig
 
 @dataclass
 class TrainSettings:
-    """What ``--config FILE --set key=value`` can change: PPO, imitation and the task (``env.agent.sim...``)."""
+    """What ``--config FILE --set key=value`` can change: PPO, imitation, the task (``env.agent.sim...``) and the
+    network's sizes (``net.widths...``, over the policy's preset)."""
 
     ppo: PPOConfig = field(default_factory=PPOConfig)
     imitation: ImitationConfig = field(default_factory=ImitationConfig)
     env: EnvConfig = field(default_factory=EnvConfig)
+    net: NetConfig = field(default_factory=NetConfig)
 
 
 def _run(

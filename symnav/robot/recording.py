@@ -109,8 +109,8 @@ def load_recording(directory: str | Path) -> Recording:
     path = directory / FILE_NAME
     if not path.is_file():
         raise SymnavError(
-            f"recording folder '{directory}' has no {FILE_NAME}; record one with `symnav explore --record "
-            f"{directory}` or write one as docs/robot.md describes."
+            f"recording folder '{directory}' has no {FILE_NAME}; record one into it with symnav explore or "
+            f"write one as docs/robot.md describes."
         )
     try:
         with np.load(path, allow_pickle=False) as npz:

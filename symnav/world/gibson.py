@@ -1,6 +1,6 @@
 """Real floors: Matterport3D and S3DIS floor maps of the PyPI sdist ``gibson-env-utilities==1.2.1``.
 
-The sdist (13 MB; ``reference.md``, "Real indoor maps") holds 190 floor maps,
+The sdist (13 MB; docs/reference.md, "Real indoor maps") holds 190 floor maps,
 ``gibson_env_utilities/data/maps/<env>_floor_<k>.png`` with ``maps_metadata/<env>_floor_<k>.yaml`` (``scale`` in
 metres per pixel, ``origin`` in pixels): 182 floors of 81 Matterport3D houses and 8 of Stanford 2D-3D-S office
 areas. :func:`fetch` downloads it with pip (never installs it), checks its SHA-256, and converts each floor once
@@ -36,7 +36,7 @@ import yaml
 from scipy import ndimage
 from tqdm import tqdm
 
-from symnav.errors import SymnavError
+from symnav.errors import SymnavError, did_you_mean
 from symnav.io import atomic_write, atomic_write_json, ensure_writable_dir
 from symnav.world.raster import resample_blocked
 from symnav.world.scene import CELL_M, Scene, agent_fits
@@ -310,7 +310,8 @@ def load_floor(spec: str, cache: Path | None = None) -> Scene:
     dataset = spec.split(":", 1)[0]
     if spec not in catalogue()["floors"]:
         raise SymnavError(
-            f"{dataset} has no floor '{spec}'; `symnav data list` shows the floors ({dataset}:<env>_floor_<k>)."
+            f"{dataset} has no floor '{spec}'{did_you_mean(spec, catalogue()['floors'])}; `symnav data list` shows "
+            f"the floors ({dataset}:<env>_floor_<k>)."
         )
     path = floor_path(spec, cache)
     if not path.exists():

@@ -141,12 +141,25 @@ def _print_trained(args: argparse.Namespace, result) -> None:
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
-    from symnav.eval.evaluate import EvalConfig, evaluate
+    from symnav.eval.evaluate import EvalConfig, evaluate, merge, parse_shard
+
+    if args.merge:
+        if len(args.merge) < 2:
+            raise SymnavError("--merge takes the output folder, then the folders of the shards; give OUT DIR...")
+        results = merge(args.merge[0], args.merge[1:])
+        print(f"merged {len(args.merge) - 1} shards: {results['summary']['episodes']} episodes, "
+              f"{results['summary']['mean']:.2f} m2 (wrote {args.merge[0]}/results.json)")
+        return 0
+    missing = [flag for flag, value in (("--policy", args.policy), ("--scenes", args.scenes), ("--out", args.out))
+               if value is None]
+    if missing:
+        raise SymnavError(f"evaluate needs {', '.join(missing)}; give them, or --merge OUT DIR... to join shards.")
+    shard = parse_shard(args.shard) if args.shard else (0, 1)
 
     cfg = EvalConfig(policy=args.policy, scenes=args.scenes, seeds=args.seeds, steps=args.steps,
                      checkpoint=args.checkpoint, deterministic=args.deterministic, early=args.early_decisions,
                      agent=_agent_config(args))
-    results = evaluate(cfg, args.out, workers=args.workers)
+    results = evaluate(cfg, args.out, workers=args.workers, shard=shard)
     summary = results["summary"]
     if not results["complete"]:
         raise SymnavError(
@@ -280,10 +293,10 @@ def _training_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", required=True, metavar="DIR", help="run folder (a new one, or this run's to resume)")
 
 
-def _policy_options(p: argparse.ArgumentParser, default: str | None = None) -> None:
+def _policy_options(p: argparse.ArgumentParser, default: str | None = None, required: bool = True) -> None:
     names = ", ".join(POLICIES)
     if default is None:
-        p.add_argument("--policy", required=True, help=f"global policy: {names}")
+        p.add_argument("--policy", required=required, help=f"global policy: {names}")
     else:
         p.add_argument("--policy", default=default, help=f"global policy: {names}")
     p.add_argument("--checkpoint", metavar="DIR",
@@ -331,8 +344,8 @@ def _imitate_parser(sub) -> None:
 
 def _evaluate_parser(sub) -> None:
     p = _command(sub, "evaluate", "every episode of a split once per seed; results.json", cmd_evaluate)
-    _policy_options(p)
-    p.add_argument("--scenes", required=True, help="split or scene spec, e.g. mp3d/test")
+    _policy_options(p, required=False)
+    p.add_argument("--scenes", help="split or scene spec, e.g. mp3d/test (required but with --merge)")
     p.add_argument("--seeds", type=_count(1), default=5, help="runs over the split (seeds 0 .. SEEDS-1)")
     p.add_argument("--steps", type=_count(1), default=1000, help="low-level steps per episode (T)")
     p.add_argument("--deterministic", action="store_true", help="take the most likely goal instead of sampling")
@@ -340,7 +353,12 @@ def _evaluate_parser(sub) -> None:
                    help="decide again as soon as the goal is reached, blocked or unreachable (oracle, frontier-labels)")
     p.add_argument("--workers", type=_count(1), help="parallel worker processes (default: one per core)")
     _agent_options(p)
-    p.add_argument("--out", required=True, metavar="DIR", help="output folder (the same command resumes it)")
+    p.add_argument("--shard", metavar="K/N", help="run only the K-th (from 0) of N disjoint parts of the episodes, "
+                   "e.g. one per machine or SLURM array task; join them with --merge")
+    p.add_argument("--merge", nargs="+", metavar=("OUT", "DIR"),
+                   help="join the folders DIR... of all N shards into OUT, as one unsharded run writes it")
+    p.add_argument("--out", metavar="DIR", help="output folder (the same command resumes it; required but with "
+                   "--merge)")
 
 
 def _states_parser(sub) -> None:

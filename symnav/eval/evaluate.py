@@ -136,8 +136,35 @@ def _identity(cfg: EvalConfig, cfg_dict: dict) -> dict:
     return cfg_dict if digest is None else {**cfg_dict, "weights_sha256": digest}
 
 
-def evaluate(cfg: EvalConfig, out: str | Path, workers: int | None = None, progress: bool = True) -> dict:
-    """Run (or finish) the evaluation ``cfg`` into ``out`` and return the results."""
+def parse_shard(text: str) -> tuple[int, int]:
+    """``"K/N"`` as ``(K, N)``: the K-th (from 0) of N disjoint parts of an evaluation's episodes."""
+    try:
+        k, n = (int(v) for v in text.split("/"))
+    except ValueError:
+        raise SymnavError(
+            f"shard '{text}' is not K/N; give the part's number and the number of parts, e.g. 0/4."
+        ) from None
+    if not (n >= 1 and 0 <= k < n):
+        raise SymnavError(f"shard '{text}' is not one of N parts numbered 0 to N-1; give K/N with 0 <= K < N.")
+    return k, n
+
+
+def shard_keys(seeds: int, count: int, shard: tuple[int, int] = (0, 1)) -> list[tuple[int, int]]:
+    """The (seed, episode index) pairs of shard ``(k, n)``: every n-th pair of the evaluation's order from the
+    k-th, so that the parts are disjoint, cover it, and share its slow and fast episodes alike."""
+    k, n = shard
+    return [(s, i) for s in range(seeds) for i in range(count)][k::n]
+
+
+def evaluate(
+    cfg: EvalConfig,
+    out: str | Path,
+    workers: int | None = None,
+    progress: bool = True,
+    shard: tuple[int, int] = (0, 1),
+) -> dict:
+    """Run (or finish) the evaluation ``cfg`` into ``out`` and return the results; with ``shard`` (k, n) only its
+    k-th of n parts (:func:`shard_keys`; :func:`merge` joins the parts' folders)."""
     if cfg.seeds <= 0:
         raise SymnavError(f"seeds = {cfg.seeds} is not a positive number of runs; give 1 or more.")
     split = episodes(cfg.scenes)
@@ -147,6 +174,8 @@ def evaluate(cfg: EvalConfig, out: str | Path, workers: int | None = None, progr
     out = ensure_writable_dir(out)
     cfg_dict = to_dict(cfg)
     identity = _identity(cfg, cfg_dict)
+    if shard != (0, 1):
+        identity = {**identity, "shard": list(shard)}
     config_path, log_path = out / "config.json", out / "episodes.jsonl"
     if config_path.exists():
         stored = json.loads(config_path.read_text())
@@ -159,9 +188,10 @@ def evaluate(cfg: EvalConfig, out: str | Path, workers: int | None = None, progr
         atomic_write_json(config_path, identity)
     done = _read_log(log_path)
     failed: dict[tuple[int, int], dict] = {}
-    jobs = [(cfg_dict, s, i) for s in range(cfg.seeds) for i in range(len(split)) if (s, i) not in done]
+    keys = shard_keys(cfg.seeds, len(split), shard)
+    jobs = [(cfg_dict, s, i) for s, i in keys if (s, i) not in done]
     workers = max(1, min(workers or os.cpu_count() or 1, len(jobs) or 1))
-    bar = tqdm(total=cfg.seeds * len(split), initial=len(done), disable=not progress, unit="ep",
+    bar = tqdm(total=len(keys), initial=len(done), disable=not progress, unit="ep",
                desc=f"{cfg.policy} on {cfg.scenes}")
     with log_path.open("a") as log, _mapped(jobs, workers) as finished, bar:
         for record in finished:
@@ -177,14 +207,54 @@ def evaluate(cfg: EvalConfig, out: str | Path, workers: int | None = None, progr
             bar.update()
             if done:
                 bar.set_postfix(area=f"{np.mean([r['final_area_m2'] for r in done.values()]):.1f}", failed=len(failed))
-    keys = [(s, i) for s in range(cfg.seeds) for i in range(len(split))]
     records = [done[key] for key in keys if key in done]
     failures = [{k: failed[key][k] for k in ("scene", "start", "seed", "index", "error")} for key in keys
                 if key in failed]
+    return _write_results(out, identity, records, failures, cfg.seeds)
+
+
+def _write_results(out: Path, identity: dict, records: list[dict], failures: list[dict], seeds: int) -> dict:
     results = {"config": identity, "complete": not failures, "episodes": records, "failed": failures,
-               "summary": summarise(records, cfg.seeds, failed=len(failures))}
+               "summary": summarise(records, seeds, failed=len(failures))}
     atomic_write_json(out / "results.json", results)
     return results
+
+
+def merge(out: str | Path, folders: list[str | Path]) -> dict:
+    """Join the folders of all N shards of one evaluation into ``out``: the ``results.json`` (and
+    ``config.json``) one unsharded run writes, bit for bit. Refused unless the folders are the parts 0 .. N-1 of the
+    same evaluation, each once and complete."""
+    parts: dict[int, dict] = {}
+    base, count = None, None
+    for folder in map(Path, folders):
+        try:
+            results = json.loads((folder / "results.json").read_text())
+        except (OSError, ValueError):
+            raise SymnavError(
+                f"'{folder}' holds no finished evaluation (results.json); finish that shard first."
+            ) from None
+        identity = dict(results["config"])
+        k, n = identity.pop("shard", [0, 1])
+        if base is None:
+            base, count = identity, n
+        if identity != base or n != count:
+            raise SymnavError(f"'{folder}' is a shard of another evaluation than '{folders[0]}'; merge the shards "
+                              "of one evaluation only.")
+        if k in parts:
+            raise SymnavError(f"'{folder}' is shard {k}/{n} again; give each shard's folder once.")
+        if not results["complete"]:
+            raise SymnavError(f"shard '{folder}' has failed episodes; run it again to retry them, then merge.")
+        parts[k] = results
+    missing = sorted(set(range(count)) - set(parts))
+    if missing:
+        raise SymnavError(f"the shards {', '.join(f'{k}/{count}' for k in missing)} are missing; merge all {count}.")
+    seeds = base["seeds"]
+    split = episodes(base["scenes"])
+    found = {(r["seed"], r["index"]): r for part in parts.values() for r in part["episodes"]}
+    records = [found[key] for key in shard_keys(seeds, len(split))]
+    out = ensure_writable_dir(out)
+    atomic_write_json(out / "config.json", base)
+    return _write_results(out, base, records, [], seeds)
 
 
 @contextmanager

@@ -132,3 +132,25 @@ def test_every_episode_failing_leaves_no_mean(tmp_path, monkeypatch):
     assert not results["complete"] and results["episodes"] == []
     assert results["summary"]["per_seed_mean"] == [None, None] and results["summary"]["mean"] is None
     assert results["summary"]["failed"] == 2
+
+
+def test_shards_merge_into_the_results_of_one_unsharded_run_bit_for_bit(tmp_path):
+    from symnav.eval.evaluate import merge, parse_shard, shard_keys
+
+    cfg = config(scenes="procedural:small:2", seeds=3, steps=20)
+    evaluate(cfg, tmp_path / "whole", workers=1, progress=False)
+    parts = [tmp_path / f"part{k}" for k in range(2)]
+    for k, folder in enumerate(parts):
+        evaluate(cfg, folder, workers=1, progress=False, shard=(k, 2))
+    assert sorted(shard_keys(3, 1, (0, 2)) + shard_keys(3, 1, (1, 2))) == shard_keys(3, 1)
+    merge(tmp_path / "merged", parts[::-1])
+    for name in ("results.json", "config.json"):
+        assert (tmp_path / "merged" / name).read_bytes() == (tmp_path / "whole" / name).read_bytes()
+    with pytest.raises(SymnavError, match=r"the shards 1/2 are missing"):
+        merge(tmp_path / "bad", parts[:1])
+    with pytest.raises(SymnavError, match="is shard 0/2 again"):
+        merge(tmp_path / "bad", [parts[0], parts[0]])
+    with pytest.raises(SymnavError, match="is not K/N"):
+        parse_shard("two")
+    with pytest.raises(SymnavError, match="0 <= K < N"):
+        parse_shard("2/2")

@@ -10,7 +10,9 @@ aggregated over the whole run (:class:`LabelledStates`), and after each round ``
 
     cross-entropy(softmax(teacher logits), actor)  +  value_coef * 0.5 (return - value)^2,
 
-the soft label (every output cell gets a target from every sample; ``soft_labels=False`` takes the hard label),
+the soft label (every output cell gets a target from every sample; ``soft_labels=False`` takes the hard label;
+with ``augment`` each sample is first carried by a random one of the 8 symmetries of the square, which the task
+has: a turned or mirrored state is the state of the turned or mirrored building, up to one cell of the window),
 and the critic regressed on the discounted return the episode actually received from that decision on, so that
 PPO fine-tuning (``symnav train --init``) starts from a critic that means something. Under ``torchrun`` each rank
 draws its minibatches from its own aggregate and the gradients are averaged, so R ranks take the steps of one
@@ -54,6 +56,7 @@ class ImitationConfig:
     soft_labels: bool = True
     beta_steps: int | None = None  # beta reaches 0 at the round that starts here; None: the run's budget
     max_dataset_mb: float = 4096.0  # the aggregate's size bound in memory and on disk, checked before the run
+    augment: bool = False  # carry each minibatch sample by a random symmetry of the square (docs/training.md)
 
     def __post_init__(self) -> None:
         for name in ("batch", "updates"):
@@ -161,11 +164,48 @@ class LabelledStates:
         self.n += n
 
 
+def dihedral(x: torch.Tensor, g: int) -> torch.Tensor:
+    """Element ``g`` (0-7) of the symmetries of the square on the last two axes of ``x``: ``g % 4`` quarter turns
+    counter-clockwise, then a left-right mirror when ``g >= 4``."""
+    x = torch.rot90(x, g % 4, dims=(-2, -1))
+    return x.flip(-1) if g >= 4 else x
+
+
+def augment(
+    symmetry: np.ndarray, states: torch.Tensor, frontier: torch.Tensor | None, logits: torch.Tensor,
+    labels: torch.Tensor,
+) -> tuple[torch.Tensor, torch.Tensor | None, torch.Tensor, torch.Tensor]:
+    """Each sample carried by its symmetry of the square (:func:`dihedral`): the state and frontier map about the
+    window's centre, the soft label and the label with the 16 x 16 goal grid (exact: goal cell ``r`` sits at
+    window pixel ``15 r + 7`` and maps to ``239 - (15 r + 7) = 15 (15 - r) + 7``)."""
+    grid = torch.arange(256).reshape(16, 16)
+    states, logits, labels = states.clone(), logits.clone(), labels.clone()
+    frontier = None if frontier is None else frontier.clone()
+    for g in range(1, 8):
+        rows = torch.from_numpy(np.flatnonzero(symmetry == g))
+        if len(rows) == 0:
+            continue
+        moved = dihedral(grid, g).flatten()  # moved[new cell] = the old cell that lands there
+        states[rows] = dihedral(states[rows], g)
+        if frontier is not None:
+            frontier[rows] = dihedral(frontier[rows], g)
+        logits[rows] = logits[rows][:, moved]
+        labels[rows] = torch.argsort(moved)[labels[rows]]
+    return states, frontier, logits, labels
+
+
 def imitation_loss(
-    model: GlobalPolicyNet, data: LabelledStates, idx: np.ndarray, cfg: ImitationConfig
+    model: GlobalPolicyNet,
+    data: LabelledStates,
+    idx: np.ndarray,
+    cfg: ImitationConfig,
+    symmetry: np.ndarray | None = None,
 ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
-    """The loss of the samples ``idx`` (module docstring), with its cross-entropy, value loss and accuracy."""
+    """The loss of the samples ``idx`` (module docstring), each first carried by its ``symmetry`` (0-7) when
+    given, with its cross-entropy, value loss and accuracy."""
     states, frontier, target_logits, labels, returns = data.batch(idx)
+    if symmetry is not None:
+        states, frontier, target_logits, labels = augment(symmetry, states, frontier, target_logits, labels)
     logits, values = model(states, frontier)
     log_q = torch.log_softmax(logits, dim=-1)
     if cfg.soft_labels:
@@ -182,15 +222,16 @@ def imitation_update(
     model: GlobalPolicyNet,
     optimizer: torch.optim.Optimizer,
     data: LabelledStates,
-    plan: list[np.ndarray],
+    plan: list[tuple[np.ndarray, np.ndarray | None]],
     cfg: ImitationConfig,
     ranks: Ranks,
 ) -> dict[str, float]:
-    """One Adam step per minibatch of ``plan`` (index arrays into ``data``); the means of :data:`STAT_NAMES`."""
+    """One Adam step per minibatch of ``plan`` (index arrays into ``data``, with each sample's symmetry or None);
+    the means of :data:`STAT_NAMES`."""
     params = [p for p in model.parameters() if p.requires_grad]
     totals = torch.zeros(len(STAT_NAMES), dtype=torch.float64)
-    for idx in plan:
-        loss, ce, value_loss, accuracy = imitation_loss(model, data, idx, cfg)
+    for idx, symmetry in plan:
+        loss, ce, value_loss, accuracy = imitation_loss(model, data, idx, cfg, symmetry)
         optimizer.zero_grad(set_to_none=True)
         loss.backward()
         ranks.average_gradients(params)
@@ -252,7 +293,11 @@ class DAgger(Algorithm):
             raise SymnavError("the environments give no teacher labels; set env.teacher for imitation.")
         with loop.timed("update"):
             self._aggregate(rollout)
-            plan = [rng.integers(0, self.data.n, size=self.cfg.batch) for _ in range(self.cfg.updates)]
+            plan = [
+                (rng.integers(0, self.data.n, size=self.cfg.batch),
+                 rng.integers(0, 8, size=self.cfg.batch) if self.cfg.augment else None)
+                for _ in range(self.cfg.updates)
+            ]
             stats = imitation_update(loop.model, loop.optimizer, self.data, plan, self.cfg, loop.ranks)
         agree, total = loop.sampler.agreement
         counts = loop.ranks.all_reduce_sum(torch.tensor([agree, total], dtype=torch.float64))

@@ -109,3 +109,26 @@ def test_an_init_of_another_architecture_or_a_truncated_file_is_one_sentence(tmp
     with pytest.raises(SymnavError):
         train(tmp_path / "b", replace(standin_run(), init=str(tmp_path / "im" / "policy")), ROUND)
     assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()
+
+
+def test_augmentation_turns_state_and_goal_grid_together_as_the_equivariant_actor_does():
+    """s-ans-fc's logits turn exactly with its input (a quarter turn of the state turns its 16 x 16 logit map):
+    so the augmented soft label of a sample must be the network's own logits on the augmented state."""
+    from symnav.policy.networks import build_global_policy, net_config
+    from symnav.rl.imitation import augment
+
+    model = build_global_policy("s-ans-fc", net_config("s-ans-fc", "tiny")).eval()
+    states = binary_states(3).float()
+    with torch.no_grad():
+        logits = model(states)[0]
+        labels = logits.argmax(dim=1)
+        for g in (1, 2, 3):
+            symmetry = np.full(3, g)
+            turned, _, carried, carried_labels = augment(symmetry, states, None, logits, labels)
+            torch.testing.assert_close(model(turned)[0], carried, atol=1e-5, rtol=1e-5)
+            assert torch.equal(carried.argmax(dim=1), carried_labels)
+    # a mirror and the identity: labels follow their soft labels, and g = 0 changes nothing
+    symmetry = np.array([0, 4, 7])
+    same, _, mirrored, mirrored_labels = augment(symmetry, states, None, logits, labels)
+    assert torch.equal(same[0], states[0]) and torch.equal(mirrored[0], logits[0])
+    assert torch.equal(mirrored.argmax(dim=1), mirrored_labels)

@@ -71,7 +71,7 @@ class Explorer:
             seen=self.sim.seen,
             res=self.scene.res,
             pose=self.sim.pose.copy(),
-            near_m=camera.height_m / float(camera.row_slopes().max()),
+            near_m=camera.nearest_floor_m,
             range_m=self.cfg.sim.vision_range_m,
         )
 

@@ -7,11 +7,11 @@ full turn at the cell's centre would see, over the path length plus a turn cost,
 
     score = unseen_m2(viewpoint) / (path_m + turn_cost_m).
 
-The view is 2-D ray casting on the true floor, ``rays`` rays of a full turn, each seeing the floor from the
-camera's nearest floor row (``truth.near_m``, 1.26 m for the default camera) out to the vision range (3.25 m),
-and the first wall it hits within that range, as the seen grid counts them. A full look is 36 turn steps of 10
-degrees, the time of 9 m of travel at 0.25 m a step, hence ``turn_cost_m`` 9 m: with 1 m it creeps to a
-neighbouring cell at every decision. A map cell is a place of the world only through the pose estimate, so each
+The view is :func:`symnav.sim.seen.full_turn_view`: 2-D ray casting on the true floor, ``rays`` rays of a full
+turn, each seeing the floor from the camera's nearest floor row (``truth.near_m``, 1.26 m for the default camera)
+out to the vision range (3.25 m), and the first wall it hits within that range, as the seen grid counts them.
+A full look is 36 turn steps of 10 degrees, the time of 9 m of travel at 0.25 m a step, hence ``turn_cost_m``
+9 m: with 1 m it creeps to a neighbouring cell at every decision. A map cell is a place of the world only through the pose estimate, so each
 viewpoint is placed where the cell lies relative to the *current* pose estimate, carried over to the true pose:
 the agent will reach the cell through that estimate. The goal is the best cell (ties: the lowest action). When
 no cell scores above zero, the fallback target is the nearest navigable cell of the true floor not yet seen.
@@ -23,11 +23,11 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit
 
 from symnav.errors import SymnavError
 from symnav.planning import DistanceField, PlannerConfig
 from symnav.policy.base import GRID, Cell, DecisionContext, GroundTruth
+from symnav.sim.seen import NO_MASK, full_turn_view
 
 
 @dataclass(frozen=True)
@@ -56,38 +56,6 @@ def world_to_map(ctx: DecisionContext, truth: GroundTruth, xy: np.ndarray) -> np
     return np.stack([est[0] + c * d[:, 0] - s * d[:, 1], est[1] + s * d[:, 0] + c * d[:, 1]], axis=1)
 
 
-@njit(cache=True, nogil=True)
-def unseen_visible_m2(obstacle, seen, res, xs, ys, near, far, rays):
-    """For each viewpoint ``(xs[k], ys[k])`` (scene metres): the area (m2) of the cells not ``seen`` that a full
-    turn there sees: floor cells from ``near`` to ``far`` along each of ``rays`` rays, and the first obstacle cell
-    within ``far``; each cell counted once per viewpoint."""
-    h, w = obstacle.shape
-    stamp = np.zeros((h, w), dtype=np.int32)
-    out = np.zeros(xs.shape[0])
-    step = 0.5 * res
-    for k in range(xs.shape[0]):
-        count = 0
-        for r in range(rays):
-            angle = 2.0 * math.pi * r / rays
-            dx, dy = math.cos(angle), math.sin(angle)
-            t = 0.0
-            while t <= far:
-                i = int(math.floor((ys[k] + t * dy) / res))
-                j = int(math.floor((xs[k] + t * dx) / res))
-                if i < 0 or j < 0 or i >= h or j >= w:
-                    break
-                wall = obstacle[i, j]
-                if (wall or t >= near) and stamp[i, j] != k + 1:
-                    stamp[i, j] = k + 1
-                    if not seen[i, j]:
-                        count += 1
-                if wall:
-                    break
-                t += step
-        out[k] = count * res * res
-    return out
-
-
 @dataclass(eq=False)
 class OracleScorer:
     """The oracle's scores of the 256 goal cells at a decision (module docstring)."""
@@ -108,9 +76,9 @@ class OracleScorer:
         if reachable.any():
             centres = (np.array(cells, dtype=np.float64)[reachable] + 0.5) * self.planner.res
             world = map_to_world(ctx, truth, centres[:, ::-1])  # (row, col) -> (x, y)
-            gain = unseen_visible_m2(
+            gain = full_turn_view(
                 truth.obstacle, truth.seen, truth.res, world[:, 0].copy(), world[:, 1].copy(),
-                truth.near_m, truth.range_m, self.rays,
+                truth.near_m, truth.range_m, self.rays, NO_MASK,
             )  # fmt: skip
             scores[reachable] = gain / (path_m[reachable] + self.turn_cost_m)
         return OracleScores(scores, field_)

@@ -85,6 +85,11 @@ class CameraConfig:
             return (np.arange(self.width) - self.cx) / self.fx
         return (np.arange(self.width) + 0.5 - self.width / 2.0) / self.focal_px
 
+    @property
+    def nearest_floor_m(self) -> float:
+        """The distance of the nearest floor the camera sees: its height over the slope of its lowest pixel row."""
+        return self.height_m / float(self.row_slopes().max())
+
     def row_slopes(self) -> np.ndarray:
         """Downward slope ``(v + 0.5 - H / 2) / f`` of each row's centre ray, row 0 the top (``(v - cy) / fy``
         calibrated)."""

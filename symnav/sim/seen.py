@@ -3,6 +3,10 @@
 Every scene cell hit by a depth point within the vision range (3.25 m, horizontal distance from the agent) is
 seen, floor or obstacle face alike, accumulated over an episode with the true pose. The points are exactly the
 camera's pixel returns (one per pixel, noise-free), recomputed from the renderer's per-column hits.
+
+:func:`full_turn_view` is the same sensor idealised as a full turn on the spot (2-D rays, floor from the camera's
+nearest floor row out to the vision range, and the first wall hit): the view the oracle scores, and, from every
+navigable place, the floor's seeable area (:func:`seeable_mask`), the denominator of the coverage ratio.
 """
 
 from __future__ import annotations
@@ -47,3 +51,57 @@ def mark_seen(
     cfg = camera.cfg
     x, y = float(pose[0]), float(pose[1])
     _mark(seen, res, x, y, hits, camera.slopes, cfg.height_m, WALL_HEIGHT_M, cfg.max_depth_m, vision_range_m)
+
+
+NO_MASK = np.zeros((0, 0), dtype=np.bool_)  # full_turn_view marks no cells
+
+
+@numba.njit(cache=True, nogil=True)
+def full_turn_view(obstacle, seen, res, xs, ys, near, far, rays, visible):
+    """For each viewpoint ``(xs[k], ys[k])`` (scene metres), the area (m2) of the cells not in ``seen`` that a full
+    turn there sees: the floor cells from ``near`` to ``far`` metres along each of ``rays`` rays and the first
+    obstacle cell within ``far``, each cell counted once per viewpoint. Every cell seen from any viewpoint is also
+    set in ``visible`` (the obstacle grid's shape; :data:`NO_MASK` to mark none)."""
+    h, w = obstacle.shape
+    mark = visible.shape[0] > 0
+    stamp = np.zeros((h, w), dtype=np.int32)
+    out = np.zeros(xs.shape[0])
+    step = 0.5 * res
+    for k in range(xs.shape[0]):
+        count = 0
+        for r in range(rays):
+            angle = 2.0 * math.pi * r / rays
+            dx, dy = math.cos(angle), math.sin(angle)
+            t = 0.0
+            while t <= far:
+                i = int(math.floor((ys[k] + t * dy) / res))
+                j = int(math.floor((xs[k] + t * dx) / res))
+                if i < 0 or j < 0 or i >= h or j >= w:
+                    break
+                wall = obstacle[i, j]
+                if (wall or t >= near) and stamp[i, j] != k + 1:
+                    stamp[i, j] = k + 1
+                    if not seen[i, j]:
+                        count += 1
+                    if mark:
+                        visible[i, j] = True
+                if wall:
+                    break
+                t += step
+        out[k] = count * res * res
+    return out
+
+
+def seeable_mask(scene, near_m: float, range_m: float, spacing_m: float = 0.25, rays: int = 360) -> np.ndarray:
+    """The cells of ``scene`` a full turn sees from some navigable place (:func:`full_turn_view`), the places
+    being the navigable cells' centres on a ``spacing_m`` lattice: an area seen can exceed it only by what the
+    lattice misses (a test bounds that on a room). Bool, the scene's shape."""
+    step = max(1, int(round(spacing_m / scene.res)))
+    lattice = np.zeros(scene.shape, dtype=bool)
+    lattice[::step, ::step] = True
+    rows, cols = np.nonzero(scene.navigable & lattice)
+    visible = np.zeros(scene.shape, dtype=np.bool_)
+    nothing = np.zeros(scene.shape, dtype=np.bool_)
+    full_turn_view(scene.obstacle, nothing, scene.res, (cols + 0.5) * scene.res, (rows + 0.5) * scene.res,
+                   near_m, range_m, rays, visible)
+    return visible

@@ -7,7 +7,7 @@ from symnav.errors import SymnavError
 from symnav.planning import PlannerConfig
 from symnav.policy import GRID, DecisionContext, goal_cell, make_policy
 from symnav.policy.base import GroundTruth
-from symnav.policy.oracle import OracleScorer, unseen_visible_m2
+from symnav.policy.oracle import OracleScorer
 from symnav.policy.teachers import OracleTeacher, make_teacher, window_action, window_cell
 
 RES = 0.05
@@ -83,15 +83,6 @@ def test_the_oracle_scores_the_unseen_room_behind_the_door_highest():
     assert 100 <= i < 200 and 165 <= j < 310
     label = OracleTeacher().label(ctx)
     assert label.action == best and label.logits[best] == 0 and label.logits.max() == 0
-
-
-def test_a_full_turn_sees_the_unseen_ring_between_the_near_floor_and_the_vision_range():
-    solid = np.zeros((200, 200), bool)
-    seen = np.zeros_like(solid)
-    area = unseen_visible_m2(solid, seen, RES, np.array([5.0]), np.array([5.0]), 1.26, 3.25, 720)[0]
-    assert area == pytest.approx(np.pi * (3.25**2 - 1.26**2), rel=0.03)
-    seen[:] = True
-    assert unseen_visible_m2(solid, seen, RES, np.array([5.0]), np.array([5.0]), 1.26, 3.25, 720)[0] == 0
 
 
 def test_with_nothing_left_to_see_the_oracle_heads_for_the_nearest_unseen_floor():

@@ -88,7 +88,9 @@ class NearestFrontierPolicy(GlobalPolicy):
     - Giving up: a goal reached yet still a frontier, blocked, unreachable for the navigator (e.g. behind a
       collision mark), or whose route the navigator finds over ``detour_factor`` times the cost it was chosen at
       (at least ``search_radius_m``; the way it assumed has closed) is barred for the episode with the cells
-      within ``bar_radius_m`` of it.
+      within ``bar_radius_m`` of it. After ``max_unreachable_retargets`` goals in a row that the navigator finds
+      unreachable (an agent its collision marks wall in, to which every frontier is unreachable), it keeps heading
+      for the navigator's fallback target and chooses again at the next decision, not at every step.
     - Fallback, with no reachable frontier left: the reachable explored free cell farthest from the agent, a long
       sweep through known space that sees it again from new viewpoints, kept until reached or until a usable
       frontier cell appears.
@@ -102,18 +104,20 @@ class NearestFrontierPolicy(GlobalPolicy):
     visited_clearance_m: float = 1.5
     turn_weight: float = 1.0
     detour_factor: float = 3.0
+    max_unreachable_retargets: int = 3
     planner: PlannerConfig = field(default_factory=PlannerConfig)
     _goal: Cell | None = field(default=None, init=False, repr=False)
     _chosen_m: float = field(default=0.0, init=False, repr=False)  # the goal's path cost when chosen
+    _unreachable_run: int = field(default=0, init=False, repr=False)  # goals in a row found unreachable
     _fallback: bool = field(default=False, init=False, repr=False)
     _barred: np.ndarray | None = field(default=None, init=False, repr=False)
 
     def reset(self, rng: np.random.Generator) -> None:
         super().reset(rng)
-        self._goal, self._fallback, self._barred = None, False, None
+        self._goal, self._fallback, self._barred, self._unreachable_run = None, False, None, 0
 
     def decide(self, ctx: DecisionContext) -> Cell:
-        if self._goal is None:
+        if self._goal is None or (self._barred is not None and self._barred[self._goal]):
             return self._choose(ctx)
         if self._fallback:
             frontier_left = self._frontier(ctx, self._explored_area(ctx), off_path=False).any()
@@ -129,9 +133,10 @@ class NearestFrontierPolicy(GlobalPolicy):
         """Whether to leave the current goal now; a frontier goal the agent cannot use is barred."""
         route_m = status.distance_m  # inf before the navigator's first plan for this goal: no verdict yet
         detour = math.isfinite(route_m) and route_m > self.detour_factor * max(self._chosen_m, self.search_radius_m)
+        self._unreachable_run = self._unreachable_run + 1 if status.goal_unreachable else 0
         if status.goal_blocked or status.goal_unreachable or (detour and not self._fallback):
             self._bar(self._goal, ctx.maps.shape[1:])
-            return True
+            return self._unreachable_run <= self.max_unreachable_retargets
         if self._fallback:
             return status.goal_reached
         if not self._is_frontier(ctx, self._goal):

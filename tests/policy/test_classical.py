@@ -253,3 +253,15 @@ def test_frontier_keeps_its_sweep_goal_without_a_frontier_and_never_redraws_a_ba
     opened[20, 100:130] = False  # part of the top wall is unexplored now: a frontier appears
     obstacle[20, 100:130] = False
     assert policy.decide(context(obstacle, opened, (30, 30))) != other and choices == [1, 1]
+
+
+def test_frontier_walled_in_chooses_again_at_the_next_decision_not_at_every_step():
+    _, _, ctx, policy, goal = facing_the_upper_gap()
+    unreachable = NavStatus(goal_unreachable=True)
+    goals = [goal] + [policy.retarget(ctx, unreachable) for _ in range(3)]  # three goals in a row: each barred
+    assert None not in goals and len(set(goals)) == 4
+    assert policy.retarget(ctx, unreachable) is None  # the fourth: keep the navigator's fallback target ...
+    assert policy._barred[goals[-1]] and policy.retarget(ctx, unreachable) is None
+    fresh = policy.decide(ctx)  # ... until the next decision
+    assert fresh not in goals and not policy._barred[fresh]
+    assert policy.retarget(ctx, NavStatus()) is None and policy._unreachable_run == 0

@@ -1,0 +1,34 @@
+"""scripts/soak.py: its episode list covers every split, policy and length; its summary counts crashes and rates
+by step index; a torn log is cut back."""
+
+import runpy
+from pathlib import Path
+
+import pytest
+
+from symnav.policy import POLICIES
+from symnav.world import SPLITS
+
+SOAK = runpy.run_path(str(Path(__file__).parents[2] / "scripts" / "soak.py"))
+
+
+def test_any_216_consecutive_episodes_cover_every_combination():
+    jobs = [SOAK["job"](k) for k in range(1000, 1216)]
+    assert len({(j["split"], j["policy"], j["steps"]) for j in jobs}) == len(SPLITS) * len(POLICIES) * 3
+    assert SOAK["job"](5) == SOAK["job"](5) and {j["steps"] for j in jobs} == {1000, 2000, 3000}
+
+
+def test_summary_counts_crashes_and_gives_rates_by_step_index(tmp_path):
+    ok = {"k": 0, "policy": "fbe", "scene": "s", "split": "x", "steps_done": 500, "crashed": "",
+          "bin_steps_per_s": [100.0, 50.0], "slowest_steps": [[3, 0.5], [400, 0.2]]}
+    other = {**ok, "k": 1, "policy": "frontier", "bin_steps_per_s": [100.0, 25.0], "slowest_steps": [[7, 0.9]]}
+    crash = {**ok, "k": 2, "crashed": "ValueError: boom", "steps_done": 12}
+    summary = SOAK["summarise"]([ok, other, crash])
+    assert summary["crashes"] == 1 and summary["crashed"][0]["error"] == "ValueError: boom"
+    assert summary["steps"] == 1012 and summary["slowest_steps"][0] == {
+        "seconds": 0.9, "step": 7, "policy": "frontier", "scene": "s", "k": 1}
+    assert summary["steps_per_s_by_step"]["0-250"] == pytest.approx(100.0)
+    assert summary["steps_per_s_by_step"]["250-500"] == pytest.approx(500 / (5 + 10), abs=0.05)  # rounded
+    log = tmp_path / "episodes.jsonl"
+    log.write_text('{"k": 0}\n{"k": 1')
+    assert SOAK["read_log"](log) == [{"k": 0}] and log.read_text() == '{"k": 0}\n'

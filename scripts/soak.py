@@ -4,9 +4,10 @@ the step rate by step index (is a late step as fast as an early one?).
     python scripts/soak.py --episodes 5000 --out runs/soak            # the full run (days on two cores)
     python scripts/soak.py --episodes 5000 --minutes 10 --out runs/soak   # a slice; the same command goes on
 
-Episode k runs split SPLITS[k % 8] (procedural-large/test, mp3d and s3dis floors included), policy k // 8 over
-every registered one (the learned ones with their shipped weights), that split's episode (k * 7919) % size, for
-T = 1000, 2000 or 3000 steps (k // 8 // policies mod 3), noise on, scan-matching poses, seed k. Each finished
+Episode k runs combination k mod 216, in a fixed shuffled order, of the 8 splits (procedural-large/test, mp3d and
+s3dis floors included), the 9 registered policies (the learned ones with their shipped weights) and T = 1000, 2000
+or 3000 steps, on that split's episode (k * 7919) % size, noise on, scan-matching poses, seed k: any slice of
+consecutive episodes mixes them all, and 5000 episodes run each combination 23 times. Each finished
 episode is one line of OUT/episodes.jsonl (its step rate in 250-step bins, its five slowest steps, or its crash
 with the traceback), so a killed run loses only the episode in flight and the same command resumes after the
 last one done. OUT/summary.json and the printed summary give the crashes, the ten slowest steps and the steps/s of
@@ -15,6 +16,7 @@ each 250-step bin over all episodes, and per policy.
 
 import argparse
 import collections
+import itertools
 import json
 import time
 import traceback
@@ -35,13 +37,14 @@ LENGTHS = (1000, 2000, 3000)
 POLICY_NAMES = sorted(POLICIES)
 
 
+COMBINATIONS = list(itertools.product(SPLITS, POLICY_NAMES, LENGTHS))
+ORDER = np.random.default_rng(19).permutation(len(COMBINATIONS))
+
+
 def job(k: int) -> dict:
     """What episode ``k`` of the soak run is."""
-    split = SPLITS[k % len(SPLITS)]
-    turn = k // len(SPLITS)
-    policy = POLICY_NAMES[turn % len(POLICY_NAMES)]
+    split, policy, steps = COMBINATIONS[ORDER[k % len(COMBINATIONS)]]
     index = (k * 7919) % len(episodes(split))
-    steps = LENGTHS[(turn // len(POLICY_NAMES)) % len(LENGTHS)]
     return {"k": k, "split": split, "index": index, "policy": policy, "steps": steps}
 
 

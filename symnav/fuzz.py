@@ -1,4 +1,4 @@
-"""Fuzzing the whole agent stack on generated floors (issue 19, requirement 2; docs/planner.md, "Fuzzing").
+"""Fuzzing the whole agent stack on generated floors (issue 19, requirement 2; README.md, "Reliability").
 
 A :class:`FuzzCase` is drawn from one seed (:func:`draw_case`): a floor, a start, a global policy (every registered
 one, the learned ones with their shipped weights, plus :class:`AwkwardGoals`, which drives the navigator with the

@@ -11,8 +11,9 @@ The view is :func:`symnav.sim.seen.full_turn_view`: 2-D ray casting on the true 
 turn, each seeing the floor from the camera's nearest floor row (``truth.near_m``, 1.26 m for the default camera)
 out to the vision range (3.25 m), and the first wall it hits within that range, as the seen grid counts them.
 A full look is 36 turn steps of 10 degrees, the time of 9 m of travel at 0.25 m a step, hence ``turn_cost_m``
-9 m: with 1 m it creeps to a neighbouring cell at every decision. A map cell is a place of the world only through the pose estimate, so each
-viewpoint is placed where the cell lies relative to the *current* pose estimate, carried over to the true pose:
+9 m: with 1 m it creeps to a neighbouring cell at every decision. A map cell is a place of the world only
+through the pose estimate, so each viewpoint is placed where the cell lies relative to the *current* pose
+estimate, carried over to the true pose:
 the agent will reach the cell through that estimate. The goal is the best cell (ties: the lowest action). When
 no cell scores above zero, the fallback target is the nearest navigable cell of the true floor not yet seen.
 """

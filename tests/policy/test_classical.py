@@ -272,3 +272,15 @@ def test_learned_names_come_from_the_architecture_table_and_misspellings_get_a_h
     assert tuple(ARCHITECTURES) == LEARNED and all(POLICIES[name][1] == (name,) for name in LEARNED)
     with pytest.raises(SymnavError, match=r"unknown global policy 'frontir' \(did you mean 'frontier'\?\)"):
         make_policy("frontir")
+
+
+def test_frontier_walled_in_chooses_again_at_the_next_decision_not_at_every_step():
+    _, _, ctx, policy, goal = facing_the_upper_gap()
+    unreachable = NavStatus(goal_unreachable=True)
+    goals = [goal] + [policy.retarget(ctx, unreachable) for _ in range(3)]  # three goals in a row: each barred
+    assert None not in goals and len(set(goals)) == 4
+    assert policy.retarget(ctx, unreachable) is None  # the fourth: keep the navigator's fallback target ...
+    assert policy._barred[goals[-1]] and policy.retarget(ctx, unreachable) is None
+    fresh = policy.decide(ctx)  # ... until the next decision
+    assert fresh not in goals and not policy._barred[fresh]
+    assert policy.retarget(ctx, NavStatus()) is None and policy._unreachable_run == 0

@@ -39,22 +39,14 @@ class OracleScores:
     field: DistanceField | None
 
 
-def map_to_world(ctx: DecisionContext, truth: GroundTruth, xy: np.ndarray) -> np.ndarray:
-    """Map-frame points (N, 2) placed relative to the current pose estimate, carried over to the true pose."""
-    est, true = ctx.pose, truth.pose
-    angle = true[2] - est[2]
+def carry(xy: np.ndarray, source: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """Points (N, 2) placed relative to pose ``source`` carried over to pose ``target``: from the map frame to the
+    world with ``(pose estimate, true pose)`` (where the agent reaches a map cell through its estimate), back
+    with ``(true pose, pose estimate)``."""
+    angle = target[2] - source[2]
     c, s = math.cos(angle), math.sin(angle)
-    d = xy - est[:2]
-    return np.stack([true[0] + c * d[:, 0] - s * d[:, 1], true[1] + s * d[:, 0] + c * d[:, 1]], axis=1)
-
-
-def world_to_map(ctx: DecisionContext, truth: GroundTruth, xy: np.ndarray) -> np.ndarray:
-    """The inverse of :func:`map_to_world`."""
-    est, true = ctx.pose, truth.pose
-    angle = est[2] - true[2]
-    c, s = math.cos(angle), math.sin(angle)
-    d = xy - true[:2]
-    return np.stack([est[0] + c * d[:, 0] - s * d[:, 1], est[1] + s * d[:, 0] + c * d[:, 1]], axis=1)
+    d = xy - source[:2]
+    return np.stack([target[0] + c * d[:, 0] - s * d[:, 1], target[1] + s * d[:, 0] + c * d[:, 1]], axis=1)
 
 
 @dataclass(eq=False)
@@ -76,7 +68,7 @@ class OracleScorer:
         scores = np.full(GRID * GRID, -np.inf)
         if reachable.any():
             centres = (np.array(cells, dtype=np.float64)[reachable] + 0.5) * self.planner.res
-            world = map_to_world(ctx, truth, centres[:, ::-1])  # (row, col) -> (x, y)
+            world = carry(centres[:, ::-1], ctx.pose, truth.pose)  # (row, col) -> (x, y)
             gain = full_turn_view(
                 truth.obstacle, truth.seen, truth.res, world[:, 0].copy(), world[:, 1].copy(),
                 truth.near_m, truth.range_m, self.rays, NO_MASK,
@@ -92,7 +84,7 @@ class OracleScorer:
             return ctx.agent_cell
         centres = (left[:, ::-1] + 0.5) * truth.res  # (x, y)
         nearest = centres[np.argmin(np.hypot(*(centres - truth.pose[:2]).T))]
-        x, y = world_to_map(ctx, truth, nearest[None])[0]
+        x, y = carry(nearest[None], truth.pose, ctx.pose)[0]
         size = ctx.map_size
         i, j = int(math.floor(y / self.planner.res)), int(math.floor(x / self.planner.res))
         return min(max(i, 0), size - 1), min(max(j, 0), size - 1)

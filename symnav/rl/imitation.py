@@ -31,6 +31,7 @@ from safetensors import SafetensorError
 from safetensors.numpy import load_file, save_file
 from torch import nn
 
+from symnav.config import to_dict
 from symnav.errors import SymnavError
 from symnav.io import atomic_write
 from symnav.policy.networks import GlobalPolicyNet, frontier_cells
@@ -254,10 +255,8 @@ class DAgger(Algorithm):
         self.data: LabelledStates | None = None
 
     def identity(self, budget_steps: int) -> dict:
-        from symnav.config import to_dict
-
-        return {"teacher": self.teacher, "imitation": {**to_dict(self.cfg), "beta_steps": self._beta_steps(
-            budget_steps)}}
+        settings = {**to_dict(self.cfg), "beta_steps": self._beta_steps(budget_steps)}
+        return {"teacher": self.teacher, "imitation": settings}
 
     def _beta_steps(self, budget_steps: int) -> int:
         return self.cfg.beta_steps or budget_steps

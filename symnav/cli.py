@@ -234,9 +234,11 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
     from symnav.experiments.reproduce import reproduce
+    from symnav.experiments.spec import load_benchmark
 
-    report = reproduce(args.benchmark, args.out, args.set, workers=args.workers)
-    print(f"wrote {report}, {Path(args.out) / 'results.json'} and {Path(args.out) / 'figures'}/")
+    out = Path(args.out) if args.out else Path("results") / load_benchmark(args.benchmark, args.set).name
+    report = reproduce(args.benchmark, out, args.set, workers=args.workers)
+    print(f"wrote {report}, {out / 'results.json'} and {out / 'figures'}/")
     return 0
 
 
@@ -389,8 +391,8 @@ def _reproduce_parser(sub) -> None:
     p = _command(sub, "reproduce", "the paper's experiments from a benchmark file, ending in report.html",
                  cmd_reproduce)
     p.add_argument("benchmark", help="benchmark YAML file, e.g. benchmarks/paper.yaml")
-    p.add_argument("--out", default="results/paper", metavar="DIR",
-                   help="output folder (re-run the same command to resume)")
+    p.add_argument("--out", metavar="DIR", help="output folder (default: results/<the benchmark's name>, so that two "
+                   "benchmarks never share one; re-run the same command to resume)")
     p.add_argument("--workers", type=_count(1), help="parallel evaluation workers (default: one per CPU core)")
     _set_option(p)
 

@@ -276,3 +276,15 @@ def test_library_errors_name_their_inputs_not_the_command_line_flags():
                 if re.search(r"(?<![\w-])--[a-z]", text):
                     flagged.append(f"{path}:{node.lineno}")
     assert flagged == []
+
+
+def test_reproduce_writes_to_results_of_the_benchmark_name_unless_told(tmp_path, monkeypatch):
+    import symnav.experiments.reproduce as module
+
+    seen = []
+    monkeypatch.setattr(module, "reproduce", lambda path, out, *a, **k: seen.append(Path(out)) or Path(out) / "r")
+    bench = tmp_path / "mine.yaml"
+    bench.write_text(Path("benchmarks/paper.yaml").read_text().replace("name: paper", "name: mine"))
+    assert main(["reproduce", str(bench)]) == 0
+    assert main(["reproduce", str(bench), "--out", str(tmp_path / "elsewhere")]) == 0
+    assert seen == [Path("results/mine"), tmp_path / "elsewhere"]

@@ -123,11 +123,12 @@ def format_table(figures: dict) -> str:
     lines = [f"loop: {figures['loop_steps_per_s']:.0f} steps/s on one core (median of "
              f"{len(figures['loop_steps_per_s_runs'])} episodes; {figures['loop_steps_per_cpu_s']:.0f} per CPU second)"]
     lines += [f"  {name}: {share:.0%} of the wall time" for name, share in figures["loop_share"].items()]
-    (early, late), split = figures["steady_steps_per_cpu_s"], figures["steady_split"]
-    verdict = "ok" if figures["steady_ratio"] >= STEADY_MIN_RATIO else f"under the required {STEADY_MIN_RATIO}"
-    lines.append(f"steady ({figures['steady_episode']}): {early:.0f} steps per CPU second before step {split}, "
-                 f"{late:.0f} after: ratio {figures['steady_ratio']:.2f} ({verdict}; "
-                 f"{figures['steady_ratio_wall']:.2f} in wall time)")
+    if "steady_ratio" in figures:
+        (early, late), split = figures["steady_steps_per_cpu_s"], figures["steady_split"]
+        verdict = "ok" if figures["steady_ratio"] >= STEADY_MIN_RATIO else f"under the required {STEADY_MIN_RATIO}"
+        lines.append(f"steady ({figures['steady_episode']}): {early:.0f} steps per CPU second before step {split}, "
+                     f"{late:.0f} after: ratio {figures['steady_ratio']:.2f} ({verdict}; "
+                     f"{figures['steady_ratio_wall']:.2f} in wall time)")
     if "agent" in figures:
         from symnav.robot.bench import format_agent
 

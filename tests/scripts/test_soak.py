@@ -12,9 +12,10 @@ from symnav.world import SPLITS
 SOAK = runpy.run_path(str(Path(__file__).parents[2] / "scripts" / "soak.py"))
 
 
-def test_any_216_consecutive_episodes_cover_every_combination():
-    jobs = [SOAK["job"](k) for k in range(1000, 1216)]
-    assert len({(j["split"], j["policy"], j["steps"]) for j in jobs}) == len(SPLITS) * len(POLICIES) * 3
+def test_any_run_of_consecutive_episodes_as_long_as_the_combinations_covers_every_one():
+    combinations = len(SPLITS) * len(POLICIES) * 3
+    jobs = [SOAK["job"](k) for k in range(1000, 1000 + combinations)]
+    assert len({(j["split"], j["policy"], j["steps"]) for j in jobs}) == combinations
     assert SOAK["job"](5) == SOAK["job"](5) and {j["steps"] for j in jobs} == {1000, 2000, 3000}
 
 

@@ -79,11 +79,11 @@ class LabelledStates:
     """DAgger's aggregate of labelled states on one rank, kept as compactly as exactness allows.
 
     Every state cell is 0 or 1 and every network starts with the same ``pool`` x ``pool`` max pooling
-    (``NetConfig.leading_pool``), so a state is kept max-pooled and bit-packed: 8 x 120 x 120 bits, 14,400 bytes,
-    for the default 240 window and pooling 2. :meth:`batch` gives it back repeated to the full size, which the
-    network's first pooling maps to the very same input, so the network computes exactly what it would on the
-    original state. Per sample also: the target logits (256 float16), the hard label, the return, and for FBE-RL
-    the 256 frontier cells of its mask (bit-packed).
+    (``NetConfig.leading_pool``), so a state is kept max-pooled and bit-packed: 8 x 60 x 60 bits, 3,600 bytes,
+    for the default 240 window and pooling 4 (461 KB as uint8). :meth:`batch` gives it back repeated to the full
+    size, which the network's first pooling maps to the very same input, so the network computes exactly what it
+    would on the original state. Per sample also: the target logits (256 float16), the hard label, the return,
+    and for FBE-RL the 256 frontier cells of its mask (bit-packed).
     """
 
     def __init__(self, capacity: int, channels: int, size: int, pool: int, masks_frontiers: bool):

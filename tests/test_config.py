@@ -24,3 +24,13 @@ def test_bad_keys_are_named(override):
     with pytest.raises(SymnavError) as err:
         load_config(AgentConfig, None, [override])
     assert override.split("=")[0].split(".")[-1] in str(err.value)
+
+
+def test_a_float_written_without_a_dot_is_a_float():
+    from symnav.config import load_config
+    from symnav.rl.trainer import TrainSettings
+
+    settings = load_config(TrainSettings, None, ["ppo.lr=5e-05", "imitation.lr=1e-3"])
+    assert settings.ppo.lr == 5e-05 and settings.imitation.lr == 1e-3
+    with pytest.raises(SymnavError, match="'ppo.lr' must be a float"):
+        load_config(TrainSettings, None, ["ppo.lr=fast"])

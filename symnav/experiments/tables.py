@@ -1,4 +1,4 @@
-"""The report's tables, with the paper's published numbers beside ours (docs/reference.md, "Published numbers").
+"""The report's tables, with the paper's published numbers beside ours (docs/background.md, "Published numbers").
 
 Every area cell is ``mean ± std`` over the evaluation runs (seeds) of the mean area at T=1000 over the split's
 episodes (ddof 1, the paper's protocol); a row over training seeds gives the mean and standard deviation of the

@@ -1,4 +1,4 @@
-"""Frontiers: the boundary between explored free space and unexplored space (docs/reference.md, "Frontier-based
+"""Frontiers: the boundary between explored free space and unexplored space (docs/background.md, "Frontier-based
 exploration"; Yamauchi 1997, the paper's FBE baseline, Sec. 4.2).
 
 A frontier cell is an explored, obstacle-free cell with an unexplored 4-neighbour; cells beyond the grid's border

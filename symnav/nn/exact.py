@@ -1,4 +1,4 @@
-"""The exactness rule for window operations on square maps (docs/reference.md, "Group convolution facts").
+"""The exactness rule for window operations on square maps (docs/background.md, "Group convolution facts").
 
 A window operation (kernel ``k``, symmetric zero padding ``p``, stride ``s``) on an ``N x N`` map commutes
 exactly with a 90-degree rotation about the map centre only when ``N + 2p - k`` is a non-negative multiple of

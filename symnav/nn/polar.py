@@ -4,7 +4,7 @@ The input ``I(x, y)`` (``C x N x N``) is resampled bilinearly on a polar grid ab
 over the angle, giving ``Phi`` (``C x R``, one value per ring). Both steps are linear and fixed, so the layer is
 one matrix ``(R, N N)`` built once and applied as a matrix product.
 
-Exactness (docs/reference.md, "Group convolution facts"): the angle samples of one quadrant are generated and the
+Exactness (docs/background.md, "Group convolution facts"): the angle samples of one quadrant are generated and the
 other three quadrants are their exact 90-degree rotations, so the number of angles is a multiple of 4 and the
 grid is closed under rotation; the four rotated stencils are summed in a sorted order so the matrix is
 bit-for-bit rotation-symmetric. ``Phi`` is then invariant to 90-degree rotations of a *planar* map: pool a p4

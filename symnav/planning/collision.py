@@ -1,4 +1,4 @@
-"""Collisions inferred from odometry, and the obstacle patches they leave (docs/reference.md, "Collisions": ANS and
+"""Collisions inferred from odometry, and the obstacle patches they leave (docs/background.md, "Collisions": ANS and
 OccAnt mark a patch in front of an agent whose forward step fell short, wider while it stays stuck).
 
 The agent stack never reads the simulator's collision flag: a forward step whose sensed displacement is under

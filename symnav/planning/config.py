@@ -1,4 +1,4 @@
-"""Planner and local-controller settings (docs/design.md, "Planner and local controller"; docs/reference.md,
+"""Planner and local-controller settings (docs/design.md, "Planner and local controller"; docs/background.md,
 "Planner", "Collisions").
 
 The motion figures (``forward_m``, ``turn_deg``, ``res``) must match the simulator's and the mapper's; the defaults

@@ -1,5 +1,5 @@
 """Geodesic distance fields on a cost map, and shortest paths down them (docs/design.md, "Planner and local
-controller"; ANS plans with fast marching on the dilated obstacle map, docs/reference.md, "Planner").
+controller"; ANS plans with fast marching on the dilated obstacle map, docs/background.md, "Planner").
 
 :func:`distance_field` solves the eikonal equation from one source cell over a :class:`CostMap` window by
 scikit-fmm's fast marching (second order, speed 1 on free cells and ``1 / inflation_cost`` on inflated ones, lethal

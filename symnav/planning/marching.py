@@ -1,5 +1,5 @@
 """Fast marching on a cost-map window: scikit-fmm's second-order travel time, reimplemented (docs/design.md,
-"Planner and local controller"; ANS plans with fast marching, docs/reference.md, "Planner").
+"Planner and local controller"; ANS plans with fast marching, docs/background.md, "Planner").
 
 :func:`travel_time` returns exactly (bit for bit) what ``skfmm.travel_time(phi, speed, dx=1, order=2,
 narrow=limit)`` returns for ``phi`` zero at the source and positive elsewhere, lethal cells masked, speed 1 on free

@@ -1,5 +1,5 @@
 """The non-learned global policies: ``fbe`` (the paper's FBE baseline), ``frontier`` (the classical nearest-frontier
-explorer) and ``random`` (paper Sec. 4.2; docs/reference.md, "Frontier-based exploration" and "A calibration
+explorer) and ``random`` (paper Sec. 4.2; docs/background.md, "Frontier-based exploration" and "A calibration
 prototype").
 """
 

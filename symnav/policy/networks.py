@@ -110,7 +110,7 @@ def net_config(name: str, preset: str = "default") -> NetConfig:
       weights), the last one matches ANS's 32 output channels, so every actor sees 15 x 15 x 32 = 7,200
       features and the heads have the same size for all networks. Fully connected widths of 128 keep every
       network's weights under 10 MB (``symnav bench --nets`` gives the cost a state on one core).
-    - ``paper``: the widths of the paper's code (docs/reference.md, "The trunks"): no leading downsample, 30 x 30
+    - ``paper``: the widths of the paper's code (docs/background.md, "The trunks"): no leading downsample, 30 x 30
       trunk output, ANS 28,800 -> 512 features, S-ANS fields (32, 64, 128, 64, 32) and 115,200 -> 512, critic
       512 -> 256, SGPP with 30 rings (the paper's 3,840 = 128 raw channels x 30 becomes 32 pooled fields x 30,
       as exact invariance needs). Days to train on a CPU; kept for reference and timing. Where the paper's
@@ -157,7 +157,7 @@ def _append_blur_pool(layers: list[nn.Module], cfg: NetConfig, size: int) -> int
 
 
 class PlainTrunk(nn.Module):
-    """The ANS convolutional block: 3 x 3 conv + ReLU layers with 2 x 2 max pooling (docs/reference.md, "The
+    """The ANS convolutional block: 3 x 3 conv + ReLU layers with 2 x 2 max pooling (docs/background.md, "The
     trunks")."""
 
     def __init__(self, cfg: NetConfig):

@@ -29,7 +29,7 @@ STAT_NAMES = ("policy_loss", "value_loss", "entropy", "approx_kl", "clip_fractio
 
 @dataclass(frozen=True)
 class PPOConfig:
-    """PPO settings (docs/reference.md, "RL"), adapted to training on a CPU (docs/training.md, "Settings").
+    """PPO settings (docs/background.md, "RL"), adapted to training on a CPU (docs/training.md, "Settings").
 
     From Neural-SLAM: ``clip`` 0.2, ``epochs`` 4, ``value_coef`` 0.5, ``max_grad_norm`` 0.5, ``gamma`` 0.99 and
     ``rollout`` 40 decisions (a whole 1000-step episode, so no rollout ends mid-episode); from OccAnt's ANS

@@ -1,6 +1,6 @@
 """Furniture of the procedural floor plans: a catalogue of real sizes per room kind and its placement.
 
-In the 2-D maps the paper's scenes reduce to (geometry cut between about 0.2 and 1.1 m; docs/reference.md, "Real
+In the 2-D maps the paper's scenes reduce to (geometry cut between about 0.2 and 1.1 m; docs/background.md, "Real
 indoor maps"), tables, beds, desks, shelves and counters are solid blocks. Each room gets its kind's pieces by
 rejection sampling: a piece backs onto a wall (or stands in the middle for tables), keeps :data:`GAP_M` from other
 pieces, and stays out of the zone in front of each door so that every door remains usable.

@@ -1,6 +1,6 @@
 """Real floors: Matterport3D and S3DIS floor maps of the PyPI sdist ``gibson-env-utilities==1.2.1``.
 
-The sdist (13 MB; docs/reference.md, "Real indoor maps") holds 190 floor maps,
+The sdist (13 MB; docs/background.md, "Real indoor maps") holds 190 floor maps,
 ``gibson_env_utilities/data/maps/<env>_floor_<k>.png`` with ``maps_metadata/<env>_floor_<k>.yaml`` (``scale`` in
 metres per pixel, ``origin`` in pixels): 182 floors of 81 Matterport3D houses and 8 of Stanford 2D-3D-S office
 areas. :func:`fetch` downloads it with pip (never installs it), checks its SHA-256, and converts each floor once

@@ -9,6 +9,7 @@ robot; :meth:`Explorer.context` is what a global policy sees at a decision.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 
 import numpy as np
@@ -58,9 +59,11 @@ class Explorer:
         self.true_path = [self.sim.pose.copy()]
         self.estimated_path = [self.mapper.pose]
 
-    def context(self) -> DecisionContext:
-        """What a global policy sees now (its 8 x G x G state is built only if asked for)."""
-        return self.agent.context()
+    def context(self, privileged: bool = False) -> DecisionContext:
+        """What a global policy sees now (its 8 x G x G state is built only if asked for); with ``privileged``
+        also the ground truth (:meth:`ground_truth`), for the oracle and teachers' labels."""
+        ctx = self.agent.context()
+        return dataclasses.replace(ctx, truth=self.ground_truth()) if privileged else ctx
 
     def ground_truth(self) -> GroundTruth:
         """The privileged facts of this moment, for the oracle and teachers' labels (never a policy's state)."""

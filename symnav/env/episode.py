@@ -8,7 +8,6 @@ and every ``record_every`` steps.
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -49,9 +48,7 @@ def run_episode(
     schedule = GoalSchedule(policy, rng, decision_period)
     area = [(0, explorer.area_seen_m2())]
     for t in range(steps):
-        ctx = explorer.context()
-        if policy.privileged:
-            ctx = dataclasses.replace(ctx, truth=explorer.ground_truth())
+        ctx = explorer.context(privileged=policy.privileged)
         explorer.step(schedule.next_goal(ctx, explorer.status))
         if on_step is not None:
             on_step(explorer)

@@ -14,7 +14,6 @@ Neural-SLAM's, so that an episode's return is of order one (docs/training.md, "S
 from __future__ import annotations
 
 import contextlib
-import dataclasses
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 
@@ -119,15 +118,13 @@ class ExploreEnv(gym.Env):
             ) from exc
 
     def _observe(self) -> tuple[np.ndarray, dict]:
-        ctx = self.explorer.context()
+        ctx = self.explorer.context(privileged=self.teacher is not None and self.teacher.privileged)
         info = {
             "area_seen_m2": self._area,
             "frontier": ctx.frontier.astype(np.uint8),
             "steps": self.explorer.steps,
         }
         if self.teacher is not None:
-            if self.teacher.privileged:
-                ctx = dataclasses.replace(ctx, truth=self.explorer.ground_truth())
             label = self.teacher.label(ctx)
             info["teacher_action"], info["teacher_logits"] = label.action, label.logits
         return ctx.state, info

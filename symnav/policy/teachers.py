@@ -89,7 +89,7 @@ def window_action(ctx: DecisionContext, target: Cell, planner: PlannerConfig) ->
     return window_cell(ctx, (ai + int(math.floor(s * di)), aj + int(math.floor(s * dj))))
 
 
-def one_hot_logits(action: int, temperature: float = FRONTIER_TEMPERATURE) -> np.ndarray:
+def grid_distance_logits(action: int, temperature: float = FRONTIER_TEMPERATURE) -> np.ndarray:
     """Logits falling off with the grid distance from ``action``: ``-d / temperature``."""
     rows, cols = np.divmod(np.arange(GRID * GRID), GRID)
     row, col = divmod(action, GRID)
@@ -130,7 +130,7 @@ class FrontierTeacher(Teacher):
         target = self.explorer.teacher_target(ctx, arrived)
         action = window_action(ctx, target, self.planner)
         self._sent = ctx.goal_cell(action)
-        return Label(action, one_hot_logits(action))
+        return Label(action, grid_distance_logits(action))
 
 
 @dataclass(eq=False)
@@ -155,7 +155,7 @@ class OracleTeacher(Teacher):
             )
             return Label(int(np.argmax(scores.scores)), logits.astype(np.float32))
         action = window_action(ctx, self.scorer.fallback_target(ctx), self.planner)
-        return Label(action, one_hot_logits(action))
+        return Label(action, grid_distance_logits(action))
 
 
 def make_teacher(name: str, planner: PlannerConfig | None = None) -> Teacher:

@@ -16,7 +16,7 @@ import numpy as np
 from gymnasium import spaces
 
 from symnav.policy.networks import GlobalPolicyNet, build_global_policy, net_config
-from symnav.policy.teachers import one_hot_logits
+from symnav.policy.teachers import grid_distance_logits
 from symnav.rl.imitation import DAgger, ImitationConfig
 from symnav.rl.loop import TrainRun
 from symnav.rl.ppo import PPO, PPOConfig
@@ -68,7 +68,7 @@ class StandInEnv(gym.Env):
         info = {"area_seen_m2": self.area, "frontier": frontier}
         if self.cfg.teacher:
             action = int(self.target[0] * GRID + self.target[1])
-            info["teacher_action"], info["teacher_logits"] = action, one_hot_logits(action)
+            info["teacher_action"], info["teacher_logits"] = action, grid_distance_logits(action)
         return obs, info
 
 

@@ -281,8 +281,9 @@ class PolicyStep:
 
 
 class GlobalPolicyNet(nn.Module):
-    """An actor-critic global policy: ``forward(state, frontier=None) -> (logits[B, 256], value[B, 1])``;
-    :meth:`act` is the one entry point for acting and for scoring actions."""
+    """An actor-critic global policy: ``forward(state, frontier=None) -> (logits[B, 256], value[B, 1])``, on full
+    states or on states already pooled by :meth:`pool_states`; :meth:`act` is the one entry point for acting and
+    for scoring actions."""
 
     def __init__(self, name: str, cfg: NetConfig):
         super().__init__()
@@ -306,13 +307,33 @@ class GlobalPolicyNet(nn.Module):
             features = channels // ORIENTATIONS
         self.critic_head = mlp(features, cfg.critic_hidden, 1)
 
+    @property
+    def pooled_size(self) -> int:
+        """The side of a state after the leading pooling: :meth:`forward` also takes states already pooled."""
+        return self.cfg.input_size // self.cfg.leading_pool
+
+    def pool_states(self, state: torch.Tensor) -> torch.Tensor:
+        """States ``(B, C, G, G)`` of any dtype max-pooled by ``leading_pool``, as the trunk's first layer does:
+        :meth:`forward` computes bit for bit the same on the result, so a batch used many times (the PPO and
+        imitation updates) is pooled once instead of in every minibatch."""
+        self._check_shape(state, self.cfg.input_size)
+        k, p = self.cfg.leading_pool, self.pooled_size
+        return state.reshape(*state.shape[:2], p, k, p, k).amax(dim=(3, 5))
+
+    def _check_shape(self, state: torch.Tensor, *sizes: int) -> None:
+        if state.dim() != 4 or state.shape[1] != self.cfg.in_channels or state.shape[2] not in sizes \
+                or state.shape[3] != state.shape[2]:
+            shapes = " or ".join(f"(B, {self.cfg.in_channels}, {n}, {n})" for n in sizes)
+            raise SymnavError(f"policy '{self.name}' takes states of shape {shapes}, got {tuple(state.shape)}; "
+                              "build the state with the network's input_size.")
+
     def _trunk_features(self, state: torch.Tensor) -> torch.Tensor:
-        expected = (self.cfg.in_channels, self.cfg.input_size, self.cfg.input_size)
-        if state.dim() != 4 or tuple(state.shape[1:]) != expected:
-            raise SymnavError(f"policy '{self.name}' takes states of shape (B, {', '.join(map(str, expected))}), "
-                              f"got {tuple(state.shape)}; build the state with the network's input_size.")
+        self._check_shape(state, *dict.fromkeys((self.cfg.input_size, self.pooled_size)))
         # channels-last runs the CPU convolutions and poolings 2-4x faster (symnav.policy.bench)
-        return self.trunk(state.contiguous(memory_format=torch.channels_last))
+        state = state.contiguous(memory_format=torch.channels_last)
+        if state.shape[-1] != self.cfg.input_size:  # already pooled: skip the leading pooling
+            return self.trunk.layers[1:](state)
+        return self.trunk(state)
 
     def forward(self, state: torch.Tensor, frontier: torch.Tensor | None = None) -> tuple[torch.Tensor, torch.Tensor]:
         features = self._trunk_features(state)

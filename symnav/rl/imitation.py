@@ -80,8 +80,8 @@ class LabelledStates:
 
     Every state cell is 0 or 1 and every network starts with the same ``pool`` x ``pool`` max pooling
     (``NetConfig.leading_pool``), so a state is kept max-pooled and bit-packed: 8 x 60 x 60 bits, 3,600 bytes,
-    for the default 240 window and pooling 4 (461 KB as uint8). :meth:`batch` gives it back repeated to the full
-    size, which the network's first pooling maps to the very same input, so the network computes exactly what it
+    for the default 240 window and pooling 4 (461 KB as uint8). :meth:`batch` gives it back pooled, which the
+    network takes in place of the full state (:meth:`GlobalPolicyNet.pool_states`), computing exactly what it
     would on the original state. Per sample also: the target logits (256 float16), the hard label, the return,
     and for FBE-RL the 256 frontier cells of its mask (bit-packed).
     """
@@ -136,12 +136,11 @@ class LabelledStates:
 
     def batch(self, idx: np.ndarray) -> tuple[torch.Tensor, torch.Tensor | None, torch.Tensor, torch.Tensor,
                                               torch.Tensor]:
-        """Samples ``idx``: float states (B, C, G, G), frontier maps (B, G, G) or None, target logits (B, 256),
-        labels (B,), returns (B,)."""
-        b, p, k = len(idx), self.pooled, self.pool
+        """Samples ``idx``: float states, max-pooled (B, C, G / pool, G / pool) as the network's forward takes
+        them, frontier maps (B, G, G) or None, target logits (B, 256), labels (B,), returns (B,)."""
+        b, p = len(idx), self.pooled
         bits = np.unpackbits(self.arrays["states"][idx], axis=1)[:, : self.channels * p * p]
-        pooled = torch.from_numpy(bits.reshape(b, self.channels, p, p))
-        states = pooled.repeat_interleave(k, dim=2).repeat_interleave(k, dim=3).float()
+        states = torch.from_numpy(bits.reshape(b, self.channels, p, p)).float()
         frontier = None
         if self.masks_frontiers:
             cells = np.unpackbits(self.arrays["frontier"][idx], axis=1).astype(bool)

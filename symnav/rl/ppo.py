@@ -21,6 +21,7 @@ from torch import nn
 
 from symnav.config import to_dict
 from symnav.errors import SymnavError
+from symnav.policy.networks import GlobalPolicyNet
 from symnav.rl.algorithm import Algorithm
 from symnav.rl.distributed import Ranks
 
@@ -190,7 +191,7 @@ def normalise_advantages(advantages: torch.Tensor, ranks: Ranks) -> torch.Tensor
 
 
 def ppo_update(
-    model: nn.Module,
+    model: GlobalPolicyNet,
     optimizer: torch.optim.Optimizer,
     batch: Batch,
     plan: list[torch.Tensor],
@@ -203,10 +204,11 @@ def ppo_update(
     advantages = normalise_advantages(batch.advantages, ranks)
     params = [p for p in (model.critic_head if critic_only else model).parameters() if p.requires_grad]
     totals = torch.zeros(len(STAT_NAMES), dtype=torch.float64)
+    states = model.pool_states(batch.states)  # once, not in every minibatch: the same outputs bit for bit
     for idx in plan:
         idx = idx.to(batch.actions.device)
         frontier = None if batch.frontiers is None else batch.frontiers[idx]
-        step = model.act(batch.states[idx].float(), frontier, batch.actions[idx])
+        step = model.act(states[idx].float(), frontier, batch.actions[idx])
         log_ratio = step.log_prob - batch.log_probs[idx]
         ratio = log_ratio.exp()
         adv = advantages[idx]

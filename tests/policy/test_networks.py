@@ -217,7 +217,22 @@ def test_bad_names_and_states():
     with pytest.raises(SymnavError, match="preset 'huge'"):
         net_config("ans", "huge")
     with pytest.raises(SymnavError, match=r"states of shape \(B, 8, 64, 64\)"):
-        network("ans", "tiny")(state(1, 32))
+        network("ans", "tiny")(state(1, 48))
+
+
+@pytest.mark.parametrize("preset", ["tiny", "default"])
+@pytest.mark.parametrize("name", POLICY_NAMES)
+def test_a_state_pooled_beforehand_gives_the_same_outputs_bit_for_bit(name, preset):
+    net = build_global_policy(name, net_config(name, preset)).float()
+    size = net.cfg.input_size
+    x = (state(3, size) > 0.5).float()
+    frontier = torch.zeros(3, size, size, dtype=torch.bool)
+    frontier[:, 5, 7] = True
+    pooled = net.pool_states(x.to(torch.uint8))
+    assert pooled.dtype == torch.uint8 and pooled.shape[-1] == size // net.cfg.leading_pool
+    with torch.no_grad():
+        full, once = net(x, frontier), net(pooled.float(), frontier)
+    assert all(torch.equal(a, b) for a, b in zip(full, once, strict=True))
 
 
 def test_bench_reports_every_network_and_the_p4_cost():

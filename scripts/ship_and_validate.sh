@@ -7,10 +7,15 @@
 #   RECIPE=imitation-ppo  runs/imitation-ppo/procedural-small/<policy>/seed0/{imitation,ppo}
 #                         (scripts/train_imitation_ppo.sh): ships both the imitation phase (recipe imitation)
 #                         and the fine-tuned policy (recipe imitation-ppo)
+# SPLIT and VAL pick another validation split and its folder, POLICIES the networks evaluated there, e.g.
+#   SPLIT=mp3d/val VAL=results/val-mp3d POLICIES="s-ans s-ans-fc" scripts/ship_and_validate.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SYMNAV=${SYMNAV:-.venv/bin/symnav}
 RECIPE=${RECIPE:-imitation-ppo}
+SPLIT=${SPLIT:-procedural-small/val}
+VAL=${VAL:-results/val}
+POLICIES=${POLICIES:-"ans s-ans e-ans g-ans fbe-rl s-ans-fc"}
 ship() {  # ship RUN_POLICY_FOLDER RECIPE POLICY
   local dest="checkpoints/$2/procedural-small/$3/seed0"
   [ -f "$1/config.json" ] || return 0
@@ -18,7 +23,7 @@ ship() {  # ship RUN_POLICY_FOLDER RECIPE POLICY
   rm -rf "$dest.tmp"
   cp -r "$1" "$dest.tmp"
   # new weights make the earlier validation of this policy stale
-  cmp -s "$1/model.safetensors" "$dest/model.safetensors" 2>/dev/null || rm -rf "results/val/$2/$3"
+  cmp -s "$1/model.safetensors" "$dest/model.safetensors" 2>/dev/null || rm -rf results/val*/"$2/$3"
   rm -rf "$dest"
   mv "$dest.tmp" "$dest"
 }
@@ -34,14 +39,14 @@ for policy in ans s-ans e-ans g-ans fbe-rl s-ans-fc; do
   esac
 done
 for policy in random fbe frontier oracle; do
-  "$SYMNAV" evaluate --policy "$policy" --scenes procedural-small/val --seeds 3 --out "results/val/$policy"
+  "$SYMNAV" evaluate --policy "$policy" --scenes "$SPLIT" --seeds 3 --out "$VAL/$policy"
 done
 for recipe in "${recipes[@]}"; do
-  for policy in ans s-ans e-ans g-ans fbe-rl s-ans-fc; do
+  for policy in $POLICIES; do
     folder="checkpoints/$recipe/procedural-small/$policy/seed0"
     [ -f "$folder/config.json" ] || continue
-    "$SYMNAV" evaluate --policy "$policy" --checkpoint "$folder" --scenes procedural-small/val --seeds 3 \
-      --out "results/val/$recipe/$policy"
+    "$SYMNAV" evaluate --policy "$policy" --checkpoint "$folder" --scenes "$SPLIT" --seeds 3 \
+      --out "$VAL/$recipe/$policy"
   done
 done
-.venv/bin/python scripts/summarise_results.py results/val --against random
+.venv/bin/python scripts/summarise_results.py "$VAL" --against random

@@ -33,7 +33,8 @@ def test_a_shipped_policy_loads_and_fits(name):
     assert sum(f.stat().st_size for f in folder.iterdir()) <= 10 * 2**20
     assert {f.name for f in folder.iterdir()} == {"model.safetensors", "config.json", "curve.csv", "curve.png"}
     model, _, meta = load_policy(folder, expected_name=name)
-    assert meta["steps"] >= 500_000 and meta["wall_s"] > 0 and meta["run"]["seed"] == 0
+    init = meta["run"].get("init") or {}  # imitation + PPO: the imitation stage's steps count too
+    assert meta["steps"] + (init.get("steps") or 0) >= 500_000 and meta["wall_s"] > 0 and meta["run"]["seed"] == 0
     loaded = make_policy(name).model.state_dict()  # no --checkpoint: the shipped weights
     assert all(torch.equal(loaded[key], value) for key, value in model.state_dict().items())
     assert weights_sha256(name) == json.loads((folder / "config.json").read_text())["weights_sha256"]

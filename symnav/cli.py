@@ -167,9 +167,11 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
             f"is incomplete (tracebacks in {args.out}/failed.jsonl; {args.out}/results.json covers the others); fix "
             f"the cause and run the same command again to retry them."
         )
-    spread = (f"{summary['mean']:.2f} m2 at T={args.steps} in one run (no standard deviation from one run; pass "
-              "--seeds 2 or more for one)" if args.seeds == 1 else
-              f"{summary['mean']:.2f} +- {summary['std']:.2f} m2 at T={args.steps} over {args.seeds} runs")
+    ratio = summary["coverage"]
+    spread = (f"{summary['mean']:.2f} m2, {100 * ratio['mean']:.1f}% of the seeable area, at T={args.steps} in one "
+              "run (no standard deviation from one run; pass --seeds 2 or more for one)" if args.seeds == 1 else
+              f"{summary['mean']:.2f} +- {summary['std']:.2f} m2, {100 * ratio['mean']:.1f} +- "
+              f"{100 * ratio['std']:.1f}% of the seeable area, at T={args.steps} over {args.seeds} runs")
     print(f"{args.policy} on {args.scenes}: {spread} (wrote {args.out}/results.json)")
     return 0
 

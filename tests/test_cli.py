@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -123,7 +124,7 @@ def test_invariance_and_evaluate_commands(tmp_path, capsys):
     assert code == 0
     results = json.loads((tmp_path / "ev" / "results.json").read_text())
     assert len(results["episodes"]) == 2 and results["summary"]["ddof"] == 1
-    assert "m2 at T=25 over 2 runs" in capsys.readouterr().out
+    assert re.search(r" m2, [\d.]+ \+- [\d.]+% of the seeable area, at T=25 over 2 runs", capsys.readouterr().out)
 
 
 def test_evaluate_with_a_failed_episode_exits_non_zero_naming_the_count(tmp_path, monkeypatch, capsys):

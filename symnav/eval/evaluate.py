@@ -8,10 +8,13 @@ flight and the same command finishes the rest. An episode that raises is appende
 only ``episodes.jsonl`` counts as done (``failed.jsonl`` keeps every failed attempt).
 
 ``DIR/results.json`` is written when every episode has run once: ``{"config", "complete", "episodes": [{"scene",
-"start", "seed", "area_seen_m2", "final_area_m2"}], "failed": [{"scene", "start", "seed", "index", "error"}],
-"summary": {"per_seed_mean", "mean", "std", "ddof", "episodes", "failed"}}``, where ``std`` is the sample standard
-deviation (ddof 1) over the seeds' mean final areas. ``complete`` is False when an episode failed: the summary is
-then over the finished episodes only (a seed with none has a ``per_seed_mean`` of null) and says how many failed.
+"start", "seed", "area_seen_m2", "final_area_m2", "seeable_m2", "final_coverage"}], "failed": [{"scene", "start",
+"seed", "index", "error"}], "summary": {"per_seed_mean", "mean", "std", "ddof", "episodes", "failed", "coverage":
+{"per_seed_mean", "mean", "std"}}}``, where ``std`` is the sample standard deviation (ddof 1) over the seeds' mean
+final areas, and ``coverage`` the same of the coverage ratio, the area seen over the floor's seeable area
+(:mod:`symnav.eval.coverage`; records of a log written before the ratio existed get it from their floor).
+``complete`` is False when an episode failed: the summary is then over the finished episodes only (a seed with none
+has a ``per_seed_mean`` of null) and says how many failed.
 """
 
 from __future__ import annotations
@@ -32,6 +35,7 @@ from tqdm import tqdm
 from symnav.config import from_dict, to_dict
 from symnav.env import AgentConfig, EpisodeRecord, Explorer, run_episode
 from symnav.errors import SymnavError
+from symnav.eval.coverage import coverage_fields, with_coverage
 from symnav.io import atomic_write, atomic_write_json, ensure_writable_dir
 from symnav.policy import GlobalPolicy, make_policy, weights_sha256
 from symnav.world import episodes, load_scene
@@ -106,6 +110,7 @@ def _run_one(cfg_dict: dict, seed: int, index: int) -> dict:
         "index": index,
         "area_seen_m2": [[s, round(a, 4)] for s, a in record.area_seen_m2],
         "final_area_m2": round(record.final_area_m2, 4),
+        **coverage_fields(explorer.scene, record.final_area_m2, cfg.agent.sim),
         "final_pose_error_m": record.pose_error_m,
     }
 
@@ -114,20 +119,35 @@ def _star(job: tuple[dict, int, int]) -> dict:
     return _run_one(*job)
 
 
-def summarise(records: list[dict], seeds: int, failed: int = 0) -> dict:
-    """Mean and std over the seeds of each seed's mean final area, over the finished ``records``; ``failed``
-    episodes are counted, and a seed without a finished episode has a mean of None and is left out."""
-    areas = [[r["final_area_m2"] for r in records if r["seed"] == s] for s in range(seeds)]
-    per_seed = [float(np.mean(a)) if a else None for a in areas]
+def _over_seeds(records: list[dict], seeds: int, key: str) -> dict:
+    """Each seed's mean of ``key`` over its records (None for a seed without any), and their mean and std."""
+    values = [[r[key] for r in records if r["seed"] == s] for s in range(seeds)]
+    per_seed = [float(np.mean(v)) if v else None for v in values]
     means = [m for m in per_seed if m is not None]
     return {
         "per_seed_mean": per_seed,
         "mean": float(np.mean(means)) if means else None,
         "std": float(np.std(means, ddof=DDOF)) if len(means) > DDOF else 0.0,
-        "ddof": DDOF,
-        "episodes": len(records),
-        "failed": failed,
     }
+
+
+def summarise(records: list[dict], seeds: int, failed: int = 0) -> dict:
+    """Mean and std over the seeds of each seed's mean final area, and under ``coverage`` of its mean coverage
+    ratio, over the finished ``records`` (with their coverage fields); ``failed`` episodes are counted, and a seed
+    without a finished episode has a mean of None and is left out."""
+    return {**_over_seeds(records, seeds, "final_area_m2"), "ddof": DDOF, "episodes": len(records),
+            "failed": failed, "coverage": _over_seeds(records, seeds, "final_coverage")}
+
+
+def completed(result: dict) -> dict:
+    """An evaluation's results (``results.json``, or a record of a benchmark's) with the coverage ratio in every
+    episode record and in the summary, computed from the floors where it was written without."""
+    if "coverage" in result["summary"]:
+        return result
+    config = result["config"]
+    records = with_coverage(result["episodes"], from_dict(AgentConfig, config["agent"]).sim)
+    seeds = config["seeds"]
+    return {**result, "episodes": records, "summary": summarise(records, seeds, result["summary"].get("failed", 0))}
 
 
 def _identity(cfg: EvalConfig, cfg_dict: dict) -> dict:
@@ -214,6 +234,7 @@ def evaluate(
 
 
 def _write_results(out: Path, identity: dict, records: list[dict], failures: list[dict], seeds: int) -> dict:
+    records = with_coverage(records, from_dict(AgentConfig, identity["agent"]).sim)
     results = {"config": identity, "complete": not failures, "episodes": records, "failed": failures,
                "summary": summarise(records, seeds, failed=len(failures))}
     atomic_write_json(out / "results.json", results)

@@ -264,7 +264,7 @@ def _sections(spec: BenchmarkSpec, path: Path, out: Path, results: tables.Result
     rows += [(f"{p} (training seeds {', '.join(str(c.seed) for c in groups[p])})", groups[p])
              for p in t2.policies if len(groups[p]) > 1]
     table2 = tables.area_table(
-        f"Area seen at T={spec.steps} (m2), trained on {t2.trained_on} (the paper's Table 2)", rows, list(t2.tests),
+        tables.area_title(f"trained on {t2.trained_on} (the paper's Table 2)", spec.steps), rows, list(t2.tests),
         results, paper=tables.paper_table2_column([name for name, _ in rows]),
         note="paper: trained on Gibson, tested on Gibson / MP3D. A row over training seeds gives the mean ± std of "
              "the seeds' means.")
@@ -289,13 +289,13 @@ def _sections(spec: BenchmarkSpec, path: Path, out: Path, results: tables.Result
         curve_images.append(_save_png(out, name, figures.coverage_curves(series, steps, f"Area seen on {test}"),
                                       f"Area against step on {test}", "mean over runs, band: one standard deviation"))
     ablation_section = Section("Ablation: area against time", images=curve_images, columns=2, tables=[tables.area_table(
-        f"Ablation: area seen at T={spec.steps} (m2), trained on {t2.trained_on}",
+        tables.area_title(f"trained on {t2.trained_on}", spec.steps, "Ablation"),
         [(first[p].label, [first[p]]) for p in ab.policies], list(t2.tests), results)])
 
     appendix_rows = [(f"{p} trained on {domain}", contenders(spec, p, domain)[:1])
                      for domain in (ap.trained_on, t2.trained_on) for p in ap.policies]
     appendix = Section(f"Appendix: trained on {ap.trained_on}", tables=[tables.area_table(
-        f"Appendix: area seen at T={spec.steps} (m2), trained on {ap.trained_on} beside {t2.trained_on}",
+        tables.area_title(f"trained on {ap.trained_on} beside {t2.trained_on}", spec.steps, "Appendix"),
         appendix_rows, list(ap.tests), results,
         paper={f"{p} trained on {ap.trained_on}": str(v) for p, v in tables.PAPER_MP3D_TRAINED.items()},
         note="paper: trained on MP3D, tested on MP3D.")])

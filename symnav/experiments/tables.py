@@ -1,8 +1,9 @@
 """The report's tables, with the paper's published numbers beside ours (docs/background.md, "Published numbers").
 
-Every area cell is ``mean ± std`` over the evaluation runs (seeds) of the mean area at T=1000 over the split's
-episodes (ddof 1, the paper's protocol); a row over training seeds gives the mean and standard deviation of the
-training seeds' means.
+Every cell is ``mean ± std`` over the evaluation runs (seeds) of the mean area at T=1000 over the split's
+episodes (ddof 1, the paper's protocol), then the same of the coverage ratio in percent (the area seen over the
+floor's seeable area, :mod:`symnav.eval.coverage`; the ANS paper reports both); a row over training seeds gives the
+mean and standard deviation of the training seeds' means.
 """
 
 from __future__ import annotations
@@ -23,13 +24,16 @@ PAPER_SPREAD = {"ans": (0.115, 0.160), "s-ans": (0.078, 0.084)}
 PAPER_COSINE = {"ans": (0.06, 0.07), "s-ans": (0.40, 0.55)}
 
 
-def estimate(results: Results, group: list[Contender], test: str) -> tuple[float, float]:
-    """The area of one row on ``test`` as (mean, std): one contender's over its runs, several contenders' (training
-    seeds) over their means (ddof 1)."""
+def estimate(results: Results, group: list[Contender], test: str, metric: str = "area") -> tuple[float, float]:
+    """The ``metric`` (``area`` in m2, or ``coverage``, the ratio) of one row on ``test`` as (mean, std): one
+    contender's over its runs, several contenders' (training seeds) over their means (ddof 1)."""
+    def summary(c: Contender) -> dict:
+        s = results[(c, test)]["summary"]
+        return s if metric == "area" else s[metric]
+
     if len(group) == 1:
-        summary = results[(group[0], test)]["summary"]
-        return summary["mean"], summary["std"]
-    means = [results[(c, test)]["summary"]["mean"] for c in group]
+        return summary(group[0])["mean"], summary(group[0])["std"]
+    means = [summary(c)["mean"] for c in group]
     return float(np.mean(means)), float(np.std(means, ddof=1))
 
 
@@ -37,15 +41,29 @@ def _pm(mean: float, std: float) -> str:
     return f"{mean:.1f} ± {std:.1f}"
 
 
+def cell(results: Results, group: list[Contender], test: str) -> str | None:
+    """``area ± std (ratio ± std %)`` of one row on ``test``; None (an en dash) where it was not evaluated."""
+    if any((c, test) not in results for c in group):
+        return None
+    ratio = estimate(results, group, test, "coverage")
+    return f"{_pm(*estimate(results, group, test))} ({_pm(100 * ratio[0], 100 * ratio[1])}%)"
+
+
+def area_title(what: str, steps: int, section: str = "") -> str:
+    """The title of an area table, ``[SECTION: a|A]rea seen at T=1000 (m2) and coverage ratio (...), WHAT``."""
+    title = f"area seen at T={steps} (m2) and coverage ratio (% of the seeable area), {what}"
+    return f"{section}: {title}" if section else title[0].upper() + title[1:]
+
+
 def area_table(title: str, rows: list[tuple[str, list[Contender]]], tests: list[str], results: Results,
                paper: dict[str, str] | None = None, note: str = "") -> Table:
     """Rows ``(name, contenders)``: one contender gives its mean ± std over runs, several (training seeds) the
-    mean ± std over their means; ``paper`` adds a column of published numbers by row name (an en dash where it
-    has none)."""
+    mean ± std over their means, of the area and of the coverage ratio (:func:`cell`); ``paper`` adds a column of
+    published numbers by row name (an en dash where it has none)."""
     columns = ["policy", *tests] + (["paper"] if paper is not None else [])
     body = []
     for name, group in rows:
-        cells = [_pm(*estimate(results, group, test)) for test in tests]
+        cells = [cell(results, group, test) for test in tests]
         body.append([name, *cells] + ([paper.get(name)] if paper is not None else []))
     return Table(title, columns, body, note=note)
 

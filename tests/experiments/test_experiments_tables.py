@@ -11,7 +11,9 @@ TEST = "mp3d/test"
 
 
 def _results(rows: dict[Contender, tuple[float, float]]) -> dict:
-    return {(c, TEST): {"summary": {"mean": m, "std": s}} for c, (m, s) in rows.items()}
+    """Summaries of area (m, s) and, as if every floor's seeable area were 200 m2, of coverage (m / 200, s / 200)."""
+    return {(c, TEST): {"summary": {"mean": m, "std": s, "coverage": {"mean": m / 200, "std": s / 200}}}
+            for c, (m, s) in rows.items()}
 
 
 FBE = Contender("fbe")
@@ -23,8 +25,15 @@ def test_estimate_of_one_run_set_and_of_training_seeds():
     results = _results({FBE: (70.0, 2.0), ANS[0]: (80.0, 1.0), ANS[1]: (82.0, 1.0), ANS[2]: (84.0, 1.0)})
     assert estimate(results, [FBE], TEST) == (70.0, 2.0)
     assert estimate(results, ANS, TEST) == pytest.approx((82.0, 2.0))  # std of the seeds' means, ddof 1
-    table = area_table("t", [("fbe", [FBE]), ("ans (seeds)", ANS)], [TEST], results)
-    assert table.rows == [["fbe", "70.0 ± 2.0"], ["ans (seeds)", "82.0 ± 2.0"]]
+    assert estimate(results, ANS, TEST, "coverage") == pytest.approx((0.41, 0.01))
+
+
+def test_every_area_cell_gives_the_coverage_ratio_too_and_a_dash_where_nothing_was_evaluated():
+    results = _results({FBE: (70.0, 2.0), ANS[0]: (80.0, 1.0), ANS[1]: (82.0, 1.0), ANS[2]: (84.0, 1.0)})
+    table = area_table("t", [("fbe", [FBE]), ("ans (seeds)", ANS), ("s-ans", SANS[:1])], [TEST], results)
+    assert table.rows == [["fbe", "70.0 ± 2.0 (35.0 ± 1.0%)"], ["ans (seeds)", "82.0 ± 2.0 (41.0 ± 1.0%)"],
+                          ["s-ans", None]]
+    assert "| s-ans | \u2013 |" in table.markdown()
 
 
 @pytest.mark.parametrize(("sans", "verdict", "step"), [

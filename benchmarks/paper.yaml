@@ -1,15 +1,18 @@
-# The paper's experiments on symnav's domains (issue 5):
-#   symnav reproduce benchmarks/paper.yaml --out results/paper
-# Re-running the same command resumes: finished training runs, evaluation episodes, analyses and figures are kept.
-# Trained policies are read from (and, when missing, trained into) training.train_dir/<domain>/<policy>-seed<k>,
-# the folders scripts/train_all.sh writes.
+# The paper's experiments on symnav's domains (issue 5), every network trained with PPO alone:
+#   symnav reproduce benchmarks/paper.yaml            # writes results/paper
+# Learned networks are evaluated with the weights shipped in training.checkpoints/ppo/<domain>/<policy>/seed<k>/,
+# each file's SHA-256 checked against results/paper/weights.json. A run whose weights are not shipped is named
+# with its estimated training time; --train-missing trains it into training.train_dir/<domain>/<policy>/seed<k>/ppo
+# and ships it. Re-running the same command resumes: evaluation episodes, analyses and figures are kept.
 name: paper
 steps: 1000          # T, low-level steps per episode
 seeds: 5             # evaluation runs ("five runs" in the paper)
 training:
+  recipe: ppo
   steps: 500000      # the same budget for every run (20,000 global decisions)
   envs: 4
   train_dir: runs/train
+  checkpoints: checkpoints
   runs:
     - {policy: ans, domain: procedural-small, seeds: [0, 1, 2]}
     - {policy: s-ans, domain: procedural-small, seeds: [0, 1, 2]}
@@ -43,3 +46,15 @@ paths:
   policies: [ans, s-ans]
   layouts: [procedural-small/train, procedural-large/test, mp3d/test, s3dis/all]
   layouts_per_domain: 4
+# The paper's orderings, highest first, each judged on its tests (docs/design.md, "Evaluation"); a learned policy
+# is the network trained on table2.trained_on over all its training seeds, or POLICY@DOMAIN.
+orderings:
+  - {claim: "Table 2, in distribution", chain: [s-ans, ans, fbe-rl, fbe], tests: [procedural-small/test]}
+  - {claim: "Table 2, out of distribution", chain: [s-ans, ans, fbe], tests: [mp3d/test, s3dis/all]}
+  - {claim: "the ablation", chain: [s-ans, e-ans, g-ans, ans], tests: [procedural-small/test, mp3d/test, s3dis/all]}
+  - {claim: "the appendix, trained on MP3D", chain: [s-ans@mp3d, ans@mp3d], tests: [mp3d/test]}
+  - claim: "ours: the fully convolutional actor"
+    chain: [s-ans-fc, s-ans]
+    tests: [procedural-small/test, mp3d/test, s3dis/all]
+# The report shows these benchmarks' results beside this one's, where they exist.
+compare: [results/paper-imitation]

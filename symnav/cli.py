@@ -239,7 +239,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     from symnav.experiments.spec import load_benchmark
 
     out = Path(args.out) if args.out else Path("results") / load_benchmark(args.benchmark, args.set).name
-    report = reproduce(args.benchmark, out, args.set, workers=args.workers)
+    report = reproduce(args.benchmark, out, args.set, workers=args.workers, train_missing=args.train_missing)
     print(f"wrote {report}, {out / 'results.json'} and {out / 'figures'}/")
     return 0
 
@@ -396,6 +396,9 @@ def _reproduce_parser(sub) -> None:
     p.add_argument("--out", metavar="DIR", help="output folder (default: results/<the benchmark's name>, so that two "
                    "benchmarks never share one; re-run the same command to resume)")
     p.add_argument("--workers", type=_count(1), help="parallel evaluation workers (default: one per CPU core)")
+    p.add_argument("--train-missing", action="store_true",
+                   help="train the runs whose weights are not shipped in the checkpoint layout (without it they are "
+                        "named, with their estimated training time, after the shipped runs are evaluated)")
     _set_option(p)
 
 

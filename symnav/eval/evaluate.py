@@ -156,6 +156,12 @@ def _identity(cfg: EvalConfig, cfg_dict: dict) -> dict:
     return cfg_dict if digest is None else {**cfg_dict, "weights_sha256": digest}
 
 
+def _same_weights_anywhere(identity: dict) -> dict:
+    """An identity without the checkpoint's folder where the weights' SHA-256 says what they are: the same weights
+    moved to another folder (shipped into the checkpoint layout) resume the same evaluation."""
+    return {**identity, "checkpoint": None} if identity.get("weights_sha256") else identity
+
+
 def parse_shard(text: str) -> tuple[int, int]:
     """``"K/N"`` as ``(K, N)``: the K-th (from 0) of N disjoint parts of an evaluation's episodes."""
     try:
@@ -198,10 +204,11 @@ def evaluate(
         identity = {**identity, "shard": list(shard)}
     config_path, log_path = out / "config.json", out / "episodes.jsonl"
     if config_path.exists():
-        stored = json.loads(config_path.read_text())
-        if stored != identity:
+        stored = _same_weights_anywhere(json.loads(config_path.read_text()))
+        if stored != _same_weights_anywhere(identity):
             what = ("an evaluation of other weights of this policy (retrained since?)"
-                    if {**stored, "weights_sha256": None} == {**identity, "weights_sha256": None}
+                    if {**stored, "checkpoint": None, "weights_sha256": None} ==
+                       {**identity, "checkpoint": None, "weights_sha256": None}
                     else "a different evaluation (its config.json differs)")
             raise SymnavError(f"output folder '{out}' holds {what}; choose another output folder or delete that one.")
     else:

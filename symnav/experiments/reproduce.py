@@ -14,16 +14,18 @@ import json
 import os
 import platform
 import shutil
+import sys
 from collections.abc import Callable
+from dataclasses import replace
 from datetime import datetime, timezone
 from pathlib import Path
 
 import numpy as np
 import torch
 
-from symnav.config import to_dict
+from symnav.config import from_dict, to_dict
 from symnav.errors import SymnavError
-from symnav.eval.evaluate import replay
+from symnav.eval.evaluate import completed, replay
 from symnav.eval.invariance import critic_rotation_analysis, save_heatmap
 from symnav.experiments import figures, tables
 from symnav.experiments.goals import goal_table
@@ -34,15 +36,19 @@ from symnav.experiments.runs import (
     eval_config,
     eval_folder,
     evaluate_all,
-    train_missing,
-    trained_steps,
+    export_stages,
+    missing_sentence,
+    ordering_rows,
+    shipped_digests,
+    train_runs,
     training_runs,
 )
-from symnav.experiments.spec import BenchmarkSpec, load_benchmark
+from symnav.experiments.spec import RECIPES, BenchmarkSpec, load_benchmark
 from symnav.experiments.states import cached_states
 from symnav.experiments.symmetry import symmetry_table
 from symnav.io import atomic_write_bytes, atomic_write_json, ensure_writable_dir
-from symnav.policy.checkpoint import load_policy, weights_digest
+from symnav.policy import PRIVILEGED
+from symnav.policy.checkpoint import load_policy
 from symnav.world import episodes, load_scene
 
 DEPARTURES = """\
@@ -63,22 +69,43 @@ code (so that training fits two CPU cores); a 3-tap blur instead of the paper's 
 before the semi-global polar pooling, so that S-ANS's critic is exactly invariant; a ReLU between the actor's two \
 fully connected layers for every network; our own s-ans-fc, a fully convolutional p4 actor, is not in the paper.
 
-Training: PPO with 4 environments on CPU for the budget given below (the paper trains for millions of frames on \
-GPUs); the rotation spread is the population standard deviation over the K rotations (the paper's Eq. 5 is not \
+Training: 4 environments on CPU for the budget given below (the paper trains PPO for millions of frames on GPUs); \
+the rotation spread is the population standard deviation over the K rotations (the paper's Eq. 5 is not \
 self-consistent)."""
+
+IMITATION_DEPARTURE = """\
+The imitation + PPO recipe is ours (docs/training.md, "Imitation"): DAgger on the labels of the privileged \
+oracle, which sees the true floor, then PPO fine-tuning from that; the paper trains with PPO alone."""
 
 
 # The sections whose tables are also written as Markdown to DIR/tables.md, for a README.
 MARKDOWN_SECTIONS = ("Table 2", "Ablation", "Appendix")
+WEIGHTS_FILE = "weights.json"  # a benchmark's {run label: SHA-256 of its weights file}
 
 
 def reproduce(path: str | Path, out: str | Path, overrides: list[str] | None = None, workers: int | None = None,
-              progress: bool = True) -> Path:
-    """Run (or finish) benchmark file ``path`` into ``out``; returns the report's path."""
+              progress: bool = True, train_missing: bool = False) -> Path:
+    """Run (or finish) benchmark file ``path`` into ``out``; returns the report's path.
+
+    Every learned network is evaluated with its shipped weights, each file's SHA-256 checked first against the
+    benchmark's ``results/<name>/weights.json`` and ``out``'s (SymnavError on a mismatch, before anything is
+    written). The evaluations of shipped runs and classical policies run first; then runs whose weights are
+    missing are trained with ``train_missing``, and otherwise named, with their estimated training time, in a
+    SymnavError that leaves those evaluations kept and no report written."""
     spec = load_benchmark(path, overrides)
+    shipped = _check_weights(spec, Path(out))
+    missing = [(run, scenes) for run, scenes in training_runs(spec) if run.label not in shipped]
     out = claim(out, spec)
-    train_missing(spec, progress)
-    _forget_retrained(spec, out)
+    _record_weights(spec, out, shipped)
+    if missing:
+        print(f"note: {missing_sentence(spec, [run for run, _ in missing])}; evaluating the shipped runs and "
+              f"classical policies first", file=sys.stderr)
+        evaluate_all(spec, out, workers=workers, progress=progress, ready_only=True)
+        if not train_missing:
+            raise SymnavError(missing_sentence(spec, [run for run, _ in missing]) + "; the evaluations of the "
+                              f"shipped runs are kept in {out}/eval and no report was written.")
+        train_runs(spec, missing, progress)
+        _record_weights(spec, out, shipped_digests(spec))
     results = evaluate_all(spec, out, workers=workers, progress=progress)
     _refuse_incomplete(spec, out, results)
     analysis = _analyse(spec, out)
@@ -90,6 +117,43 @@ def reproduce(path: str | Path, out: str | Path, overrides: list[str] | None = N
     atomic_write_bytes(out / "tables.md", ("\n\n".join(t.markdown() for t in main) + "\n").encode())
     return write_report(out / "report.html", f"symnav reproduce: {spec.name}", sections,
                         subtitle=f"T={spec.steps}, {spec.seeds} runs, written {_now()}")
+
+
+def _check_weights(spec: BenchmarkSpec, out: Path) -> dict[str, str]:
+    """The SHA-256 of every shipped run's weights file (:func:`shipped_digests`), refused where the benchmark's
+    committed ``results/<name>/weights.json`` or ``out/weights.json`` records another for that run: the tables
+    would mix results of other weights."""
+    shipped = shipped_digests(spec)
+    for manifest in dict.fromkeys([Path("results") / spec.name / WEIGHTS_FILE, out / WEIGHTS_FILE]):
+        recorded = json.loads(manifest.read_text()) if manifest.is_file() else {}
+        for run, _ in training_runs(spec):
+            if run.label in shipped and recorded.get(run.label, shipped[run.label]) != shipped[run.label]:
+                raise SymnavError(
+                    f"the weights of {run.label} in '{run.shipped(spec)}' have SHA-256 {shipped[run.label][:12]}..., "
+                    f"but '{manifest}' records {recorded[run.label][:12]}... for them, so they are not the weights "
+                    f"its results were made with; restore the shipped file (git checkout {run.shipped(spec)}), or, "
+                    f"for new weights on purpose, delete that entry and {eval_folder(manifest.parent, run)}.")
+    return shipped
+
+
+def _record_weights(spec: BenchmarkSpec, out: Path, digests: dict[str, str]) -> None:
+    """Write ``digests`` into ``out/weights.json``; what ``out`` holds of a run whose weights changed since (a run
+    trained anew) is deleted first: its evaluations, its critic analyses, and the symmetry and goal tables and the
+    path figure, which include every network. An evaluation folder would refuse the new weights anyway
+    (``evaluate``)."""
+    marker = out / WEIGHTS_FILE
+    before = json.loads(marker.read_text()) if marker.is_file() else {}
+    changed = [run for run, _ in training_runs(spec)
+               if run.label in before and run.label in digests and before[run.label] != digests[run.label]]
+    for run in changed:
+        shutil.rmtree(eval_folder(out, run), ignore_errors=True)
+    if changed:
+        policies = {run.policy for run in changed}
+        stale = [f for f in (out / "analysis").glob("*/*") if f.suffix in (".json", ".png")
+                 and (f.stem in ("symmetry", "goals") or f.stem.removeprefix("critic-") in policies)]
+        for path in [*stale, out / "figures" / "paths.png"]:
+            path.unlink(missing_ok=True)
+    atomic_write_json(marker, {**before, **digests})
 
 
 def _refuse_incomplete(spec: BenchmarkSpec, out: Path, results: tables.Results) -> None:
@@ -107,37 +171,25 @@ def _refuse_incomplete(spec: BenchmarkSpec, out: Path, results: tables.Results) 
                       f"was written ({where}); fix the cause and run the same command again to retry them.")
 
 
+def _identity(spec: BenchmarkSpec) -> dict:
+    """What the results in a benchmark's folder depend on: its name, T, runs, agent and training recipe. The
+    tables, analyses and orderings may change (each evaluation folder guards its own episodes), and so may where
+    runs train and are shipped."""
+    training = replace(spec.training, runs=(), train_dir="", checkpoints="")
+    return {"name": spec.name, "steps": spec.steps, "seeds": spec.seeds, "agent": to_dict(spec.agent),
+            "training": to_dict(training)}
+
+
 def claim(out: str | Path, spec: BenchmarkSpec) -> Path:
-    """``out``, refused if it holds another benchmark's results (its ``benchmark.json`` differs)."""
+    """``out``, refused if it holds another benchmark's results (its ``benchmark.json`` has another identity,
+    :func:`_identity`; a file written before a setting existed has that setting's default)."""
     out = ensure_writable_dir(out)
-    marker, identity = out / "benchmark.json", to_dict(spec)
-    if marker.exists() and json.loads(marker.read_text()) != identity:
+    marker = out / "benchmark.json"
+    if marker.exists() and _identity(from_dict(BenchmarkSpec, json.loads(marker.read_text()))) != _identity(spec):
         raise SymnavError(f"output folder '{out}' holds a different benchmark (its benchmark.json differs); choose "
                           f"another output folder or delete that one.")
-    atomic_write_json(marker, identity)
+    atomic_write_json(marker, to_dict(spec))
     return out
-
-
-def _forget_retrained(spec: BenchmarkSpec, out: Path) -> None:
-    """Delete what ``out`` holds from networks whose weights changed since the last run (``out/weights.json``
-    keeps each run's SHA-256): their evaluations, their critic analyses, and the symmetry and goal tables and the
-    path figure, which include every network. An evaluation folder would refuse the new weights anyway
-    (``evaluate``)."""
-    marker = out / "weights.json"
-    now = {run.label: weights_digest(run.checkpoint(spec)) for run, _ in training_runs(spec)
-           if trained_steps(spec, run) > 0}
-    before = json.loads(marker.read_text()) if marker.is_file() else {}
-    retrained = [run for run, _ in training_runs(spec)
-                 if run.label in before and before[run.label] != now.get(run.label)]
-    for run in retrained:
-        shutil.rmtree(eval_folder(out, run), ignore_errors=True)
-    if retrained:
-        policies = {run.policy for run in retrained}
-        stale = [f for f in (out / "analysis").glob("*/*") if f.suffix in (".json", ".png")
-                 and (f.stem in ("symmetry", "goals") or f.stem.removeprefix("critic-") in policies)]
-        for path in [*stale, out / "figures" / "paths.png"]:
-            path.unlink(missing_ok=True)
-    atomic_write_json(marker, now)
 
 
 def _now() -> str:
@@ -247,9 +299,10 @@ def _sections(spec: BenchmarkSpec, path: Path, out: Path, results: tables.Result
 
     budgets = []
     for run, scenes in training_runs(spec):
-        meta = json.loads((run.folder(spec) / "policy" / "config.json").read_text())["extra"]
-        budgets.append([run.label, scenes, f"{trained_steps(spec, run):,}",
-                        f"{meta.get('wall_s', float('nan')) / 3600:.2f}", str(meta["run"]["envs"])])
+        stages = export_stages(run.shipped(spec))
+        steps = " + ".join(f"{stage['steps']:,} {stage['run'].get('algorithm', 'ppo')}" for stage in stages)
+        hours = sum(stage.get("wall_s", float("nan")) for stage in stages) / 3600
+        budgets.append([run.label, scenes, steps, f"{hours:.2f}", str(stages[-1]["run"]["envs"])])
     setup = Section("Set-up", text=f"Command, run on {_machine()}.\n\nEvery area is the mean over a split's "
                     f"episodes of the area seen at T={spec.steps} (m2), as mean ± standard deviation (ddof 1) over "
                     f"{spec.seeds} runs (evaluation seeds); noise {'on' if spec.agent.sim.noise else 'off'}, "
@@ -260,7 +313,8 @@ def _sections(spec: BenchmarkSpec, path: Path, out: Path, results: tables.Result
 
     # every training seed where Table 2 evaluates them all (evaluations), else the first
     groups = {p: contenders(spec, p, t2.trained_on, all_seeds=p in t2.policies) for p in first}
-    rows = [(f"{p} (training seed {first[p].seed})" if len(groups[p]) > 1 else p, [first[p]]) for p in t2.policies]
+    rows = [(f"{p} (training seed {first[p].seed})" if len(groups[p]) > 1 else
+             f"{p} (privileged: sees the true floor)" if p in PRIVILEGED else p, [first[p]]) for p in t2.policies]
     rows += [(f"{p} (training seeds {', '.join(str(c.seed) for c in groups[p])})", groups[p])
              for p in t2.policies if len(groups[p]) > 1]
     table2 = tables.area_table(
@@ -269,18 +323,15 @@ def _sections(spec: BenchmarkSpec, path: Path, out: Path, results: tables.Result
         note="paper: trained on Gibson, tested on Gibson / MP3D. A row over training seeds gives the mean ± std of "
              "the seeds' means.")
 
-    chains = []
-    ablation = [(p, groups[p]) for p in ("s-ans", "e-ans", "g-ans", "ans") if p in groups]
-    ood = [(p, groups[p]) for p in ("s-ans", "ans", "fbe") if p in groups]
-    for test in t2.tests:
-        if len(ablation) > 1:
-            chains.append(tables.ordering(results, ablation, test))
-        if len(ood) > 1 and not test.startswith(t2.trained_on):
-            chains.append(tables.ordering(results, ood, test))
-    orderings = Section("The paper's orderings", text="\n\n".join([
-        "A step a > b is clear when the difference of the means exceeds the sum of the two standard deviations "
-        "(over evaluation runs; over training seeds for a network trained with several), reversed when it falls "
-        "below minus that sum, and within noise otherwise.", *chains]))
+    recipes = [(f"{spec.name} ({RECIPES[spec.training.recipe]})", results), *_compared(spec, out)]
+    declared = [(o.claim, ordering_rows(spec, o), list(o.tests)) for o in spec.orderings]
+    orderings = Section("The paper's orderings", tables=[tables.orderings_table(declared, recipes)], text=(
+        "The orderings of the benchmark file, under this benchmark's recipe" + (
+            " and beside it under the recipes of " + ", ".join(name for name, _ in recipes[1:])
+            if len(recipes) > 1 else "") + "."))
+    side_by_side = [Section("Both recipes side by side", tables=[tables.recipes_table(
+        tables.area_title(f"trained on {t2.trained_on} (the paper's Table 2), by recipe", spec.steps), rows,
+        list(t2.tests), recipes)])] if len(recipes) > 1 else []
 
     curve_images = []
     for test in t2.tests:
@@ -316,7 +367,25 @@ def _sections(spec: BenchmarkSpec, path: Path, out: Path, results: tables.Result
                   "explored map (blue), obstacles, true trajectory (red), start (green), area in the corner"),
         _save_png(out, "layouts.png", _layouts(spec), "Sample layouts of each domain",
                   "navigable cells white, obstacles dark grey")])
-    departures = Section("Where symnav departs from the paper", text=DEPARTURES)
-    return [setup, Section("Table 2", tables=[table2]), orderings, ablation_section, appendix, critic, symmetry,
-            goal_choice, pictures, departures]
+    departures = Section("Where symnav departs from the paper", text=DEPARTURES + (
+        "\n\n" + IMITATION_DEPARTURE if "imitation" in spec.training.stages else ""))
+    return [setup, Section("Table 2", tables=[table2]), *side_by_side, orderings, ablation_section, appendix, critic,
+            symmetry, goal_choice, pictures, departures]
+
+
+def _compared(spec: BenchmarkSpec, out: Path) -> list[tuple[str, tables.Results]]:
+    """``(name, results)`` of each benchmark of ``compare`` whose folder holds results (its ``results.json``, with
+    the coverage ratio computed from the floors where it predates it); another folder is left out of the report."""
+    compared = []
+    for folder in map(Path, spec.compare):
+        if folder.resolve() == out.resolve() or not (folder / "results.json").is_file():
+            print(f"note: the report leaves out {folder}, which holds no results of another benchmark yet",
+                  file=sys.stderr)
+            continue
+        other = from_dict(BenchmarkSpec, json.loads((folder / "benchmark.json").read_text()))
+        records = json.loads((folder / "results.json").read_text())
+        results = {(Contender(r["policy"], r["trained_on"], r["training_seed"]), r["test"]): completed(r)
+                   for r in records}
+        compared.append((f"{other.name} ({RECIPES[other.training.recipe]})", results))
+    return compared
 

@@ -1,19 +1,31 @@
-"""The benchmark's training runs and evaluations: which exist, which are missing, and running the missing ones.
+"""The benchmark's training runs and evaluations: which runs are shipped, which are missing, training the missing
+ones, and running the evaluations.
 
 A *contender* is a policy as a table row: a classical one (``frontier``) or a learned network trained on one domain
-with one seed (``s-ans@procedural-small#0``). Training goes through :func:`symnav.rl.trainer.train` (resumable; a
-finished run is skipped), evaluation through :func:`symnav.eval.evaluate.evaluate` (resumable per episode).
+with one seed (``s-ans@procedural-small#0``). A learned one is evaluated with the weights shipped in the checkpoint
+layout, ``<checkpoints>/<recipe>/<domain>/<policy>/seed<k>/`` (docs/training.md, "Imitation"), whose SHA-256
+``symnav reproduce`` checks against the benchmark's ``weights.json``. A missing run trains stage by stage through
+:func:`symnav.rl.trainer.imitate` and :func:`symnav.rl.trainer.train` (resumable; a finished stage only re-exports)
+into ``<train_dir>/<domain>/<policy>/seed<k>/<stage>``, and its export is then shipped into the layout. Evaluation
+goes through :func:`symnav.eval.evaluate.evaluate` (resumable per episode).
 """
 
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+import math
+import shutil
+from dataclasses import dataclass, replace
 from pathlib import Path
 
+from symnav.config import from_dict
+from symnav.errors import SymnavError
 from symnav.eval.evaluate import EvalConfig, evaluate
-from symnav.experiments.spec import BenchmarkSpec
+from symnav.experiments.spec import BenchmarkSpec, OrderingSpec
 from symnav.policy import LEARNED
+from symnav.policy.checkpoint import CONFIG, WEIGHTS, sha256_file
+from symnav.rl.imitation import ImitationConfig
+from symnav.rl.ppo import PPOConfig
 
 
 @dataclass(frozen=True)
@@ -28,16 +40,21 @@ class Contender:
     def label(self) -> str:
         return self.policy if self.domain is None else f"{self.policy}@{self.domain}#{self.seed}"
 
-    def folder(self, spec: BenchmarkSpec) -> Path | None:
-        """The training run's folder (None for a classical policy)."""
+    def shipped(self, spec: BenchmarkSpec) -> Path | None:
+        """The folder of the run's shipped weights in the checkpoint layout (None for a classical policy)."""
         if self.domain is None:
             return None
-        return Path(spec.training.train_dir) / self.domain / f"{self.policy}-seed{self.seed}"
+        t = spec.training
+        return Path(t.checkpoints) / t.recipe / self.domain / self.policy / f"seed{self.seed}"
+
+    def stage_folder(self, spec: BenchmarkSpec, stage: str) -> Path:
+        """The training folder of one stage (``imitation``, ``ppo``) of the run."""
+        return Path(spec.training.train_dir) / str(self.domain) / self.policy / f"seed{self.seed}" / stage
 
     def checkpoint(self, spec: BenchmarkSpec) -> str | None:
         """The weights-only export the evaluation loads (None for a classical policy)."""
-        folder = self.folder(spec)
-        return None if folder is None else str(folder / "policy")
+        folder = self.shipped(spec)
+        return None if folder is None else str(folder)
 
 
 def contenders(spec: BenchmarkSpec, policy: str, domain: str, all_seeds: bool = False) -> list[Contender]:
@@ -55,7 +72,15 @@ def evaluations(spec: BenchmarkSpec) -> list[tuple[Contender, str]]:
     pairs += [(c, test) for p in ab.policies for test in t2.tests for c in contenders(spec, p, t2.trained_on)]
     for domain in (ap.trained_on, t2.trained_on):
         pairs += [(c, test) for p in ap.policies for test in ap.tests for c in contenders(spec, p, domain)]
+    pairs += [(c, test) for o in spec.orderings for test in o.tests for _, group in ordering_rows(spec, o)
+              for c in group]
     return list(dict.fromkeys(pairs))
+
+
+def ordering_rows(spec: BenchmarkSpec, ordering: OrderingSpec) -> list[tuple[str, list[Contender]]]:
+    """The members of ``ordering`` as rows ``(name, contenders)``, every training seed of a learned one."""
+    return [(p if domain == spec.table2.trained_on else f"{p}@{domain}", contenders(spec, p, domain, all_seeds=True))
+            for p, domain in ordering.members(spec.table2.trained_on)]
 
 
 def training_runs(spec: BenchmarkSpec) -> list[tuple[Contender, str]]:
@@ -63,30 +88,130 @@ def training_runs(spec: BenchmarkSpec) -> list[tuple[Contender, str]]:
     return [(Contender(run.policy, run.domain, s), run.train_scenes) for run in spec.training.runs for s in run.seeds]
 
 
-def trained_steps(spec: BenchmarkSpec, run: Contender) -> int:
-    """Low-level steps of the run's finished export (0 if it has none yet)."""
-    config = run.folder(spec) / "policy" / "config.json"
-    if not config.is_file():
-        return 0
-    return int(json.loads(config.read_text()).get("extra", {}).get("steps", 0))
+def is_shipped(spec: BenchmarkSpec, contender: Contender) -> bool:
+    """Whether ``contender`` is ready to evaluate: classical, or its weights are in the checkpoint layout."""
+    folder = contender.shipped(spec)
+    return folder is None or (folder / CONFIG).is_file()
 
 
-def is_trained(spec: BenchmarkSpec, contender: Contender) -> bool:
-    """Whether ``contender`` is ready to evaluate: classical, or its export holds the whole training budget."""
-    return contender.domain is None or trained_steps(spec, contender) >= spec.training.steps
+def export_stages(folder: Path) -> list[dict]:
+    """The stages of the policy export in ``folder``, first stage first: each the ``extra`` of a config.json
+    (recipe, steps, budget, wall time and the run's settings), the stage it started from being its ``init``."""
+    def chain(extra: dict) -> list[dict]:
+        init = extra.get("run", {}).get("init")
+        return [*(chain(init) if init else []), extra]
+
+    return chain(json.loads((folder / CONFIG).read_text())["extra"])
 
 
-def train_missing(spec: BenchmarkSpec, progress: bool = True) -> None:
-    """Train (or finish) every run whose export holds fewer than the budget's steps."""
-    from symnav.rl.trainer import train
+def _matches(spec: BenchmarkSpec, stages: list[dict]) -> bool:
+    """Whether the stages of an export are the benchmark's recipe: its algorithms in order, each finished with its
+    budget (rounded up to the run's whole rounds) and its settings, and the teacher."""
+    t = spec.training
+    if (stages[-1].get("recipe") or "ppo") != t.recipe or len(stages) != len(t.stages):
+        return False
+    for stage, algorithm in zip(stages, t.stages, strict=True):
+        run = stage["run"]
+        rounds = run["envs"] * run.get("ranks", 1) * run["env"]["episode_steps"]
+        budget = math.ceil(t.stage_steps(algorithm) / rounds) * rounds
+        if run.get("algorithm", "ppo") != algorithm or not stage["steps"] >= stage["budget_steps"] == budget:
+            return False
+        if algorithm == "ppo" and from_dict(PPOConfig, run["ppo"]) != t.ppo:
+            return False
+        wanted = replace(t.imitation, beta_steps=t.imitation.beta_steps or budget)
+        if algorithm == "imitation" and (run["teacher"] != t.teacher or
+                                         from_dict(ImitationConfig, run["imitation"]) != wanted):
+            return False
+    return True
+
+
+def shipped_digests(spec: BenchmarkSpec) -> dict[str, str]:
+    """The SHA-256 of the weights file of every shipped run, by label. SymnavError for a shipped run of another
+    recipe, budget, settings or teacher than the benchmark's, which its tables would mix with the others."""
+    t = spec.training
+    wanted = " then ".join(f"{t.stage_steps(a):,} {a} steps" for a in t.stages)
+    digests = {}
+    for run, _ in training_runs(spec):
+        folder = run.shipped(spec)
+        if not is_shipped(spec, run):
+            continue
+        stages = export_stages(folder)
+        if not _matches(spec, stages):
+            had = " then ".join(f"{stage['steps']:,} {stage['run'].get('algorithm', 'ppo')} steps" for stage in stages)
+            raise SymnavError(f"shipped run '{folder}' was trained with {had}, or with other settings, where "
+                              f"benchmark '{spec.name}' trains {wanted} (recipe {t.recipe}, its training section); "
+                              f"ship a run of the benchmark's recipe there, or move that folder away to train one.")
+        digests[run.label] = sha256_file(folder / WEIGHTS)
+    return digests
+
+
+def _seconds_per_step(spec: BenchmarkSpec) -> dict[tuple[str, str], float]:
+    """Measured training seconds per step of every (policy, algorithm) among the shipped exports of any recipe."""
+    rates: dict[tuple[str, str], list[float]] = {}
+    for config in Path(spec.training.checkpoints).glob(f"*/*/*/seed*/{CONFIG}"):
+        policy = json.loads(config.read_text())["policy"]
+        for stage in export_stages(config.parent):
+            if stage.get("wall_s") and stage.get("steps"):
+                key = (policy, stage["run"].get("algorithm", "ppo"))
+                rates.setdefault(key, []).append(stage["wall_s"] / stage["steps"])
+    return {key: sum(v) / len(v) for key, v in rates.items()}
+
+
+def training_hours(spec: BenchmarkSpec, policy: str) -> float | None:
+    """The estimated wall time of one run of ``policy`` with the benchmark's recipe and budget, from the shipped
+    runs' wall time per step here (the slowest network's rate for a stage this policy never ran; None if no shipped
+    run ran the stage)."""
+    rates = _seconds_per_step(spec)
+    total = 0.0
+    for stage in spec.training.stages:
+        known = [r for (p, a), r in rates.items() if a == stage]
+        rate = rates.get((policy, stage), max(known, default=None))
+        if rate is None:
+            return None
+        total += rate * spec.training.stage_steps(stage)
+    return total / 3600
+
+
+def missing_sentence(spec: BenchmarkSpec, missing: list[Contender]) -> str:
+    """The runs whose weights are not shipped, each with its estimated training time, and what to do."""
+    hours = {run.label: training_hours(spec, run.policy) for run in missing}
+    named = ", ".join(f"{label} (about {h:.1f} h)" if h is not None else f"{label} (time unknown)"
+                      for label, h in hours.items())
+    total = sum(h for h in hours.values() if h is not None)
+    t = spec.training
+    return (f"benchmark '{spec.name}' evaluates {len(missing)} training runs whose weights are not shipped in "
+            f"{Path(t.checkpoints) / t.recipe}/: {named}, about {total:.1f} h of training here in all (the shipped "
+            f"runs' wall time per step); pass --train-missing to train only those (resumable, into "
+            f"{t.train_dir}/), or ship their policy/ exports as <domain>/<policy>/seed<k>/ there")
+
+
+def train_runs(spec: BenchmarkSpec, runs: list[tuple[Contender, str]], progress: bool = True) -> None:
+    """Train (or finish) ``runs`` stage by stage with the benchmark's recipe, then ship each final export into the
+    checkpoint layout."""
+    from symnav.rl.trainer import imitate, train
 
     t = spec.training
-    for run, scenes in training_runs(spec):
-        if is_trained(spec, run):
-            continue
-        print(f"training {run.label} on {scenes} for {t.steps} steps into {run.folder(spec)}")
-        train(run.policy, scenes, t.steps, envs=t.envs, seed=run.seed, out=run.folder(spec), ppo=t.ppo, env=t.env,
+    for run, scenes in runs:
+        print(f"training {run.label} on {scenes} ({t.recipe}) into {run.stage_folder(spec, 'ppo').parent}")
+        init = None
+        if "imitation" in t.stages:
+            folder = run.stage_folder(spec, "imitation")
+            imitate(run.policy, t.teacher, scenes, t.imitation_steps, envs=t.envs, seed=run.seed, out=folder,
+                    imitation=t.imitation, env=t.env, progress=progress)
+            init = folder / "policy"
+        folder = run.stage_folder(spec, "ppo")
+        train(run.policy, scenes, t.steps, envs=t.envs, seed=run.seed, out=folder, ppo=t.ppo, env=t.env, init=init,
               progress=progress)
+        _ship(folder / "policy", run.shipped(spec))
+
+
+def _ship(export: Path, folder: Path) -> None:
+    """Copy a policy export into the checkpoint layout, replacing what was there only once the copy is whole."""
+    partial = folder.with_name(folder.name + ".partial")
+    shutil.rmtree(partial, ignore_errors=True)
+    shutil.copytree(export, partial)
+    shutil.rmtree(folder, ignore_errors=True)
+    partial.rename(folder)
 
 
 def eval_config(spec: BenchmarkSpec, contender: Contender, test: str) -> EvalConfig:
@@ -100,11 +225,12 @@ def eval_folder(out: Path, contender: Contender, test: str | None = None) -> Pat
     return folder if test is None else folder / test.replace(":", "_")
 
 
-def evaluate_all(spec: BenchmarkSpec, out: Path, workers: int | None = None,
-                 progress: bool = True) -> dict[tuple[Contender, str], dict]:
-    """Run (or finish, or just read) every evaluation; ``{(contender, test): results}``."""
+def evaluate_all(spec: BenchmarkSpec, out: Path, workers: int | None = None, progress: bool = True,
+                 ready_only: bool = False) -> dict[tuple[Contender, str], dict]:
+    """Run (or finish, or just read) every evaluation, or with ``ready_only`` those of shipped runs and classical
+    policies; ``{(contender, test): results}``."""
     return {
         (c, test): evaluate(eval_config(spec, c, test), eval_folder(out, c, test), workers=workers,
                             progress=progress)
-        for c, test in evaluations(spec)
+        for c, test in evaluations(spec) if not ready_only or is_shipped(spec, c)
     }

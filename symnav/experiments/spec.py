@@ -2,8 +2,10 @@
 
 Every section is a typed dataclass filled by :func:`symnav.config.load_config`, so a misspelt key or a value of the
 wrong type is one clear error before anything runs. Trained policies are named ``POLICY@DOMAIN#SEED`` in tables
-(``s-ans@procedural-small#0``); a training run lives in ``<train_dir>/<domain>/<policy>-seed<seed>``, the folder
-``scripts/train_all.sh`` and ``symnav train`` write, so runs trained beforehand are reused.
+(``s-ans@procedural-small#0``). The training section names the recipe and its one budget; a run's weights are read
+from the checkpoint layout, ``<checkpoints>/<recipe>/<domain>/<policy>/seed<k>/`` (docs/training.md, "Imitation"),
+where shipped runs are; a missing run trains in ``<train_dir>/<domain>/<policy>/seed<k>/<stage>`` (the folders
+``scripts/train_imitation_ppo.sh`` writes) and is then shipped there (:mod:`symnav.experiments.runs`).
 """
 
 from __future__ import annotations
@@ -15,6 +17,8 @@ from symnav.config import load_config
 from symnav.env import AgentConfig, EnvConfig
 from symnav.errors import SymnavError
 from symnav.policy import LEARNED, POLICIES
+from symnav.policy.teachers import TEACHERS
+from symnav.rl.imitation import ImitationConfig
 from symnav.rl.ppo import PPOConfig
 from symnav.world.specs import SPLITS
 
@@ -34,16 +38,56 @@ class TrainingRun:
         return self.scenes or f"{self.domain}/train"
 
 
+# The recipes a benchmark trains with (docs/training.md, "Imitation"), as the checkpoint layout names them, and how a
+# report names them.
+RECIPES = {"ppo": "PPO only", "imitation-ppo": "imitation + PPO"}
+
+
 @dataclass(frozen=True)
 class TrainingSpec:
-    """The training budget and settings shared by every run (the same budget for all) and where runs live."""
+    """The recipe and the one budget of every run, and where runs train and where their weights are shipped.
 
-    steps: int = 500_000
+    ``recipe`` ``ppo``: PPO for ``steps`` with ``ppo``. ``imitation-ppo``: DAgger on ``teacher``'s labels for
+    ``imitation_steps`` with ``imitation``, then PPO from its export for ``steps`` with ``ppo`` (the fine-tuning
+    settings), as ``scripts/train_imitation_ppo.sh`` runs it."""
+
+    recipe: str = "ppo"
+    steps: int = 500_000  # PPO steps
+    imitation_steps: int = 0
+    teacher: str = "oracle"
     envs: int = 4
     train_dir: str = "runs/train"
+    checkpoints: str = "checkpoints"
     runs: tuple[TrainingRun, ...] = ()
     ppo: PPOConfig = field(default_factory=PPOConfig)
+    imitation: ImitationConfig = field(default_factory=ImitationConfig)
     env: EnvConfig = field(default_factory=EnvConfig)  # its ``scenes`` is each run's train split
+
+    @property
+    def stages(self) -> tuple[str, ...]:
+        """The algorithms of the recipe in order, each a sub-folder of a run's training folder."""
+        return ("imitation", "ppo") if self.recipe == "imitation-ppo" else ("ppo",)
+
+    def stage_steps(self, stage: str) -> int:
+        return self.imitation_steps if stage == "imitation" else self.steps
+
+    def check(self, benchmark: str) -> None:
+        """SymnavError for a recipe that does not exist or a budget or teacher it cannot run with."""
+        where = f"benchmark '{benchmark}'"
+        if self.recipe not in RECIPES:
+            raise SymnavError(f"{where} names training.recipe '{self.recipe}', which does not exist; use one of "
+                              f"{sorted(RECIPES)}.")
+        if self.steps < 1:
+            raise SymnavError(f"{where}: training.steps {self.steps} must be positive (PPO steps of every run).")
+        if self.recipe == "imitation-ppo" and self.imitation_steps < 1:
+            raise SymnavError(f"{where}: recipe imitation-ppo needs training.imitation_steps, the imitation budget "
+                              f"of every run (e.g. 400000).")
+        if self.recipe == "ppo" and self.imitation_steps:
+            raise SymnavError(f"{where}: training.imitation_steps {self.imitation_steps} is for recipe "
+                              f"imitation-ppo; set training.recipe: imitation-ppo or drop imitation_steps.")
+        if self.teacher not in TEACHERS:
+            raise SymnavError(f"{where} names training.teacher '{self.teacher}', which does not exist; use one of "
+                              f"{list(TEACHERS)}.")
 
 
 @dataclass(frozen=True)
@@ -101,6 +145,21 @@ class PathsSpec:
 
 
 @dataclass(frozen=True)
+class OrderingSpec:
+    """One of the paper's orderings, highest first (``[s-ans, ans, fbe]``: S-ANS > ANS > FBE), judged on each of
+    ``tests``; ``claim`` says where the paper makes it. A learned policy is the network trained on Table 2's domain,
+    over all its training seeds, or on another domain as ``POLICY@DOMAIN`` (the appendix's ``s-ans@mp3d``)."""
+
+    chain: tuple[str, ...]
+    tests: tuple[str, ...]
+    claim: str = ""
+
+    def members(self, trained_on: str) -> list[tuple[str, str]]:
+        """``(policy, domain)`` of each member, highest first."""
+        return [(m.split("@")[0], m.split("@")[1] if "@" in m else trained_on) for m in self.chain]
+
+
+@dataclass(frozen=True)
 class BenchmarkSpec:
     """A whole ``symnav reproduce`` benchmark; ``steps`` (T), ``seeds`` (runs) and ``agent`` hold everywhere."""
 
@@ -114,23 +173,31 @@ class BenchmarkSpec:
     appendix: AppendixSpec = field(default_factory=AppendixSpec)
     analysis: AnalysisSpec = field(default_factory=AnalysisSpec)
     paths: PathsSpec = field(default_factory=PathsSpec)
+    orderings: tuple[OrderingSpec, ...] = ()
+    compare: tuple[str, ...] = ()  # results folders of other benchmarks (recipes) the report shows beside this one
 
     def __post_init__(self) -> None:
+        self.training.check(self.name)
         if self.steps < 1 or self.seeds < 1:
             raise SymnavError(f"benchmark '{self.name}': steps {self.steps} and seeds {self.seeds} must be "
                               f"positive (the paper: steps 1000, seeds 5).")
         if self.analysis.rotations < 2:
             raise SymnavError(f"benchmark '{self.name}': analysis.rotations {self.analysis.rotations} is too few; "
                               f"use at least 2 (the paper: 24).")
+        for ordering in self.orderings:
+            if len(ordering.chain) < 2 or not ordering.tests:
+                raise SymnavError(f"benchmark '{self.name}' has an ordering {list(ordering.chain)} on "
+                                  f"{list(ordering.tests)}; give at least two policies, highest first, and a test.")
+        ordered = [p for o in self.orderings for p, _ in o.members(self.table2.trained_on)]
         named = (*self.table2.policies, *self.ablation.policies, *self.appendix.policies, *self.paths.policies,
                  *self.analysis.critic_policies, *self.analysis.symmetry_policies, self.analysis.states_from,
-                 *(run.policy for run in self.training.runs))
+                 *(run.policy for run in self.training.runs), *ordered)
         for policy in named:
             if policy not in POLICIES:
                 raise SymnavError(f"benchmark '{self.name}' names policy '{policy}', which is unknown; use one of "
                                   f"{sorted(POLICIES)}.")
         splits = (*self.table2.tests, *self.appendix.tests, self.paths.scenes, *self.paths.layouts,
-                  *(run.train_scenes for run in self.training.runs))
+                  *(run.train_scenes for run in self.training.runs), *(t for o in self.orderings for t in o.tests))
         for split in splits:
             if split not in SPLITS and ":" not in split:
                 raise SymnavError(f"benchmark '{self.name}' names split '{split}', which does not exist; use one "
@@ -141,8 +208,9 @@ class BenchmarkSpec:
         t2, ap, a = self.table2, self.appendix, self.analysis
         named = (*t2.policies, *self.ablation.policies, *self.paths.policies, *a.critic_policies,
                  *a.symmetry_policies, a.states_from)
-        for policy, domain in [(p, t2.trained_on) for p in named] + [(p, d) for p in ap.policies
-                                                                      for d in (ap.trained_on, t2.trained_on)]:
+        pairs = [(p, t2.trained_on) for p in named] + [(p, d) for p in ap.policies
+                                                       for d in (ap.trained_on, t2.trained_on)]
+        for policy, domain in pairs + [member for o in self.orderings for member in o.members(t2.trained_on)]:
             if policy in LEARNED:
                 self.trained(policy, domain)
 

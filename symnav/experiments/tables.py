@@ -126,21 +126,69 @@ def goal_choice_table(table: dict[str, dict[str, float]], test: str) -> Table:
                       "likely on average. fbe-rl may only choose frontier cells, which are explored by definition.")
 
 
-def ordering(results: Results, chain: list[tuple[str, list[Contender]]], test: str) -> str:
-    """Whether the areas on ``test`` fall in the order of ``chain`` (highest first), as one sentence. Each step is
-    *clear* when the difference of the means exceeds the sum of the two standard deviations, *reversed* when it
-    falls below minus that sum, and *within noise* otherwise; the chain *holds* when every step is clear, *does not
-    hold* when a step is reversed, and is *not resolved* otherwise. A row of several contenders (training seeds)
-    is judged by the spread of their means, so the verdict includes training noise."""
-    rows = [(name, *estimate(results, group, test), len(group)) for name, group in chain]
-    steps = []
-    for (a, mean_a, std_a, _), (b, mean_b, std_b, _) in zip(rows, rows[1:], strict=False):
+def _present(results: Results, group: list[Contender], test: str) -> list[Contender]:
+    """The contenders of ``group`` evaluated on ``test`` in ``results`` (another benchmark may have fewer seeds)."""
+    return [c for c in group if (c, test) in results]
+
+
+def ordering(results: Results, chain: list[tuple[str, list[Contender]]], test: str) -> tuple[list[str], str] | None:
+    """Whether the areas on ``test`` fall in the order of ``chain`` (highest first): a verdict per step and one for
+    the chain; None when a member was not evaluated there. Each step is *clear* when the difference of the means
+    exceeds the sum of the two standard deviations, *reversed* when it falls below minus that sum, and *within
+    noise* otherwise; the chain *holds* when every step is clear, *does not hold* when a step is reversed, and is
+    *not resolved* otherwise. A row of several contenders (training seeds) is judged by the spread of their means,
+    so the verdict includes training noise."""
+    groups = [(name, _present(results, group, test)) for name, group in chain]
+    if not all(group for _, group in groups):
+        return None
+    rows = [(name, *estimate(results, group, test)) for name, group in groups]
+    steps, verdicts = [], set()
+    for (a, mean_a, std_a), (b, mean_b, std_b) in zip(rows, rows[1:], strict=False):
         diff, noise = mean_a - mean_b, std_a + std_b
-        steps.append((f"{a} - {b} {diff:+.1f}", "clear" if diff > noise else "reversed" if diff < -noise
-                      else "within noise"))
-    verdicts = {v for _, v in steps}
-    verdict = "holds" if verdicts == {"clear"} else "does not hold" if "reversed" in verdicts else "not resolved"
-    measured = ", ".join(f"{name} {_pm(mean, std)}" + (f" ({n} training seeds)" if n > 1 else "")
-                         for name, mean, std, n in rows)
-    judged = ", ".join(f"{text} ({v})" for text, v in steps)
-    return f"{' > '.join(name for name, *_ in rows)} on {test}: {verdict} ({measured} m2; {judged})."
+        verdict = "clear" if diff > noise else "reversed" if diff < -noise else "within noise"
+        verdicts.add(verdict)
+        steps.append(f"{a} > {b}: {diff:+.1f} ± {noise:.1f}, {verdict}")
+    chain_verdict = ("holds" if verdicts == {"clear"} else "does not hold" if "reversed" in verdicts
+                     else "not resolved")
+    return steps, chain_verdict
+
+
+def orderings_table(orderings: list[tuple[str, list[tuple[str, list[Contender]]], list[str]]],
+                    recipes: list[tuple[str, Results]]) -> Table:
+    """The paper's orderings, ``(claim, chain, tests)`` each, as one row per ordering and test, with the verdict of
+    each step and of the chain under each recipe's results (``(name, results)``; an en dash where that benchmark did
+    not evaluate a member there)."""
+    columns = ["ordering", "claim", "test"]
+    for name, _ in recipes:
+        columns += [f"steps, {name}", f"chain, {name}"]
+    body = []
+    for claim, chain, tests in orderings:
+        for test in tests:
+            row: list = [" > ".join(name for name, _ in chain), claim, test]
+            for _, results in recipes:
+                verdict = ordering(results, chain, test)
+                row += [None, None] if verdict is None else ["; ".join(verdict[0]), verdict[1]]
+            body.append(row)
+    return Table("The paper's orderings, judged on the area seen", columns, body,
+                 note="A step a > b is clear when the difference of the means (m2) exceeds the sum of the two standard "
+                      "deviations (after ±), reversed when it falls below minus that sum, and within noise otherwise; "
+                      "a chain holds when every step is clear, does not hold when a step is reversed, and is not "
+                      "resolved otherwise. A network trained with several seeds is judged over the seeds' means, so "
+                      "training noise counts; over its evaluation runs where a benchmark trained one seed.")
+
+
+def recipes_table(title: str, rows: list[tuple[str, list[Contender]]], tests: list[str],
+                  recipes: list[tuple[str, Results]]) -> Table:
+    """Rows ``(name, contenders)`` under each recipe side by side: per test, one column per recipe (:func:`cell`,
+    over the training seeds that benchmark evaluated)."""
+    columns = ["policy"] + [f"{test}, {name}" for test in tests for name, _ in recipes]
+    body = []
+    for name, group in rows:
+        cells = []
+        for test in tests:
+            for _, results in recipes:
+                present = _present(results, group, test)
+                cells.append(cell(results, present, test) if present else None)
+        body.append([name, *cells])
+    return Table(title, columns, body, note="Each recipe's benchmark as its own results.json has it; a row over "
+                                            "training seeds takes the seeds that benchmark trained.")

@@ -21,6 +21,7 @@ from symnav.policy.architectures import POLICY_NAMES
 from symnav.policy.base import GRID, DecisionContext, GlobalPolicy, goal_cell
 
 LEARNED = POLICY_NAMES  # every network of the architecture table is a learned policy
+PRIVILEGED = frozenset({"oracle"})  # they see the true floor: an upper reference row in every table, never a baseline
 _NETWORK_ATTRIBUTES = ("build_global_policy", "net_config", "NetConfig")  # imported lazily (torch)
 
 POLICIES = MappingProxyType(
@@ -72,5 +73,5 @@ def __getattr__(name: str):
     raise AttributeError(f"module 'symnav.policy' has no attribute '{name}'")
 
 
-__all__ = ["GRID", "LEARNED", "POLICIES", "DecisionContext", "GlobalPolicy", "NetConfig", "build_global_policy",
-           "goal_cell", "make_policy", "net_config", "weights_sha256"]
+__all__ = ["GRID", "LEARNED", "POLICIES", "PRIVILEGED", "DecisionContext", "GlobalPolicy", "NetConfig",
+           "build_global_policy", "goal_cell", "make_policy", "net_config", "weights_sha256"]

@@ -24,7 +24,8 @@ WEIGHTS = "model.safetensors"
 CONFIG = "config.json"
 
 
-def _sha256(path: Path) -> str:
+def sha256_file(path: Path) -> str:
+    """The SHA-256 of a file, hex (what ``config.json`` records of the weights and a benchmark's weights.json)."""
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
@@ -43,7 +44,7 @@ def save_policy(directory: str | Path, model: GlobalPolicyNet, cfg: NetConfig, e
     tensors = {key: value.detach().to("cpu").contiguous() for key, value in model.state_dict().items()}
     weights = atomic_write(directory / WEIGHTS, lambda tmp: save_file(tensors, str(tmp), metadata={"format": FORMAT}))
     config = {"format": FORMAT, "policy": model.name, "config": cfg.to_dict(), "extra": extra,
-              "weights_sha256": _sha256(weights)}
+              "weights_sha256": sha256_file(weights)}
     atomic_write_json(directory / CONFIG, config)
     return directory
 
@@ -83,7 +84,7 @@ def load_policy(directory: str | Path, expected_name: str | None = None) -> tupl
     weights = directory / WEIGHTS
     if not weights.is_file():
         raise SymnavError(f"checkpoint '{directory}' has no {WEIGHTS}; save the checkpoint again.")
-    if _sha256(weights) != config["weights_sha256"]:
+    if sha256_file(weights) != config["weights_sha256"]:
         raise SymnavError(f"checkpoint weights '{weights}' do not match {CONFIG} (truncated, corrupt or from "
                           f"another save); save the checkpoint again.")
     try:

@@ -174,13 +174,15 @@ def training_hours(spec: BenchmarkSpec, policy: str) -> float | None:
 
 def missing_sentence(spec: BenchmarkSpec, missing: list[Contender]) -> str:
     """The runs whose weights are not shipped, each with its estimated training time, and what to do."""
+    def about(hours: float) -> str:
+        return f"about {hours * 60:.0f} min" if hours < 1 else f"about {hours:.1f} h"
+
     hours = {run.label: training_hours(spec, run.policy) for run in missing}
-    named = ", ".join(f"{label} (about {h:.1f} h)" if h is not None else f"{label} (time unknown)"
-                      for label, h in hours.items())
+    named = ", ".join(f"{label} ({about(h) if h is not None else 'time unknown'})" for label, h in hours.items())
     total = sum(h for h in hours.values() if h is not None)
     t = spec.training
     return (f"benchmark '{spec.name}' evaluates {len(missing)} training runs whose weights are not shipped in "
-            f"{Path(t.checkpoints) / t.recipe}/: {named}, about {total:.1f} h of training here in all (the shipped "
+            f"{Path(t.checkpoints) / t.recipe}/: {named}, {about(total)} of training here in all (the shipped "
             f"runs' wall time per step); pass --train-missing to train only those (resumable, into "
             f"{t.train_dir}/), or ship their policy/ exports as <domain>/<policy>/seed<k>/ there")
 

@@ -1,15 +1,20 @@
-"""``symnav reproduce`` end to end on a tiny benchmark: training, evaluation, analyses, figures, report in Chromium,
-a second run that redoes nothing, and one after retraining that redoes what the new weights change."""
+"""``symnav reproduce`` end to end on a tiny benchmark: training, shipping, evaluation, analyses, figures, report in
+Chromium, a second run that redoes nothing, and one after retraining that redoes what the new weights change; and,
+without training, shipped weights of another SHA-256 and missing weights refused."""
 
 from __future__ import annotations
 
 import json
+import shutil
+from pathlib import Path
 
 import pytest
 from browser_helpers import not_blank
 
+from symnav.cli import main
 from symnav.errors import SymnavError
 from symnav.experiments.reproduce import reproduce
+from symnav.policy.checkpoint import sha256_file
 
 TINY = """\
 name: tiny
@@ -19,6 +24,7 @@ training:
   steps: 200
   envs: 2
   train_dir: {train}
+  checkpoints: {checkpoints}
   env: {{episode_steps: 100}}
   ppo: {{rollout: 2}}
   runs:
@@ -33,6 +39,9 @@ appendix: {{policies: [ans], trained_on: other, tests: ["procedural:small:2"]}}
 analysis: {{critic_policies: [ans, s-ans], symmetry_policies: [ans, s-ans], rotations: 4, episodes: 1, states: 3}}
 paths: {{scenes: "procedural:small:1", episodes: [0], policies: [ans, s-ans], layouts: ["procedural-small/test"],
          layouts_per_domain: 2}}
+orderings:
+  - {{claim: "Table 2", chain: [s-ans, ans, fbe], tests: ["procedural:small:1", "procedural:small:2"]}}
+  - {{claim: "appendix", chain: [ans@other, fbe], tests: ["procedural:small:2"]}}
 """
 
 
@@ -40,8 +49,8 @@ paths: {{scenes: "procedural:small:1", episodes: [0], policies: [ans, s-ans], la
 def tiny_report(tmp_path_factory):
     root = tmp_path_factory.mktemp("reproduce")
     spec = root / "tiny.yaml"
-    spec.write_text(TINY.format(train=root / "train"))
-    report = reproduce(spec, root / "out", workers=1, progress=False)
+    spec.write_text(TINY.format(train=root / "train", checkpoints=root / "checkpoints"))
+    report = reproduce(spec, root / "out", workers=1, progress=False, train_missing=True)
     return root, spec, report
 
 
@@ -58,9 +67,15 @@ def test_results_hold_every_evaluation_of_the_tables(tiny_report):
         assert 0 < r["summary"]["mean"] < 200 and r["episodes"][0]["area_seen_m2"][-1][0] == 100
     assert (root / "out" / "figures" / "paths.png").is_file() and report.stat().st_size > 50_000
     markdown = (root / "out" / "tables.md").read_text()
-    assert markdown.startswith("**Area seen at T=100 (m2), trained on procedural-small (the paper's Table 2)**")
+    assert markdown.startswith("**Area seen at T=100 (m2) and coverage ratio (% of the seeable area), trained on "
+                               "procedural-small (the paper's Table 2)**")
     assert "| policy | procedural:small:1 | procedural:small:2 | paper |" in markdown
-    assert "**Ablation: area seen at T=100 (m2), trained on procedural-small**" in markdown
+    assert "**Ablation: area seen at T=100 (m2) and coverage ratio (% of the seeable area), trained on " in markdown
+    for r in records:  # both metrics in every record and summary
+        assert 0 < r["episodes"][0]["final_coverage"] <= 1.05 and r["episodes"][0]["seeable_m2"] > 0
+        assert 0 < r["summary"]["coverage"]["mean"] <= 1.05
+    shipped = root / "checkpoints" / "ppo" / "procedural-small" / "ans" / "seed1" / "model.safetensors"
+    assert json.loads((root / "out" / "weights.json").read_text())["ans@procedural-small#1"] == sha256_file(shipped)
     assert "| ans@procedural-small#0 |" in markdown and "ans trained on other" in markdown
 
 
@@ -86,17 +101,21 @@ def test_the_report_renders_in_chromium(tiny_report, chromium_driver):
     assert len(images) == 2 + 4 + 2 and all(ok and w > 0 and h > 0 for ok, w, h in images)
     goal_tables = driver.find_elements(By.CSS_SELECTOR, "#what-the-actors-learned-to-choose table.results")
     assert [len(t.find_elements(By.CSS_SELECTOR, "tbody tr")) for t in goal_tables] == [2, 2]
-    orderings = driver.find_element(By.ID, "the-paper-s-orderings").text
-    for test in ("procedural:small:1", "procedural:small:2"):  # one verdict per ordering and test set, with numbers
-        assert f"s-ans > ans on {test}: " in orderings and f"s-ans > ans > fbe on {test}: " in orderings
-    assert sum(orderings.count(f": {v} (") for v in ("holds", "does not hold", "not resolved")) == 4
+    orderings = driver.find_element(By.CSS_SELECTOR, "#the-paper-s-orderings table.results")
+    rows = [[td.text for td in tr.find_elements(By.TAG_NAME, "td")]
+            for tr in orderings.find_elements(By.CSS_SELECTOR, "tbody tr")]
+    assert [r[:3] for r in rows] == [["s-ans > ans > fbe", "Table 2", "procedural:small:1"],
+                                     ["s-ans > ans > fbe", "Table 2", "procedural:small:2"],
+                                     ["ans@other > fbe", "appendix", "procedural:small:2"]]
+    assert all(r[4] in ("holds", "does not hold", "not resolved") for r in rows)
+    assert rows[0][3].startswith("s-ans > ans: ") and "; ans > fbe: " in rows[0][3]
     not_blank(driver.get_screenshot_as_png(), min_colours=200, min_ink=0.02)
 
 
 @pytest.mark.slow
 def test_a_second_run_redoes_nothing_and_another_benchmark_is_refused(tiny_report):
     root, spec, report = tiny_report
-    watched = [root / "train" / "procedural-small" / "ans-seed0" / "policy" / "model.safetensors",
+    watched = [root / "checkpoints" / "ppo" / "procedural-small" / "ans" / "seed0" / "model.safetensors",
                *sorted((root / "out" / "eval").rglob("episodes.jsonl")), root / "out" / "figures" / "paths.png",
                *sorted((root / "out" / "analysis").rglob("*.json"))]
     before = {p: p.stat().st_mtime_ns for p in watched}
@@ -107,31 +126,48 @@ def test_a_second_run_redoes_nothing_and_another_benchmark_is_refused(tiny_repor
 
 
 @pytest.mark.slow
-def test_retrained_weights_are_evaluated_and_analysed_again(tiny_report):
+def test_shipped_weights_that_are_not_the_recorded_ones_are_refused_and_change_nothing(tiny_report, capsys):
     import torch
 
-    from symnav.policy.checkpoint import load_policy, save_policy, weights_digest
+    from symnav.policy.checkpoint import load_policy, save_policy
 
-    root, spec, _ = tiny_report
-    export = root / "train" / "procedural-small" / "ans-seed0" / "policy"
-    model, cfg, extra = load_policy(export)
+    root, spec, report = tiny_report
+    shipped = root / "checkpoints" / "ppo" / "procedural-small" / "ans" / "seed0"
+    before = root / "ans-seed0-as-shipped"
+    shutil.copytree(shipped, before)
+    model, cfg, extra = load_policy(shipped)
     with torch.no_grad():
         for parameter in model.parameters():
             parameter.mul_(-1.0)
-    save_policy(export, model, cfg, extra)  # as a finished retraining would leave it
+    save_policy(shipped, model, cfg, extra)  # other weights where the shipped ones were
+    stamp = report.stat().st_mtime_ns
+    assert main(["reproduce", str(spec), "--out", str(root / "out"), "--workers", "1"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error: the weights of ans@procedural-small#0 in ") and "\n" not in err
+    assert "are not the weights its results were made with" in err and "weights.json" in err
+    assert report.stat().st_mtime_ns == stamp
+    for name in ("model.safetensors", "config.json"):
+        shutil.copy(before / name, shipped / name)
+    shutil.rmtree(before)
+
+
+@pytest.mark.slow
+def test_a_run_trained_anew_is_evaluated_and_analysed_again(tiny_report):
+    """A run whose shipped folder is gone trains again with --train-missing (here it only re-exports its finished
+    run); where its new weights differ from out/weights.json, what out holds of them is made again."""
+    root, spec, _ = tiny_report
+    marker = root / "out" / "weights.json"
+    digests = json.loads(marker.read_text())
+    marker.write_text(json.dumps({**digests, "ans@procedural-small#0": "0" * 64}))  # as if other weights made it
+    shutil.rmtree(root / "checkpoints" / "ppo" / "procedural-small" / "ans" / "seed0")
     goals = root / "out" / "analysis" / "procedural_small_1" / "goals.json"
-    goals_before = json.loads(goals.read_text())
+    retrained = sorted((root / "out" / "eval" / "ans-procedural-small-seed0").rglob("episodes.jsonl"))
     untouched = sorted((root / "out" / "eval" / "fbe").rglob("episodes.jsonl"))
-    before = {p: p.stat().st_mtime_ns for p in untouched}
-    reproduce(spec, root / "out", workers=1, progress=False)
-    records = json.loads((root / "out" / "results.json").read_text())
-    retrained = [r for r in records if r["label"] == "ans@procedural-small#0"]
-    assert len(retrained) == 2 and all(r["config"]["weights_sha256"] == weights_digest(export) for r in retrained)
-    assert {p: p.stat().st_mtime_ns for p in untouched} == before
-    goals_after = json.loads(goals.read_text())  # the goal table was made again, with the new weights
-    assert goals_after["ans@procedural-small#0"] != goals_before["ans@procedural-small#0"]
-    assert goals_after["s-ans@procedural-small#0"] == goals_before["s-ans@procedural-small#0"]
-    assert json.loads((root / "out" / "weights.json").read_text())["ans@procedural-small#0"] == weights_digest(export)
+    before = {p: p.stat().st_mtime_ns for p in [*retrained, *untouched, goals]}
+    reproduce(spec, root / "out", workers=1, progress=False, train_missing=True)
+    after = {p: p.stat().st_mtime_ns for p in before}
+    assert all(after[p] != before[p] for p in [*retrained, goals]) and all(after[p] == before[p] for p in untouched)
+    assert json.loads(marker.read_text()) == digests
 
 
 CLASSICAL = """\
@@ -168,3 +204,78 @@ def test_a_failed_episode_stops_the_benchmark_before_any_report_and_keeps_the_re
     fbe, rand = (json.loads((out / "eval" / p / "procedural_small_1" / "results.json").read_text())
                  for p in ("fbe", "random"))
     assert not fbe["complete"] and len(fbe["episodes"]) == 1 and rand["complete"] and len(rand["episodes"]) == 2
+
+
+LEARNED = """\
+name: shipped
+steps: 20
+seeds: 2
+training:
+  steps: 200
+  envs: 1
+  env: {episode_steps: 100}
+  ppo: {rollout: 2}
+  train_dir: runs/train
+  runs: [{policy: ans, scenes: "procedural:small:5"}, {policy: s-ans, scenes: "procedural:small:5"}]
+table2: {policies: [fbe, ans, s-ans], tests: ["procedural:small:1"]}
+ablation: {policies: [fbe]}
+appendix: {policies: [random], trained_on: procedural-small, tests: ["procedural:small:1"]}
+analysis: {critic_policies: [], symmetry_policies: [], states_from: fbe, rotations: 4, episodes: 1, states: 3}
+paths: {scenes: "procedural:small:1", episodes: [0], policies: [fbe], layouts: ["procedural-small/test"]}
+"""
+
+
+def ship_untrained(policy: str, wall_s: float) -> str:
+    """An untrained network shipped as a finished run of LEARNED's recipe (200 PPO steps of 100-step episodes,
+    one environment) into ./checkpoints; its weights' SHA-256."""
+    import torch
+
+    from symnav.config import to_dict
+    from symnav.env import EnvConfig
+    from symnav.policy.checkpoint import save_policy
+    from symnav.policy.networks import build_global_policy
+    from symnav.rl.ppo import PPOConfig
+
+    torch.manual_seed(0)
+    model = build_global_policy(policy)
+    run = {"policy": policy, "algorithm": "ppo", "ppo": to_dict(PPOConfig(rollout=2)), "envs": 1, "seed": 0,
+           "ranks": 1, "env": to_dict(EnvConfig(episode_steps=100))}
+    folder = save_policy(f"checkpoints/ppo/procedural-small/{policy}/seed0", model, model.cfg,
+                         {"recipe": "ppo", "steps": 200, "budget_steps": 200, "wall_s": wall_s, "run": run})
+    return sha256_file(folder / "model.safetensors")
+
+
+def test_shipped_weights_of_another_sha_than_the_benchmarks_weights_json_are_refused(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    Path("shipped.yaml").write_text(LEARNED)
+    digests = {"ans@procedural-small#0": ship_untrained("ans", 36.0), "s-ans@procedural-small#0": "f" * 64}
+    ship_untrained("s-ans", 36.0)
+    Path("results/shipped").mkdir(parents=True)
+    Path("results/shipped/weights.json").write_text(json.dumps(digests))  # what the committed results were made with
+    assert main(["reproduce", "shipped.yaml", "--out", "out", "--workers", "1"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error: the weights of s-ans@procedural-small#0 in 'checkpoints/ppo/procedural-small/s-ans/"
+                          "seed0' have SHA-256 ") and "\n" not in err
+    assert "but 'results/shipped/weights.json' records ffffffffffff... for them" in err
+    assert not Path("out").exists() and not Path("runs").exists()
+
+
+def test_missing_weights_are_named_with_their_training_time_and_nothing_trains_without_train_missing(
+        tmp_path, monkeypatch, capsys):
+    """The shipped s-ans trained 200 steps in 6 minutes, so ANS, whose own rate is unknown here, is estimated at
+    s-ans's rate; the shipped runs and the classical policies are evaluated, and no report is written."""
+    monkeypatch.chdir(tmp_path)
+    Path("shipped.yaml").write_text(LEARNED)
+    ship_untrained("s-ans", 360.0)
+    assert main(["reproduce", "shipped.yaml", "--out", "out", "--workers", "1"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[0].startswith("note: benchmark 'shipped' evaluates 1 training runs whose weights are not shipped")
+    assert err[-1].startswith("error: benchmark 'shipped' evaluates 1 training runs whose weights are not shipped in "
+                              "checkpoints/ppo/: ans@procedural-small#0 (about 6 min), about 6 min of training "
+                              "here in all")
+    assert "pass --train-missing to train only those" in err[-1] and "no report was written" in err[-1]
+    assert not Path("runs").exists() and not Path("out/report.html").exists() and not Path("out/results.json").exists()
+    done = {p.parent.parent.name for p in Path("out/eval").rglob("results.json")}
+    assert done == {"fbe", "random", "s-ans-procedural-small-seed0"}
+    assert json.loads(Path("out/weights.json").read_text()) == {
+        "s-ans@procedural-small#0": sha256_file(Path("checkpoints/ppo/procedural-small/s-ans/seed0/model.safetensors"))}

@@ -12,6 +12,7 @@ from symnav.experiments.runs import evaluations, training_runs
 from symnav.experiments.spec import load_benchmark
 
 PAPER = Path(__file__).resolve().parents[2] / "benchmarks" / "paper.yaml"
+IMITATION = PAPER.with_name("paper-imitation.yaml")
 
 
 def test_the_committed_benchmark_is_the_papers_protocol():
@@ -27,6 +28,39 @@ def test_the_committed_benchmark_is_the_papers_protocol():
     assert ("s-ans@mp3d#0", "procedural-small/test") in pairs and len(pairs) == len(evaluations(spec))
 
 
+def test_the_imitation_benchmark_is_the_same_experiments_with_the_imitation_recipe():
+    paper, spec = load_benchmark(PAPER), load_benchmark(IMITATION)
+    t = spec.training
+    assert (t.recipe, t.teacher, t.imitation_steps, t.steps, t.stages) == (
+        "imitation-ppo", "oracle", 400_000, 100_000, ("imitation", "ppo"))
+    assert t.imitation.augment and (t.ppo.lr, t.ppo.critic_warmup) == (5e-05, 10)
+    assert paper.training.recipe == "ppo" and paper.training.stages == ("ppo",)
+    assert "oracle" in spec.table2.policies and set(paper.table2.policies) <= set(spec.table2.policies)
+    assert spec.table2.tests == ("procedural-small/test", "procedural-large/test", "mp3d/test", "s3dis/all")
+    assert (spec.ablation, spec.appendix, spec.analysis, spec.paths) == (
+        paper.ablation, paper.appendix, paper.analysis, paper.paths)
+    labels = {c.label for c, _ in training_runs(spec)}
+    for policy in ("ans", "s-ans", "s-ans-fc"):
+        assert {f"{policy}@procedural-small#{k}" for k in range(3)} <= labels
+    shipped = {c.label: c.shipped(spec) for c, _ in training_runs(spec)}
+    assert shipped["s-ans@mp3d#0"] == Path("checkpoints/imitation-ppo/mp3d/s-ans/seed0")
+
+
+def test_orderings_come_from_the_benchmark_file_and_are_evaluated(tmp_path):
+    path = tmp_path / "bench.yaml"
+    path.write_text(PAPER.read_text().replace("orderings:\n", "orderings:\n  - {claim: mine, chain: [random, g-ans, "
+                                                               "s-ans@mp3d], tests: [procedural-large/test]}\n"))
+    spec = load_benchmark(path)
+    mine = spec.orderings[0]
+    assert (mine.claim, mine.members("procedural-small")) == (
+        "mine", [("random", "procedural-small"), ("g-ans", "procedural-small"), ("s-ans", "mp3d")])
+    pairs = {(c.label, test) for c, test in evaluations(spec)}
+    assert {("random", "procedural-large/test"), ("g-ans@procedural-small#0", "procedural-large/test"),
+            ("s-ans@mp3d#0", "procedural-large/test")} <= pairs
+    assert [o.claim for o in load_benchmark(PAPER).orderings][:3] == [
+        "Table 2, in distribution", "Table 2, out of distribution", "the ablation"]
+
+
 @pytest.mark.parametrize("text, words", [
     ("name: x\ntabel2: {}\n", "tabel2"),
     ("name: x\ntable2: {policies: [teleport]}\n", "teleport"),
@@ -35,6 +69,12 @@ def test_the_committed_benchmark_is_the_papers_protocol():
      "nowhere/test"),
     ("name: x\nseeds: 0\n", "seeds 0"),
     ("name: x\ntable2: {policies: [s-ans]}\n", "training section has no such run"),
+    ("name: x\ntraining: {recipe: dagger}\n", "training.recipe 'dagger'"),
+    ("name: x\ntraining: {recipe: imitation-ppo}\n", "needs training.imitation_steps"),
+    ("name: x\ntraining: {recipe: imitation-ppo, imitation_steps: 10, teacher: fbe}\n", "training.teacher 'fbe'"),
+    ("name: x\norderings: [{chain: [s-ans], tests: [mp3d/test]}]\n", "at least two policies"),
+    ("name: x\norderings: [{chain: [fbe, teleport], tests: [mp3d/test]}]\n", "teleport"),
+    ("name: x\norderings: [{chain: [fbe, random], tests: [nowhere/test]}]\n", "nowhere/test"),
 ])
 def test_a_bad_benchmark_is_one_sentence_and_writes_nothing(text, words, tmp_path, capsys):
     path = tmp_path / "bench.yaml"

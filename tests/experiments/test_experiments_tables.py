@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from symnav.experiments.runs import Contender
-from symnav.experiments.tables import area_table, estimate, ordering
+from symnav.experiments.tables import area_table, estimate, ordering, orderings_table, recipes_table
 
 TEST = "mp3d/test"
 
@@ -37,15 +37,37 @@ def test_every_area_cell_gives_the_coverage_ratio_too_and_a_dash_where_nothing_w
 
 
 @pytest.mark.parametrize(("sans", "verdict", "step"), [
-    ((90.0, 1.0), "holds", "s-ans - ans +8.0 (clear)"),           # 8 > 1 + 2
-    ((83.0, 1.0), "not resolved", "s-ans - ans +1.0 (within noise)"),
-    ((81.5, 0.1), "not resolved", "s-ans - ans -0.5 (within noise)"),  # lower, but inside the training noise
-    ((75.0, 1.0), "does not hold", "s-ans - ans -7.0 (reversed)"),
+    ((90.0, 1.0), "holds", "s-ans > ans: +8.0 ± 3.0, clear"),           # 8 > 1 + 2
+    ((83.0, 1.0), "not resolved", "s-ans > ans: +1.0 ± 3.0, within noise"),
+    ((81.5, 0.1), "not resolved", "s-ans > ans: -0.5 ± 2.1, within noise"),  # lower, but inside the training noise
+    ((75.0, 1.0), "does not hold", "s-ans > ans: -7.0 ± 3.0, reversed"),
 ])
 def test_ordering_judges_each_step_against_the_sum_of_stds(sans, verdict, step):
     results = _results({FBE: (70.0, 2.0), ANS[0]: (80.0, 1.0), ANS[1]: (82.0, 1.0), ANS[2]: (84.0, 1.0),
                         SANS[0]: sans})
-    sentence = ordering(results, [("s-ans", SANS[:1]), ("ans", ANS), ("fbe", [FBE])], TEST)
-    assert sentence.startswith(f"s-ans > ans > fbe on {TEST}: {verdict} (")
-    assert step in sentence and "ans - fbe +12.0 (clear)" in sentence  # 12 > 2 + 2
-    assert "ans 82.0 ± 2.0 (3 training seeds)" in sentence
+    steps, chain = ordering(results, [("s-ans", SANS[:1]), ("ans", ANS), ("fbe", [FBE])], TEST)
+    assert chain == verdict and steps == [step, "ans > fbe: +12.0 ± 4.0, clear"]  # 12 > 2 + 2, ans over 3 seeds
+
+
+def test_the_orderings_table_gives_each_recipe_its_verdicts_side_by_side():
+    """Under one recipe S-ANS is clearly above ANS over three training seeds; the other benchmark trained S-ANS with
+    one seed and never evaluated FBE on the test, so its chain with FBE is a dash."""
+    ppo = _results({FBE: (70.0, 2.0), ANS[0]: (80.0, 1.0), ANS[1]: (82.0, 1.0), ANS[2]: (84.0, 1.0),
+                    SANS[0]: (90.0, 1.0), SANS[1]: (91.0, 1.0), SANS[2]: (92.0, 1.0)})
+    imitation = _results({ANS[0]: (95.0, 1.0), SANS[0]: (94.5, 1.0)})
+    chains = [("Table 2", [("s-ans", SANS), ("ans", ANS)], [TEST]), ("OOD", [("s-ans", SANS), ("fbe", [FBE])], [TEST])]
+    table = orderings_table(chains, [("paper (PPO only)", ppo), ("paper-imitation (imitation + PPO)", imitation)])
+    assert table.columns == ["ordering", "claim", "test", "steps, paper (PPO only)", "chain, paper (PPO only)",
+                             "steps, paper-imitation (imitation + PPO)", "chain, paper-imitation (imitation + PPO)"]
+    assert table.rows[0] == ["s-ans > ans", "Table 2", TEST, "s-ans > ans: +9.0 ± 3.0, clear", "holds",
+                             "s-ans > ans: -0.5 ± 2.0, within noise", "not resolved"]
+    assert table.rows[1][3:] == ["s-ans > fbe: +21.0 ± 3.0, clear", "holds", None, None]
+    assert "| s-ans > fbe | OOD | mp3d/test |" in table.markdown()
+
+
+def test_the_recipes_table_puts_each_recipes_cell_beside_the_others():
+    ppo = _results({ANS[0]: (80.0, 1.0), ANS[1]: (82.0, 1.0), ANS[2]: (84.0, 1.0)})
+    imitation = _results({ANS[0]: (95.0, 1.0)})
+    table = recipes_table("t", [("ans (training seeds 0, 1, 2)", ANS)], [TEST], [("ppo", ppo), ("im", imitation)])
+    assert table.columns == ["policy", f"{TEST}, ppo", f"{TEST}, im"]
+    assert table.rows == [["ans (training seeds 0, 1, 2)", "82.0 ± 2.0 (41.0 ± 1.0%)", "95.0 ± 1.0 (47.5 ± 0.5%)"]]

@@ -22,8 +22,9 @@ from symnav.config import from_dict
 from symnav.errors import SymnavError
 from symnav.eval.evaluate import EvalConfig, evaluate
 from symnav.experiments.spec import BenchmarkSpec, OrderingSpec
+from symnav.io import sha256_file
 from symnav.policy import LEARNED
-from symnav.policy.checkpoint import CONFIG, WEIGHTS, sha256_file
+from symnav.policy.checkpoint import CONFIG, WEIGHTS
 from symnav.rl.imitation import ImitationConfig
 from symnav.rl.ppo import PPOConfig
 

@@ -8,7 +8,6 @@ save (or a truncated or corrupt one) fail to load instead of loading silently.
 
 from __future__ import annotations
 
-import hashlib
 import json
 from pathlib import Path
 
@@ -16,17 +15,12 @@ from safetensors import SafetensorError
 from safetensors.torch import load_file, save_file
 
 from symnav.errors import SymnavError
-from symnav.io import atomic_write, atomic_write_json, ensure_writable_dir
+from symnav.io import atomic_write, atomic_write_json, ensure_writable_dir, sha256_file
 from symnav.policy.networks import POLICY_NAMES, GlobalPolicyNet, NetConfig, build_global_policy
 
 FORMAT = "symnav-policy/1"
 WEIGHTS = "model.safetensors"
 CONFIG = "config.json"
-
-
-def sha256_file(path: Path) -> str:
-    """The SHA-256 of a file, hex (what ``config.json`` records of the weights and a benchmark's weights.json)."""
-    return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
 def save_policy(directory: str | Path, model: GlobalPolicyNet, cfg: NetConfig, extra: dict | None = None) -> Path:

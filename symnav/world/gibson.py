@@ -17,7 +17,6 @@ grows back by ``SEAL_M`` (a plain fill leaks on 41 floors and turns their inside
 
 from __future__ import annotations
 
-import hashlib
 import io
 import json
 import os
@@ -37,7 +36,7 @@ from scipy import ndimage
 from tqdm import tqdm
 
 from symnav.errors import SymnavError, did_you_mean
-from symnav.io import atomic_write, atomic_write_json, ensure_writable_dir
+from symnav.io import atomic_write, atomic_write_json, ensure_writable_dir, sha256_file
 from symnav.world.raster import resample_blocked
 from symnav.world.scene import CELL_M, Scene, agent_fits
 
@@ -138,14 +137,6 @@ def sdist_floors(sdist: Path) -> dict[str, tuple[bytes, dict]]:
             for floor in sorted(images)}
 
 
-def _sha256(path: Path) -> str:
-    digest = hashlib.sha256()
-    with path.open("rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
-
-
 def download_sdist(cache: Path, log: Callable[[str], None] = print) -> Path:
     """The verified sdist in ``cache``, downloaded with ``pip download`` if it is not there yet."""
     sdist = cache / SDIST_FILE
@@ -160,7 +151,7 @@ def download_sdist(cache: Path, log: Callable[[str], None] = print) -> Path:
                 f"pip could not download {SDIST_REQUIREMENT} ({last}); check the connection to PyPI and rerun "
                 "`symnav data fetch`."
             )
-    digest = _sha256(sdist)
+    digest = sha256_file(sdist)
     if digest != SDIST_SHA256:
         sdist.unlink()
         raise SymnavError(

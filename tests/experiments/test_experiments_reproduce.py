@@ -14,7 +14,7 @@ from browser_helpers import not_blank
 from symnav.cli import main
 from symnav.errors import SymnavError
 from symnav.experiments.reproduce import reproduce
-from symnav.policy.checkpoint import sha256_file
+from symnav.io import sha256_file
 
 TINY = """\
 name: tiny

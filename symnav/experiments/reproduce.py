@@ -323,7 +323,7 @@ def _sections(spec: BenchmarkSpec, path: Path, out: Path, results: tables.Result
         note="paper: trained on Gibson, tested on Gibson / MP3D. A row over training seeds gives the mean ± std of "
              "the seeds' means.")
 
-    recipes = [(f"{spec.name} ({RECIPES[spec.training.recipe]})", results), *_compared(spec, out)]
+    recipes = [(f"{spec.name} ({RECIPES[spec.training.recipe]})", results), *compared_results(spec, out)]
     declared = [(o.claim, ordering_rows(spec, o), list(o.tests)) for o in spec.orderings]
     orderings = Section("The paper's orderings", tables=[tables.orderings_table(declared, recipes)], text=(
         "The orderings of the benchmark file, under this benchmark's recipe" + (
@@ -373,7 +373,7 @@ def _sections(spec: BenchmarkSpec, path: Path, out: Path, results: tables.Result
             symmetry, goal_choice, pictures, departures]
 
 
-def _compared(spec: BenchmarkSpec, out: Path) -> list[tuple[str, tables.Results]]:
+def compared_results(spec: BenchmarkSpec, out: Path) -> list[tuple[str, tables.Results]]:
     """``(name, results)`` of each benchmark of ``compare`` whose folder holds results (its ``results.json``, with
     the coverage ratio computed from the floors where it predates it); another folder is left out of the report."""
     compared = []

@@ -279,3 +279,38 @@ def test_missing_weights_are_named_with_their_training_time_and_nothing_trains_w
     assert done == {"fbe", "random", "s-ans-procedural-small-seed0"}
     assert json.loads(Path("out/weights.json").read_text()) == {
         "s-ans@procedural-small#0": sha256_file(Path("checkpoints/ppo/procedural-small/s-ans/seed0/model.safetensors"))}
+
+
+def test_a_shipped_run_of_another_budget_is_refused_naming_it(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    Path("shipped.yaml").write_text(LEARNED.replace("  steps: 200\n", "  steps: 400\n"))
+    ship_untrained("ans", 36.0)
+    assert main(["reproduce", "shipped.yaml", "--out", "out"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error: shipped run 'checkpoints/ppo/procedural-small/ans/seed0' was trained with 200 ppo "
+                          "steps, or with other settings, where benchmark 'shipped' trains 400 ppo steps")
+    assert "\n" not in err and not Path("out").exists()
+
+
+def test_the_other_recipes_results_are_read_with_their_coverage_ratio(tmp_path):
+    """A results folder of another benchmark (its recipe from benchmark.json), written before the coverage ratio,
+    gives its records keyed like this benchmark's contenders, with the ratio computed from the floors."""
+    from symnav.config import to_dict
+    from symnav.experiments.reproduce import compared_results
+    from symnav.experiments.runs import Contender
+    from symnav.experiments.spec import BenchmarkSpec, TrainingSpec
+
+    other = tmp_path / "results" / "other"
+    other.mkdir(parents=True)
+    recipe = TrainingSpec(recipe="imitation-ppo", imitation_steps=400)
+    (other / "benchmark.json").write_text(json.dumps(to_dict(BenchmarkSpec(name="other", training=recipe))))
+    episodes = [{"scene": "procedural:small:4", "seed": s, "final_area_m2": a} for s, a in ((0, 30.0), (1, 40.0))]
+    record = {"label": "ans@procedural-small#1", "policy": "ans", "trained_on": "procedural-small",
+              "training_seed": 1, "test": "procedural-small/test", "config": {"seeds": 2, "agent": {}},
+              "episodes": episodes, "summary": {"mean": 35.0, "std": 7.07}}
+    (other / "results.json").write_text(json.dumps([record]))
+    spec = BenchmarkSpec(name="this", compare=(str(other), str(tmp_path / "results" / "empty")))
+    [(name, results)] = compared_results(spec, tmp_path / "results" / "this")
+    assert name == "other (imitation + PPO)"
+    result = results[(Contender("ans", "procedural-small", 1), "procedural-small/test")]
+    assert 0 < result["summary"]["coverage"]["mean"] < 1 and result["summary"]["mean"] == pytest.approx(35.0)

@@ -167,9 +167,11 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
             f"is incomplete (tracebacks in {args.out}/failed.jsonl; {args.out}/results.json covers the others); fix "
             f"the cause and run the same command again to retry them."
         )
-    spread = (f"{summary['mean']:.2f} m2 at T={args.steps} in one run (no standard deviation from one run; pass "
-              "--seeds 2 or more for one)" if args.seeds == 1 else
-              f"{summary['mean']:.2f} +- {summary['std']:.2f} m2 at T={args.steps} over {args.seeds} runs")
+    ratio = summary["coverage"]
+    spread = (f"{summary['mean']:.2f} m2, {100 * ratio['mean']:.1f}% of the seeable area, at T={args.steps} in one "
+              "run (no standard deviation from one run; pass --seeds 2 or more for one)" if args.seeds == 1 else
+              f"{summary['mean']:.2f} +- {summary['std']:.2f} m2, {100 * ratio['mean']:.1f} +- "
+              f"{100 * ratio['std']:.1f}% of the seeable area, at T={args.steps} over {args.seeds} runs")
     print(f"{args.policy} on {args.scenes}: {spread} (wrote {args.out}/results.json)")
     return 0
 
@@ -237,7 +239,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     from symnav.experiments.spec import load_benchmark
 
     out = Path(args.out) if args.out else Path("results") / load_benchmark(args.benchmark, args.set).name
-    report = reproduce(args.benchmark, out, args.set, workers=args.workers)
+    report = reproduce(args.benchmark, out, args.set, workers=args.workers, train_missing=args.train_missing)
     print(f"wrote {report}, {out / 'results.json'} and {out / 'figures'}/")
     return 0
 
@@ -394,6 +396,9 @@ def _reproduce_parser(sub) -> None:
     p.add_argument("--out", metavar="DIR", help="output folder (default: results/<the benchmark's name>, so that two "
                    "benchmarks never share one; re-run the same command to resume)")
     p.add_argument("--workers", type=_count(1), help="parallel evaluation workers (default: one per CPU core)")
+    p.add_argument("--train-missing", action="store_true",
+                   help="train the runs whose weights are not shipped in the checkpoint layout (without it they are "
+                        "named, with their estimated training time, after the shipped runs are evaluated)")
     _set_option(p)
 
 

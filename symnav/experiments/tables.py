@@ -1,8 +1,9 @@
 """The report's tables, with the paper's published numbers beside ours (docs/background.md, "Published numbers").
 
-Every area cell is ``mean ± std`` over the evaluation runs (seeds) of the mean area at T=1000 over the split's
-episodes (ddof 1, the paper's protocol); a row over training seeds gives the mean and standard deviation of the
-training seeds' means.
+Every cell is ``mean ± std`` over the evaluation runs (seeds) of the mean area at T=1000 over the split's
+episodes (ddof 1, the paper's protocol), then the same of the coverage ratio in percent (the area seen over the
+floor's seeable area, :mod:`symnav.eval.coverage`; the ANS paper reports both); a row over training seeds gives the
+mean and standard deviation of the training seeds' means.
 """
 
 from __future__ import annotations
@@ -23,13 +24,16 @@ PAPER_SPREAD = {"ans": (0.115, 0.160), "s-ans": (0.078, 0.084)}
 PAPER_COSINE = {"ans": (0.06, 0.07), "s-ans": (0.40, 0.55)}
 
 
-def estimate(results: Results, group: list[Contender], test: str) -> tuple[float, float]:
-    """The area of one row on ``test`` as (mean, std): one contender's over its runs, several contenders' (training
-    seeds) over their means (ddof 1)."""
+def estimate(results: Results, group: list[Contender], test: str, metric: str = "area") -> tuple[float, float]:
+    """The ``metric`` (``area`` in m2, or ``coverage``, the ratio) of one row on ``test`` as (mean, std): one
+    contender's over its runs, several contenders' (training seeds) over their means (ddof 1)."""
+    def summary(c: Contender) -> dict:
+        s = results[(c, test)]["summary"]
+        return s if metric == "area" else s[metric]
+
     if len(group) == 1:
-        summary = results[(group[0], test)]["summary"]
-        return summary["mean"], summary["std"]
-    means = [results[(c, test)]["summary"]["mean"] for c in group]
+        return summary(group[0])["mean"], summary(group[0])["std"]
+    means = [summary(c)["mean"] for c in group]
     return float(np.mean(means)), float(np.std(means, ddof=1))
 
 
@@ -37,15 +41,29 @@ def _pm(mean: float, std: float) -> str:
     return f"{mean:.1f} ± {std:.1f}"
 
 
+def cell(results: Results, group: list[Contender], test: str) -> str | None:
+    """``area ± std (ratio ± std %)`` of one row on ``test``; None (an en dash) where it was not evaluated."""
+    if any((c, test) not in results for c in group):
+        return None
+    ratio = estimate(results, group, test, "coverage")
+    return f"{_pm(*estimate(results, group, test))} ({_pm(100 * ratio[0], 100 * ratio[1])}%)"
+
+
+def area_title(what: str, steps: int, section: str = "") -> str:
+    """The title of an area table, ``[SECTION: a|A]rea seen at T=1000 (m2) and coverage ratio (...), WHAT``."""
+    title = f"area seen at T={steps} (m2) and coverage ratio (% of the seeable area), {what}"
+    return f"{section}: {title}" if section else title[0].upper() + title[1:]
+
+
 def area_table(title: str, rows: list[tuple[str, list[Contender]]], tests: list[str], results: Results,
                paper: dict[str, str] | None = None, note: str = "") -> Table:
     """Rows ``(name, contenders)``: one contender gives its mean ± std over runs, several (training seeds) the
-    mean ± std over their means; ``paper`` adds a column of published numbers by row name (an en dash where it
-    has none)."""
+    mean ± std over their means, of the area and of the coverage ratio (:func:`cell`); ``paper`` adds a column of
+    published numbers by row name (an en dash where it has none)."""
     columns = ["policy", *tests] + (["paper"] if paper is not None else [])
     body = []
     for name, group in rows:
-        cells = [_pm(*estimate(results, group, test)) for test in tests]
+        cells = [cell(results, group, test) for test in tests]
         body.append([name, *cells] + ([paper.get(name)] if paper is not None else []))
     return Table(title, columns, body, note=note)
 
@@ -108,21 +126,69 @@ def goal_choice_table(table: dict[str, dict[str, float]], test: str) -> Table:
                       "likely on average. fbe-rl may only choose frontier cells, which are explored by definition.")
 
 
-def ordering(results: Results, chain: list[tuple[str, list[Contender]]], test: str) -> str:
-    """Whether the areas on ``test`` fall in the order of ``chain`` (highest first), as one sentence. Each step is
-    *clear* when the difference of the means exceeds the sum of the two standard deviations, *reversed* when it
-    falls below minus that sum, and *within noise* otherwise; the chain *holds* when every step is clear, *does not
-    hold* when a step is reversed, and is *not resolved* otherwise. A row of several contenders (training seeds)
-    is judged by the spread of their means, so the verdict includes training noise."""
-    rows = [(name, *estimate(results, group, test), len(group)) for name, group in chain]
-    steps = []
-    for (a, mean_a, std_a, _), (b, mean_b, std_b, _) in zip(rows, rows[1:], strict=False):
+def _present(results: Results, group: list[Contender], test: str) -> list[Contender]:
+    """The contenders of ``group`` evaluated on ``test`` in ``results`` (another benchmark may have fewer seeds)."""
+    return [c for c in group if (c, test) in results]
+
+
+def ordering(results: Results, chain: list[tuple[str, list[Contender]]], test: str) -> tuple[list[str], str] | None:
+    """Whether the areas on ``test`` fall in the order of ``chain`` (highest first): a verdict per step and one for
+    the chain; None when a member was not evaluated there. Each step is *clear* when the difference of the means
+    exceeds the sum of the two standard deviations, *reversed* when it falls below minus that sum, and *within
+    noise* otherwise; the chain *holds* when every step is clear, *does not hold* when a step is reversed, and is
+    *not resolved* otherwise. A row of several contenders (training seeds) is judged by the spread of their means,
+    so the verdict includes training noise."""
+    groups = [(name, _present(results, group, test)) for name, group in chain]
+    if not all(group for _, group in groups):
+        return None
+    rows = [(name, *estimate(results, group, test)) for name, group in groups]
+    steps, verdicts = [], set()
+    for (a, mean_a, std_a), (b, mean_b, std_b) in zip(rows, rows[1:], strict=False):
         diff, noise = mean_a - mean_b, std_a + std_b
-        steps.append((f"{a} - {b} {diff:+.1f}", "clear" if diff > noise else "reversed" if diff < -noise
-                      else "within noise"))
-    verdicts = {v for _, v in steps}
-    verdict = "holds" if verdicts == {"clear"} else "does not hold" if "reversed" in verdicts else "not resolved"
-    measured = ", ".join(f"{name} {_pm(mean, std)}" + (f" ({n} training seeds)" if n > 1 else "")
-                         for name, mean, std, n in rows)
-    judged = ", ".join(f"{text} ({v})" for text, v in steps)
-    return f"{' > '.join(name for name, *_ in rows)} on {test}: {verdict} ({measured} m2; {judged})."
+        verdict = "clear" if diff > noise else "reversed" if diff < -noise else "within noise"
+        verdicts.add(verdict)
+        steps.append(f"{a} > {b}: {diff:+.1f} ± {noise:.1f}, {verdict}")
+    chain_verdict = ("holds" if verdicts == {"clear"} else "does not hold" if "reversed" in verdicts
+                     else "not resolved")
+    return steps, chain_verdict
+
+
+def orderings_table(orderings: list[tuple[str, list[tuple[str, list[Contender]]], list[str]]],
+                    recipes: list[tuple[str, Results]]) -> Table:
+    """The paper's orderings, ``(claim, chain, tests)`` each, as one row per ordering and test, with the verdict of
+    each step and of the chain under each recipe's results (``(name, results)``; an en dash where that benchmark did
+    not evaluate a member there)."""
+    columns = ["ordering", "claim", "test"]
+    for name, _ in recipes:
+        columns += [f"steps, {name}", f"chain, {name}"]
+    body = []
+    for claim, chain, tests in orderings:
+        for test in tests:
+            row: list = [" > ".join(name for name, _ in chain), claim, test]
+            for _, results in recipes:
+                verdict = ordering(results, chain, test)
+                row += [None, None] if verdict is None else ["; ".join(verdict[0]), verdict[1]]
+            body.append(row)
+    return Table("The paper's orderings, judged on the area seen", columns, body,
+                 note="A step a > b is clear when the difference of the means (m2) exceeds the sum of the two standard "
+                      "deviations (after ±), reversed when it falls below minus that sum, and within noise otherwise; "
+                      "a chain holds when every step is clear, does not hold when a step is reversed, and is not "
+                      "resolved otherwise. A network trained with several seeds is judged over the seeds' means, so "
+                      "training noise counts; over its evaluation runs where a benchmark trained one seed.")
+
+
+def recipes_table(title: str, rows: list[tuple[str, list[Contender]]], tests: list[str],
+                  recipes: list[tuple[str, Results]]) -> Table:
+    """Rows ``(name, contenders)`` under each recipe side by side: per test, one column per recipe (:func:`cell`,
+    over the training seeds that benchmark evaluated)."""
+    columns = ["policy"] + [f"{test}, {name}" for test in tests for name, _ in recipes]
+    body = []
+    for name, group in rows:
+        cells = []
+        for test in tests:
+            for _, results in recipes:
+                present = _present(results, group, test)
+                cells.append(cell(results, present, test) if present else None)
+        body.append([name, *cells])
+    return Table(title, columns, body, note="Each recipe's benchmark as its own results.json has it; a row over "
+                                            "training seeds takes the seeds that benchmark trained.")

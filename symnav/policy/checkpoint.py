@@ -8,7 +8,6 @@ save (or a truncated or corrupt one) fail to load instead of loading silently.
 
 from __future__ import annotations
 
-import hashlib
 import json
 from pathlib import Path
 
@@ -16,16 +15,12 @@ from safetensors import SafetensorError
 from safetensors.torch import load_file, save_file
 
 from symnav.errors import SymnavError
-from symnav.io import atomic_write, atomic_write_json, ensure_writable_dir
+from symnav.io import atomic_write, atomic_write_json, ensure_writable_dir, sha256_file
 from symnav.policy.networks import POLICY_NAMES, GlobalPolicyNet, NetConfig, build_global_policy
 
 FORMAT = "symnav-policy/1"
 WEIGHTS = "model.safetensors"
 CONFIG = "config.json"
-
-
-def _sha256(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
 def save_policy(directory: str | Path, model: GlobalPolicyNet, cfg: NetConfig, extra: dict | None = None) -> Path:
@@ -43,7 +38,7 @@ def save_policy(directory: str | Path, model: GlobalPolicyNet, cfg: NetConfig, e
     tensors = {key: value.detach().to("cpu").contiguous() for key, value in model.state_dict().items()}
     weights = atomic_write(directory / WEIGHTS, lambda tmp: save_file(tensors, str(tmp), metadata={"format": FORMAT}))
     config = {"format": FORMAT, "policy": model.name, "config": cfg.to_dict(), "extra": extra,
-              "weights_sha256": _sha256(weights)}
+              "weights_sha256": sha256_file(weights)}
     atomic_write_json(directory / CONFIG, config)
     return directory
 
@@ -83,7 +78,7 @@ def load_policy(directory: str | Path, expected_name: str | None = None) -> tupl
     weights = directory / WEIGHTS
     if not weights.is_file():
         raise SymnavError(f"checkpoint '{directory}' has no {WEIGHTS}; save the checkpoint again.")
-    if _sha256(weights) != config["weights_sha256"]:
+    if sha256_file(weights) != config["weights_sha256"]:
         raise SymnavError(f"checkpoint weights '{weights}' do not match {CONFIG} (truncated, corrupt or from "
                           f"another save); save the checkpoint again.")
     try:

@@ -1,50 +1,45 @@
-"""The fuzz campaign of issue 19: generated floors, starts, policies, noise and pose modes through the whole agent
-stack (symnav.fuzz), case after case until the time is up.
+"""The fuzz campaign of issue 19 on hypothesis: generated floors, starts, policies, noise and pose modes through the
+whole agent stack (symnav.fuzz, profile ``campaign``), failures shrunk to a minimal case.
 
-    python scripts/fuzz.py --minutes 10 --out runs/fuzz
+    python scripts/fuzz.py --examples 500 --minutes 10 --out runs/fuzz
+    python scripts/fuzz.py --replay runs/fuzz/failures/0/case.json
 
-Each case's result is appended to OUT/results.jsonl as it finishes (a failure with its traceback); OUT/summary.json
-and the printed summary give the cases run, the failures by message, the floors refused and the mix covered.
-Rerun one case with ``--first-seed SEED --cases 1``.
+Hypothesis runs of --batch examples (seeds --seed, --seed + 1, ...) follow each other until --examples have run
+or --minutes have passed. Each distinct failure, shrunk, is written to OUT/failures/N/ (case.json, error.txt with
+hypothesis' report and the traceback, floor/ as a ROS map); OUT/summary.json and the printed summary give the
+examples and steps run (shrinking included), the failures, the floors refused and the mix covered. Exit status 1
+if anything failed.
 """
 
 import argparse
-import collections
 import json
 import sys
-import time
+import traceback
+from pathlib import Path
 
-from symnav.fuzz import campaign
-from symnav.io import atomic_write_json, ensure_writable_dir
+from symnav.fuzz import FuzzCase, campaign, run_case
 
 parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-parser.add_argument("--minutes", type=float, default=10.0, help="stop starting cases after this long")
-parser.add_argument("--first-seed", type=int, default=0)
-parser.add_argument("--cases", type=int, default=10**9, help="at most this many cases")
-parser.add_argument("--max-steps", type=int, default=300, help="episode length is drawn in [max/4, max]")
+parser.add_argument("--examples", type=int, default=500, help="at most this many examples (shrinking included)")
+parser.add_argument("--minutes", type=float, default=float("inf"), help="start no hypothesis run after this long")
+parser.add_argument("--seed", type=int, default=0, help="the first hypothesis run's seed")
+parser.add_argument("--batch", type=int, default=50, help="examples per hypothesis run")
+parser.add_argument("--max-steps", type=int, default=300, help="episodes run 1 to this many steps")
 parser.add_argument("--out", default="runs/fuzz")
+parser.add_argument("--replay", metavar="CASE_JSON", help="rerun one case written by a campaign, and stop")
 args = parser.parse_args()
 
-out = ensure_writable_dir(args.out)
-t0 = time.perf_counter()
-results = campaign(range(args.first_seed, args.first_seed + args.cases), args.max_steps, 60.0 * args.minutes, out)
-failures = [r for r in results if not r.ok]
-summary = {
-    "cases": len(results),
-    "seeds": [args.first_seed, args.first_seed + len(results) - 1],
-    "steps": sum(r.steps_done for r in results),
-    "wall_s": round(time.perf_counter() - t0, 1),
-    "failed": len(failures),
-    "failures": collections.Counter(r.failure.splitlines()[0] if r.failure else "" for r in failures).most_common(),
-    "failed_seeds": [r.case.seed for r in failures],
-    "refused_floors": len([r for r in results if r.refused]),
-    "cases_off_the_map": len([r for r in results if r.off_map_steps]),
-    "cases_with_unreachable_goals": len([r for r in results if r.unreachable_steps]),
-    "by_floor": collections.Counter(r.case.floor for r in results),
-    "by_policy": collections.Counter(r.case.policy for r in results),
-    "by_pose_mode": collections.Counter(r.case.pose_mode for r in results),
-    "noise_on": sum(r.case.noise for r in results),
-}
-atomic_write_json(out / "summary.json", summary)
-print(json.dumps(summary, indent=1))
-sys.exit(1 if failures else 0)
+if args.replay:
+    case = FuzzCase.from_json(json.loads(Path(args.replay).read_text()))
+    print(case)
+    try:
+        print(run_case(case))
+    except Exception:
+        traceback.print_exc()
+        sys.exit(1)
+    sys.exit(0)
+summary = campaign(args.examples, args.seed, args.out, args.max_steps, args.minutes, args.batch)
+print(json.dumps({k: v for k, v in summary.items() if k != "failures"}, indent=1))
+for failure in summary["failures"]:
+    print(f"FAILED {failure['failure']}: shrunk case in {failure['folder']}")
+sys.exit(1 if summary["failed"] else 0)

@@ -4,11 +4,11 @@ whole agent stack (symnav.fuzz, profile ``campaign``), failures shrunk to a mini
     python scripts/fuzz.py --examples 500 --minutes 10 --out runs/fuzz
     python scripts/fuzz.py --replay runs/fuzz/failures/0/case.json
 
-Hypothesis runs of --batch examples (seeds --seed, --seed + 1, ...) follow each other until --examples have run
-or --minutes have passed. Each distinct failure, shrunk, is written to OUT/failures/N/ (case.json, error.txt with
-hypothesis' report and the traceback, floor/ as a ROS map); OUT/summary.json and the printed summary give the
-examples and steps run (shrinking included), the failures, the floors refused and the mix covered. Exit status 1
-if anything failed.
+Hypothesis runs of --batch examples (seeds --seed, --seed + 1, ...; run r pins the r-th policy and floor kind,
+in turn) follow each other until --examples have run or --minutes have passed. Each distinct failure, shrunk, is
+written to OUT/failures/N/ (case.json, error.txt with hypothesis' report and the traceback, floor/ as a ROS map);
+OUT/summary.json and the printed summary give the examples and steps run (shrinking included), the failures, the
+floors refused and the mix covered. Exit status 1 if anything failed.
 """
 
 import argparse
@@ -23,7 +23,7 @@ parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 parser.add_argument("--examples", type=int, default=500, help="at most this many examples (shrinking included)")
 parser.add_argument("--minutes", type=float, default=float("inf"), help="start no hypothesis run after this long")
 parser.add_argument("--seed", type=int, default=0, help="the first hypothesis run's seed")
-parser.add_argument("--batch", type=int, default=50, help="examples per hypothesis run")
+parser.add_argument("--batch", type=int, default=4, help="examples per hypothesis run (each pins a policy and floor)")
 parser.add_argument("--max-steps", type=int, default=300, help="episodes run 1 to this many steps")
 parser.add_argument("--out", default="runs/fuzz")
 parser.add_argument("--replay", metavar="CASE_JSON", help="rerun one case written by a campaign, and stop")

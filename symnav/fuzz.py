@@ -431,9 +431,12 @@ def _leaves(err: BaseException) -> list[BaseException]:
 
 
 def campaign(examples: int, first_seed: int, out: str | Path, max_steps: int = 300, minutes: float = math.inf,
-             batch: int = 50) -> dict:  # fmt: skip
+             batch: int = 4) -> dict:  # fmt: skip
     """Run up to ``examples`` hypothesis examples of :func:`cases` under the ``campaign`` profile, in runs of
-    ``batch`` (run ``b`` with hypothesis seed ``first_seed + b``), until ``minutes`` have passed. Each distinct
+    ``batch`` until ``minutes`` have passed. Run ``r`` has hypothesis seed ``first_seed + r`` and pins the policy
+    to ``POLICY_CHOICES[r % 12]`` and the floor kind to ``FLOORS[r % 7]`` (all 84 pairs in 84 runs): hypothesis
+    draws a choice toward its first and last options (in 50 free examples it drew ``random`` 20 times and never
+    the awkward goals), so the stratified runs give every policy and floor its share. Each distinct
     failure, shrunk, goes to ``out/failures/N/``: ``case.json`` (``scripts/fuzz.py --replay`` reruns it),
     ``error.txt`` (hypothesis' report and the traceback) and ``floor/`` (the floor as a ROS map). Returns the
     summary, also written to ``out/summary.json``; examples and steps count the shrinking runs too."""
@@ -465,7 +468,8 @@ def campaign(examples: int, first_seed: int, out: str | Path, max_steps: int = 3
     run = 0
     while tally["examples"] < examples and time.perf_counter() - t0 < 60.0 * minutes:
         test = settings(settings.get_profile("campaign"), max_examples=min(batch, examples - tally["examples"]))(
-            hypothesis_seed(first_seed + run)(given(cases(max_steps))(body))
+            hypothesis_seed(first_seed + run)(given(cases(max_steps, (FLOORS[run % len(FLOORS)],),
+                                                          (POLICY_CHOICES[run % len(POLICY_CHOICES)],)))(body))
         )
         run += 1
         try:

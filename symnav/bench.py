@@ -8,6 +8,11 @@ The steady figure is the rate of late steps against early ones in one long episo
 slow down as the floor gets explored): ``frontier`` on procedural-small/val episode 3 for 3000 steps, steps
 1000-3000 against steps 0-1000, in this process's CPU seconds (what the code costs, whatever else the machine
 runs) and in wall seconds. The requirement is a ratio of at least 0.7 (docs/planner.md, "Steady speed").
+
+The evaluation figure is one ``s-ans`` episode of ``mp3d/test`` (1000 steps, shipped weights, one core) as
+``symnav evaluate`` runs it: its seconds, wall and CPU, and the share of them spent in the policy's decisions.
+``scripts/compare_speed.py REV`` runs these figures for a git revision and this tree in alternation and prints
+the ratios (docs/design.md, "Performance").
 """
 
 from __future__ import annotations
@@ -22,6 +27,7 @@ import numpy as np
 LOOP_SCENES = ("procedural:small:0", "procedural:small:1", "procedural:small:2")
 STEADY_EPISODE = ("procedural-small/val", 3)
 STEADY_MIN_RATIO = 0.7
+EVAL_EPISODE = ("mp3d/test", 0, "s-ans")
 
 
 def _one_core() -> None:
@@ -59,6 +65,30 @@ def bench_loop(steps: int = 1000, scenes: tuple[str, ...] = LOOP_SCENES) -> dict
         "loop_steps_per_cpu_s": statistics.median(cpu_rates),
         "loop_share": {name: statistics.median(s[name] for s in shares) for name in shares[0]},
         "loop_scenes": list(scenes),
+    }
+
+
+def bench_eval(steps: int = 1000, episode: tuple[str, int, str] = EVAL_EPISODE) -> dict:
+    """Seconds of one evaluation episode (after a short one that loads and compiles), wall and CPU, and the share
+    of its wall time outside planning, simulation and mapping: the policy's decisions."""
+    from symnav.env import AgentConfig, Explorer, run_episode
+    from symnav.policy import make_policy
+    from symnav.world import episodes, load_scene
+
+    _one_core()
+    split, index, name = episode
+    spec = episodes(split)[index]
+    scene, cfg, policy = load_scene(spec.scene), AgentConfig(), make_policy(name)
+    run_episode(Explorer(scene, spec, cfg, 0), policy, np.random.default_rng(0), 50)
+    explorer = Explorer(scene, spec, cfg, 0)
+    t0, c0 = time.perf_counter(), time.process_time()
+    run_episode(explorer, policy, np.random.default_rng(0), steps)
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    return {
+        "eval_episode": f"{split} #{index}, {name}, {steps} steps",
+        "eval_episode_s": wall,
+        "eval_episode_cpu_s": cpu,
+        "eval_decide_share": 1.0 - sum(explorer.seconds.values()) / wall,
     }
 
 
@@ -106,7 +136,7 @@ def run(nets: bool = False, train: bool = False, steps: int = 1000) -> dict:
     """All requested figures as one JSON-ready dict."""
     from symnav.robot.bench import bench_agent
 
-    figures = {**bench_loop(steps), **bench_steady()}
+    figures = {**bench_loop(steps), **bench_steady(), **bench_eval(steps)}
     figures["agent"] = bench_agent(steps)
     if nets:
         from symnav.policy.bench import bench_nets
@@ -129,6 +159,9 @@ def format_table(figures: dict) -> str:
         lines.append(f"steady ({figures['steady_episode']}): {early:.0f} steps per CPU second before step {split}, "
                      f"{late:.0f} after: ratio {figures['steady_ratio']:.2f} ({verdict}; "
                      f"{figures['steady_ratio_wall']:.2f} in wall time)")
+    if "eval_episode_s" in figures:
+        lines.append(f"evaluation ({figures['eval_episode']}): {figures['eval_episode_s']:.2f} s an episode "
+                     f"({figures['eval_episode_cpu_s']:.2f} CPU s), {figures['eval_decide_share']:.0%} of it deciding")
     if "agent" in figures:
         from symnav.robot.bench import format_agent
 

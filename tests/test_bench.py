@@ -22,3 +22,14 @@ def test_steady_figure_compares_late_steps_with_early_ones():
     assert f"ratio {figures['steady_ratio']:.2f}" in text and "before step 40" in text
     with pytest.raises(ValueError, match="split_at 120"):
         bench.bench_steady(steps=120, split_at=120)
+
+
+def test_evaluation_figure_times_one_episode_and_its_decisions():
+    figures = bench.bench_eval(steps=30)
+    assert figures["eval_episode_s"] > 0 and figures["eval_episode_cpu_s"] > 0
+    assert 0.0 < figures["eval_decide_share"] < 1.0 and "s-ans, 30 steps" in figures["eval_episode"]
+    text = bench.format_table({
+        "loop_steps_per_s": 300.0, "loop_steps_per_s_runs": [300.0], "loop_steps_per_cpu_s": 310.0,
+        "loop_share": {"plan": 0.5}, **figures,
+    })  # fmt: skip
+    assert "s an episode" in text and "deciding" in text

@@ -183,15 +183,15 @@ class Navigator:
         for window in self._windows(obstacle, agent, goal):
             costmap = build_costmap(obstacle, window, self.cfg, self.collisions.grid, clear_around=position)
             passable = costmap.classes != LETHAL
+            labels, _ = ndimage.label(passable)
             target = goal
             if not passable[window.local(goal)]:
                 _, nearest = ndimage.distance_transform_edt(~passable, return_indices=True)
                 a, b = window.local(goal)
                 target = (int(nearest[0, a, b]) + window.i0, int(nearest[1, a, b]) + window.j0)
-            region = np.zeros(passable.shape, dtype=np.bool_)
-            if _flood(passable, *window.local(agent), *window.local(target), region):
+            if labels[window.local(target)] == labels[window.local(agent)]:
                 return costmap, target, True
-        return costmap, _nearest_reachable(region, costmap.window, goal), False
+        return costmap, _nearest_reachable(labels, costmap.window, agent, goal), False
 
     def _windows(self, obstacle: np.ndarray, agent: Cell, goal: Cell) -> Iterator[Window]:
         """The growing planning windows, duplicates dropped: the agent-goal box grown by the crop margin, by 4x
@@ -232,34 +232,13 @@ class Navigator:
         return pose, self._clamp((i, j), obstacle.shape), odometry
 
 
-def _nearest_reachable(region: np.ndarray, window: Window, goal: Cell) -> Cell:
-    """The cell of the agent's connected passable ``region`` (bool, ``window``'s shape) nearest (Euclidean) to
-    ``goal``; the agent's cell is passable, so the region is never empty."""
+def _nearest_reachable(labels: np.ndarray, window: Window, agent: Cell, goal: Cell) -> Cell:
+    """The cell of the agent's connected passable region (``labels`` of the passable cells of ``window``, 0 on
+    lethal ones) nearest (Euclidean) to ``goal``; the agent's cell is passable, so the region is never empty."""
+    region = labels == labels[window.local(agent)]
     _, nearest = ndimage.distance_transform_edt(~region, return_indices=True)
     a, b = window.local(goal)
     return int(nearest[0, a, b]) + window.i0, int(nearest[1, a, b]) + window.j0
-
-
-@njit(cache=True, nogil=True)
-def _flood(passable, i, j, ti, tj, region):
-    """Mark in ``region`` the ``passable`` cells 4-connected to cell (i, j) (passable), breadth first, and stop
-    once cell (ti, tj) is marked: whether it is. When it is not, ``region`` holds the whole connected region, as
-    ``ndimage.label`` (4-connected) would find it, at a cost that stops at the target when there is one."""
-    h, w = passable.shape
-    queue = np.empty(h * w, dtype=np.int64)
-    region[i, j] = True
-    queue[0], head, tail = i * w + j, 0, 1
-    while head < tail:
-        a, b = queue[head] // w, queue[head] % w
-        head += 1
-        if a == ti and b == tj:
-            return True
-        for c, d in ((a - 1, b), (a + 1, b), (a, b - 1), (a, b + 1)):
-            if 0 <= c < h and 0 <= d < w and passable[c, d] and not region[c, d]:
-                region[c, d] = True
-                queue[tail] = c * w + d
-                tail += 1
-    return False
 
 
 @njit(cache=True, nogil=True)

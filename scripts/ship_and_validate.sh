@@ -7,6 +7,8 @@
 #   RECIPE=imitation-ppo  runs/imitation-ppo/procedural-small/<policy>/seed0/{imitation,ppo}
 #                         (scripts/train_imitation_ppo.sh): ships both the imitation phase (recipe imitation)
 #                         and the fine-tuned policy (recipe imitation-ppo)
+# Every network is evaluated twice: sampling its goals (the paper's rule) into $VAL/<recipe>/<policy>, and taking
+# its most likely goal (--deterministic) into $VAL/<recipe>-argmax/<policy>; MODES="sample" or "argmax" picks one.
 # SPLIT and VAL pick another validation split and its folder, POLICIES the networks evaluated there, e.g.
 #   SPLIT=mp3d/val VAL=results/val-mp3d POLICIES="s-ans s-ans-fc" scripts/ship_and_validate.sh
 set -euo pipefail
@@ -16,6 +18,7 @@ RECIPE=${RECIPE:-imitation-ppo}
 SPLIT=${SPLIT:-procedural-small/val}
 VAL=${VAL:-results/val}
 POLICIES=${POLICIES:-"ans s-ans e-ans g-ans fbe-rl s-ans-fc"}
+MODES=${MODES:-"sample argmax"}
 ship() {  # ship RUN_POLICY_FOLDER RECIPE POLICY
   local dest="checkpoints/$2/procedural-small/$3/seed0"
   [ -f "$1/config.json" ] || return 0
@@ -23,7 +26,7 @@ ship() {  # ship RUN_POLICY_FOLDER RECIPE POLICY
   rm -rf "$dest.tmp"
   cp -r "$1" "$dest.tmp"
   # new weights make the earlier validation of this policy stale
-  cmp -s "$1/model.safetensors" "$dest/model.safetensors" 2>/dev/null || rm -rf results/val*/"$2/$3"
+  cmp -s "$1/model.safetensors" "$dest/model.safetensors" 2>/dev/null || rm -rf results/val*/"$2/$3" results/val*/"$2-argmax/$3"
   rm -rf "$dest"
   mv "$dest.tmp" "$dest"
 }
@@ -45,8 +48,15 @@ for recipe in "${recipes[@]}"; do
   for policy in $POLICIES; do
     folder="checkpoints/$recipe/procedural-small/$policy/seed0"
     [ -f "$folder/config.json" ] || continue
-    "$SYMNAV" evaluate --policy "$policy" --checkpoint "$folder" --scenes "$SPLIT" --seeds 3 \
-      --out "$VAL/$recipe/$policy"
+    for mode in $MODES; do
+      case $mode in
+        sample) "$SYMNAV" evaluate --policy "$policy" --checkpoint "$folder" --scenes "$SPLIT" --seeds 3 \
+                  --out "$VAL/$recipe/$policy" ;;
+        argmax) "$SYMNAV" evaluate --policy "$policy" --checkpoint "$folder" --scenes "$SPLIT" --seeds 3 \
+                  --deterministic --out "$VAL/$recipe-argmax/$policy" ;;
+        *) echo "MODES holds sample and/or argmax, not '$mode'" >&2; exit 2 ;;
+      esac
+    done
   done
 done
 .venv/bin/python scripts/summarise_results.py "$VAL" --against random

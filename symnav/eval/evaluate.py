@@ -162,6 +162,18 @@ def _same_weights_anywhere(identity: dict) -> dict:
     return {**identity, "checkpoint": None} if identity.get("weights_sha256") else identity
 
 
+def _with_defaults(stored: dict) -> dict:
+    """A stored identity with the defaults of settings added since it was written (a new setting's default keeps
+    the behaviour from before it existed), so that the same evaluation still resumes; unchanged if it does not
+    read as an :class:`EvalConfig`."""
+    extra = {key: stored[key] for key in ("weights_sha256", "shard") if key in stored}
+    try:
+        config = to_dict(from_dict(EvalConfig, {k: v for k, v in stored.items() if k not in extra}))
+    except SymnavError:
+        return stored
+    return {**config, **extra}
+
+
 def parse_shard(text: str) -> tuple[int, int]:
     """``"K/N"`` as ``(K, N)``: the K-th (from 0) of N disjoint parts of an evaluation's episodes."""
     try:
@@ -204,7 +216,7 @@ def evaluate(
         identity = {**identity, "shard": list(shard)}
     config_path, log_path = out / "config.json", out / "episodes.jsonl"
     if config_path.exists():
-        stored = _same_weights_anywhere(json.loads(config_path.read_text()))
+        stored = _same_weights_anywhere(_with_defaults(json.loads(config_path.read_text())))
         if stored != _same_weights_anywhere(identity):
             what = ("an evaluation of other weights of this policy (retrained since?)"
                     if {**stored, "checkpoint": None, "weights_sha256": None} ==

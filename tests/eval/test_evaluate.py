@@ -41,6 +41,18 @@ def test_refuses_a_folder_of_another_run(tmp_path):
     assert json.loads((tmp_path / "config.json").read_text())["steps"] == 25
 
 
+def test_a_folder_written_before_a_setting_existed_resumes_with_its_default(tmp_path):
+    cfg = config(seeds=1, steps=25, scenes="procedural:small:4")
+    first = evaluate(cfg, tmp_path, workers=1, progress=False)
+    stored = json.loads((tmp_path / "config.json").read_text())
+    del stored["early"], stored["agent"]["sim"]["camera"]["fx"]  # settings added later, at their defaults
+    (tmp_path / "config.json").write_text(json.dumps(stored))
+    assert evaluate(cfg, tmp_path, workers=1, progress=False)["episodes"] == first["episodes"]
+    with pytest.raises(SymnavError, match="different evaluation"):
+        evaluate(config(seeds=1, steps=25, scenes="procedural:small:5"), tmp_path, workers=1,
+                 progress=False)
+
+
 def test_refuses_a_folder_of_other_weights(tmp_path):
     """Retrained weights in the same checkpoint folder never resume (or mix with) the old weights' episodes."""
     torch = pytest.importorskip("torch")

@@ -57,7 +57,7 @@ class ImitationConfig:
     soft_labels: bool = True
     beta_steps: int | None = None  # beta reaches 0 at the round that starts here; None: the run's budget
     max_dataset_mb: float = 4096.0  # the aggregate's size bound in memory and on disk, checked before the run
-    augment: bool = False  # carry each minibatch sample by a random symmetry of the square (docs/training.md)
+    augment: bool = True  # carry each minibatch sample by a random symmetry of the square (docs/training.md)
 
     def __post_init__(self) -> None:
         for name in ("batch", "updates"):

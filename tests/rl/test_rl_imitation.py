@@ -70,8 +70,9 @@ def test_the_soft_label_loss_is_the_cross_entropy_to_the_teacher_and_the_hard_on
 
 
 def test_imitation_learns_the_stand_in_teacher(tmp_path):
-    run = replace(standin_run(imitation=True), algorithm=DAgger("stand-in", ImitationConfig(batch=16, updates=20,
-                                                                                          lr=3e-3)))
+    # the stand-in's target is not carried by turns of the state as a building's is: no augmentation
+    cfg = ImitationConfig(batch=16, updates=20, lr=3e-3, augment=False)
+    run = replace(standin_run(imitation=True), algorithm=DAgger("stand-in", cfg))
     result = train(tmp_path / "out", run, 12 * ROUND)
     curve = [row[1] for row in result.state.curve]
     # The stand-in rewards goals near its target (the teacher's label), at most 1 a decision: 4 in the first round,

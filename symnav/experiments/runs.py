@@ -25,6 +25,7 @@ from symnav.experiments.spec import BenchmarkSpec, OrderingSpec
 from symnav.io import sha256_file
 from symnav.policy import LEARNED
 from symnav.policy.checkpoint import CONFIG, WEIGHTS
+from symnav.policy.learned import checkpoint_folder
 from symnav.rl.imitation import ImitationConfig
 from symnav.rl.ppo import PPOConfig
 
@@ -45,8 +46,7 @@ class Contender:
         """The folder of the run's shipped weights in the checkpoint layout (None for a classical policy)."""
         if self.domain is None:
             return None
-        t = spec.training
-        return Path(t.checkpoints) / t.recipe / self.domain / self.policy / f"seed{self.seed}"
+        return checkpoint_folder(spec.training.recipe, self.domain, self.policy, self.seed, spec.training.checkpoints)
 
     def stage_folder(self, spec: BenchmarkSpec, stage: str) -> Path:
         """The training folder of one stage (``imitation``, ``ppo``) of the run."""

@@ -25,9 +25,10 @@ CHECKPOINTS = Path(__file__).resolve().parents[2] / "checkpoints"
 RECIPES = ("ppo", "imitation", "imitation-ppo")
 
 
-def checkpoint_folder(recipe: str, domain: str, name: str, seed: int = 0) -> Path:
-    """``checkpoints/<recipe>/<domain>/<name>/seed<seed>``: where the weights of one training run are shipped."""
-    return CHECKPOINTS / recipe / domain / name / f"seed{seed}"
+def checkpoint_folder(recipe: str, domain: str, name: str, seed: int = 0, root: str | Path = CHECKPOINTS) -> Path:
+    """``<root>/<recipe>/<domain>/<name>/seed<seed>`` (``root``: the repository's ``checkpoints/``): where the
+    weights of one training run are shipped."""
+    return Path(root) / recipe / domain / name / f"seed{seed}"
 
 
 def default_checkpoints() -> dict[str, str]:

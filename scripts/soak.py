@@ -5,10 +5,10 @@ the step rate by step index (is a late step as fast as an early one?).
     python scripts/soak.py --episodes 5000 --minutes 10 --out runs/soak   # a slice; the same command goes on
 
 Episode k runs combination k mod their number, in a fixed shuffled order, of the 8 splits (procedural-large/test,
-mp3d and s3dis floors included), every registered policy (11: the learned ones with their shipped weights, the
-oracle among them) and T = 1000, 2000 or 3000 steps, on that split's episode (k * 7919) % size, noise on,
+mp3d and s3dis floors included), every registered policy (12: the learned ones with their shipped weights, the
+two oracles among them) and T = 1000, 2000 or 3000 steps, on that split's episode (k * 7919) % size, noise on,
 scan-matching poses, seed k: any slice of consecutive episodes mixes them all, and 5000 episodes run each of the
-264 combinations 18 or 19 times. Each finished
+288 combinations 17 or 18 times. Each finished
 episode is one line of OUT/episodes.jsonl (its step rate in 250-step bins, its five slowest steps, or its crash
 with the traceback), so a killed run loses only the episode in flight and the same command resumes after the
 last one done. OUT/summary.json and the printed summary give the crashes, the ten slowest steps and the steps/s of

@@ -343,7 +343,8 @@ def _train_parser(sub) -> None:
 def _imitate_parser(sub) -> None:
     p = _command(sub, "imitate", "train a global-policy network by DAgger on a teacher's labels", cmd_imitate)
     _training_options(p)
-    p.add_argument("--teacher", required=True, help="frontier or oracle (privileged: sees the true floor)")
+    p.add_argument("--teacher", required=True,
+                   help="frontier, oracle or oracle-map (the oracles are privileged: they see the true floor)")
 
 
 def _evaluate_parser(sub) -> None:
@@ -354,7 +355,8 @@ def _evaluate_parser(sub) -> None:
     p.add_argument("--steps", type=_count(1), default=1000, help="low-level steps per episode (T)")
     p.add_argument("--deterministic", action="store_true", help="take the most likely goal instead of sampling")
     p.add_argument("--early-decisions", action="store_true",
-                   help="decide again as soon as the goal is reached, blocked or unreachable (oracle, frontier-labels)")
+                   help="decide again as soon as the goal is reached, blocked or unreachable (oracle, oracle-map, "
+                   "frontier-labels)")
     p.add_argument("--workers", type=_count(1), help="parallel worker processes (default: one per core)")
     _agent_options(p)
     p.add_argument("--shard", metavar="K/N", help="run only the K-th (from 0) of N disjoint parts of the episodes, "

@@ -21,7 +21,8 @@ from symnav.policy.architectures import POLICY_NAMES
 from symnav.policy.base import GRID, DecisionContext, GlobalPolicy, goal_cell
 
 LEARNED = POLICY_NAMES  # every network of the architecture table is a learned policy
-PRIVILEGED = frozenset({"oracle"})  # they see the true floor: an upper reference row in every table, never a baseline
+# they see the true floor: upper reference rows in every table, never baselines
+PRIVILEGED = frozenset({"oracle", "oracle-map"})
 _NETWORK_ATTRIBUTES = ("build_global_policy", "net_config", "NetConfig")  # imported lazily (torch)
 
 POLICIES = MappingProxyType(
@@ -30,6 +31,7 @@ POLICIES = MappingProxyType(
         "frontier": ("symnav.policy.classical:NearestFrontierPolicy", ()),
         "random": ("symnav.policy.classical:RandomGoalPolicy", ()),
         "oracle": ("symnav.policy.teachers:TeacherPolicy", ("oracle",)),  # privileged: sees the true floor
+        "oracle-map": ("symnav.policy.teachers:TeacherPolicy", ("oracle-map",)),  # privileged, the whole map
         "frontier-labels": ("symnav.policy.teachers:TeacherPolicy", ("frontier",)),
         **{name: ("symnav.policy.learned:load_network_policy", (name,)) for name in LEARNED},
     }

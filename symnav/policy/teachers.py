@@ -14,15 +14,21 @@ every output row of a student's actor gets a target from every sample.
 - ``oracle``: the privileged :class:`~symnav.policy.oracle.OracleScorer` (it sees the true floor through
   :class:`~symnav.policy.base.GroundTruth`); its logits are its scores over ``ORACLE_TEMPERATURE`` times the
   best score, ``-inf`` on cells the agent's map cannot reach.
+- ``oracle-map``: the oracle that also scores viewpoints over the whole agent map (``scope="map"``): when one
+  beyond the window beats every window cell, the label is the cell where the path to it leaves the window, and
+  that cell's logit is taken from the far viewpoint's score, the others keeping the window oracle's.
 
-:class:`TeacherPolicy` runs a teacher's labels as a global policy: the policies ``oracle`` (privileged: an upper
-reference row, never a baseline) and ``frontier-labels`` (what a student can copy of ``frontier``).
+:class:`TeacherPolicy` runs a teacher's labels as a global policy: the policies ``oracle`` and ``oracle-map``
+(privileged: upper reference rows, never baselines) and ``frontier-labels`` (what a student can copy of
+``frontier``).
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -31,7 +37,10 @@ from symnav.planning import DistanceField, NavStatus, PlannerConfig, Window, bui
 from symnav.planning.costmap import LETHAL
 from symnav.policy.base import GRID, Cell, DecisionContext, GlobalPolicy, grid_step
 
-TEACHERS = ("frontier", "oracle")
+if TYPE_CHECKING:
+    from symnav.policy.oracle import Scope
+
+TEACHERS = ("frontier", "oracle", "oracle-map")
 FRONTIER_TEMPERATURE = 1.0  # goal-grid cells
 ARRIVED_M = 0.75  # the agent is where a label sent it within one goal-grid cell (15 cells of 5 cm)
 ORACLE_TEMPERATURE = 0.1  # a fraction of the best score: a cell 10% below the best gets e^-1 of its weight
@@ -45,16 +54,19 @@ class Label:
     logits: np.ndarray
 
 
-def agent_field(ctx: DecisionContext, cells: list[Cell], planner: PlannerConfig) -> DistanceField | None:
+def agent_field(
+    ctx: DecisionContext, cells: list[Cell], planner: PlannerConfig, limit_m: float = math.inf
+) -> DistanceField | None:
     """The planner's distance field from the agent over its own map, on the window around the agent and
-    ``cells`` grown by the planner's crop margin; None where the agent's own cell is walled in."""
+    ``cells`` grown by the planner's crop margin, marched no farther than ``limit_m``; None where the agent's own
+    cell is walled in."""
     margin = int(round(planner.crop_margin_m / planner.res))
     window = Window.around([ctx.agent_cell, *cells], margin, ctx.maps.shape[1:])
     position = (ctx.pose[1] / planner.res, ctx.pose[0] / planner.res)
     costmap = build_costmap(ctx.maps[0], window, planner, clear_around=position)
     if costmap.classes[window.local(ctx.agent_cell)] == LETHAL:
         return None
-    return distance_field(costmap, ctx.agent_cell)
+    return distance_field(costmap, ctx.agent_cell, limit_m / planner.res)
 
 
 def window_cell(ctx: DecisionContext, cell: Cell) -> int | None:
@@ -66,14 +78,18 @@ def window_cell(ctx: DecisionContext, cell: Cell) -> int | None:
     return GRID * min(i // step, GRID - 1) + min(j // step, GRID - 1)
 
 
-def window_action(ctx: DecisionContext, target: Cell, planner: PlannerConfig) -> int:
+def window_action(
+    ctx: DecisionContext, target: Cell, planner: PlannerConfig, field_: DistanceField | None = None
+) -> int:
     """The label of ``target`` (map cell): its own grid cell inside the window; outside, the cell where the
-    planned path to it (:func:`agent_field`) leaves the window, or where the straight line from the agent does."""
+    planned path to it (:func:`agent_field`, or ``field_`` where the caller has one holding the window and the
+    target) leaves the window, or where the straight line from the agent does."""
     inside = window_cell(ctx, target)
     if inside is not None:
         return inside
     (i0, j0), g = ctx.window_origin, ctx.local_size
-    field_ = agent_field(ctx, [target, (max(i0, 0), max(j0, 0)), (i0 + g - 1, j0 + g - 1)], planner)
+    if field_ is None:
+        field_ = agent_field(ctx, [target, (max(i0, 0), max(j0, 0)), (i0 + g - 1, j0 + g - 1)], planner)
     path = np.zeros((0, 2), dtype=np.int64) if field_ is None else field_.path_from(target)[::-1]
     for k in range(1, len(path)):
         if window_cell(ctx, (int(path[k, 0]), int(path[k, 1]))) is None:
@@ -135,32 +151,39 @@ class FrontierTeacher(Teacher):
 
 @dataclass(eq=False)
 class OracleTeacher(Teacher):
-    """The best goal cell of the privileged oracle (:class:`~symnav.policy.oracle.OracleScorer`)."""
+    """The best goal cell of the privileged oracle (:class:`~symnav.policy.oracle.OracleScorer`); with ``scope``
+    ``map`` (teacher ``oracle-map``) the window cell toward its best viewpoint over the whole map."""
 
-    name = "oracle"
     privileged = True
     planner: PlannerConfig = field(default_factory=PlannerConfig)
+    scope: Scope = "window"
 
     def __post_init__(self) -> None:
         from symnav.policy.oracle import OracleScorer
 
-        self.scorer = OracleScorer(self.planner)
+        self.scorer = OracleScorer(self.planner, scope=self.scope)
+        self.name = "oracle" if self.scope == "window" else f"oracle-{self.scope}"
 
     def label(self, ctx: DecisionContext) -> Label:
         scores = self.scorer.score(ctx)
-        best = float(scores.scores.max())
+        cells = scores.scores.copy()
+        if scores.beyond is not None:  # it beats every window cell: the cell its path leaves by takes its score
+            cells[scores.beyond.action] = scores.beyond.score
+        best = float(cells.max())
         if best > 0.0:
-            logits = np.where(
-                np.isfinite(scores.scores), (scores.scores - best) / (ORACLE_TEMPERATURE * best), -np.inf
-            )
-            return Label(int(np.argmax(scores.scores)), logits.astype(np.float32))
+            logits = np.where(np.isfinite(cells), (cells - best) / (ORACLE_TEMPERATURE * best), -np.inf)
+            return Label(int(np.argmax(cells)), logits.astype(np.float32))
         action = window_action(ctx, self.scorer.fallback_target(ctx), self.planner)
         return Label(action, grid_distance_logits(action))
 
 
 def make_teacher(name: str, planner: PlannerConfig | None = None) -> Teacher:
     """The teacher ``name`` (one of :data:`TEACHERS`)."""
-    kinds = {"frontier": FrontierTeacher, "oracle": OracleTeacher}
+    kinds = {
+        "frontier": FrontierTeacher,
+        "oracle": OracleTeacher,
+        "oracle-map": functools.partial(OracleTeacher, scope="map"),
+    }
     if name not in kinds:
         raise SymnavError(f"unknown teacher '{name}'; choose one of: {', '.join(TEACHERS)}.")
     return kinds[name](planner or PlannerConfig())
@@ -173,7 +196,7 @@ class TeacherPolicy(GlobalPolicy):
 
     def __init__(self, teacher: str, early: bool = False, planner: PlannerConfig | None = None):
         self.teacher = make_teacher(teacher, planner)
-        self.name = "oracle" if teacher == "oracle" else f"{teacher}-labels"
+        self.name = teacher if self.teacher.privileged else f"{teacher}-labels"
         self.privileged = self.teacher.privileged
         self.early = early
 

@@ -1,4 +1,4 @@
-"""Teachers and their labels (symnav.policy.teachers) and the privileged oracle (symnav.policy.oracle)."""
+"""Teachers and their labels (symnav.policy.teachers) and the privileged oracles (symnav.policy.oracle)."""
 
 import numpy as np
 import pytest
@@ -8,7 +8,15 @@ from symnav.planning import PlannerConfig
 from symnav.policy import GRID, DecisionContext, goal_cell, make_policy
 from symnav.policy.base import GroundTruth
 from symnav.policy.oracle import OracleScorer
-from symnav.policy.teachers import OracleTeacher, make_teacher, window_action, window_cell
+from symnav.policy.teachers import (
+    ORACLE_TEMPERATURE,
+    OracleTeacher,
+    agent_field,
+    make_teacher,
+    window_action,
+    window_cell,
+)
+from symnav.sim.seen import NO_MASK, full_turn_view
 
 RES = 0.05
 M = 320  # a 16 m map, larger than the 240-cell local window
@@ -35,6 +43,34 @@ def two_rooms():
     truth = GroundTruth(obstacle=solid, navigable=~solid, seen=seen, res=RES, pose=np.zeros(3), near_m=1.26,
                         range_m=3.25)
     return known_obstacle, explored, truth
+
+
+def truth_at(truth: GroundTruth, agent) -> GroundTruth:
+    """``truth`` with the true pose at ``agent``'s cell centre (the map frame is the scene's here)."""
+    return GroundTruth(**{**truth.__dict__, "pose": np.array([(agent[1] + 0.5) * RES, (agent[0] + 0.5) * RES, 0.0])})
+
+
+def room_beyond_the_window():
+    """A 28 m map: room A (rows 140-420, cols 60-460) holds the agent's whole window and is seen; a walled closet
+    in it (interior rows 270-290, cols 120-150, just left of the window) and room B beyond A's right wall (cols
+    470-550, through a door at rows 300-320) are not. Every window cell's centre is over 3.25 m from B and walled
+    off from the closet, so no window cell sees anything new."""
+    size = 560
+    solid = np.ones((size, size), bool)
+    solid[140:420, 60:460] = False  # room A
+    solid[300:320, 460:470] = False  # the door
+    solid[140:420, 470:550] = False  # room B
+    solid[262:298, 112:158] = True  # the closet's walls
+    solid[270:290, 120:150] = False  # the closet
+    seen = np.ones((size, size), bool)
+    seen[270:290, 120:150] = seen[140:420, 470:550] = False
+    agent = (280, 280)
+    maps = np.zeros((4, size, size), np.float32)
+    maps[0], maps[1] = solid & seen, seen
+    truth = truth_at(GroundTruth(obstacle=solid, navigable=~solid, seen=seen, res=RES, pose=np.zeros(3),
+                                 near_m=1.26, range_m=3.25), agent)
+    pose = truth.pose.copy()
+    return DecisionContext(maps=maps, pose=pose, agent_cell=agent, truth=truth)
 
 
 def test_the_label_of_a_target_inside_the_window_is_its_own_grid_cell():
@@ -103,6 +139,52 @@ def test_the_oracle_needs_the_ground_truth_and_unknown_teachers_are_refused():
     obstacle, explored, _ = two_rooms()
     with pytest.raises(SymnavError, match="sees the true floor"):
         OracleTeacher().label(context(obstacle, explored, (150, 100)))
-    with pytest.raises(SymnavError, match="unknown teacher 'sage'; choose one of: frontier, oracle"):
+    with pytest.raises(SymnavError, match="unknown teacher 'sage'; choose one of: frontier, oracle, oracle-map"):
         make_teacher("sage")
+    with pytest.raises(SymnavError, match="unknown oracle scope 'room'; choose one of: window, map"):
+        OracleScorer(scope="room")
     assert make_policy("oracle").privileged and not make_policy("frontier-labels").privileged
+    assert make_policy("oracle-map").privileged and make_policy("oracle-map").name == "oracle-map"
+
+
+def test_beyond_an_explored_window_the_whole_map_oracle_heads_for_the_unseen_room():
+    ctx = room_beyond_the_window()
+    assert OracleScorer().score(ctx).scores.max() == 0  # nothing new from any window cell
+    # the window oracle falls back to the nearest unseen floor by straight line: the closet, out of the window's
+    # left edge (walled in, so its label follows the straight line)
+    window = OracleTeacher().label(ctx)
+    assert divmod(window.action, GRID)[1] == 0 and np.isfinite(window.logits).all()
+    # the whole-map oracle sees room B's area from a viewpoint beyond the door, past the window's right edge,
+    # and its label is where the planned path there leaves the window
+    beyond = OracleScorer(scope="map").score(ctx).beyond
+    assert beyond is not None and beyond.score > 0 and beyond.cell[1] >= 460
+    label = make_teacher("oracle-map").label(ctx)
+    assert label.action == beyond.action == window_action(ctx, beyond.cell, PlannerConfig())
+    assert divmod(label.action, GRID)[1] == GRID - 1
+    assert label.logits[label.action] == 0 and label.logits.max() == 0
+    others = np.delete(label.logits, label.action)
+    assert np.allclose(others[np.isfinite(others)], -1 / ORACLE_TEMPERATURE)  # the window cells' own scores: 0
+
+
+@pytest.mark.parametrize("agent", [(150, 100), (150, 140), (120, 80)])
+def test_the_whole_map_oracles_bounded_search_finds_the_best_lattice_viewpoint(agent):
+    """Against every lattice viewpoint outside the window, scored on the field over the whole map: the best of
+    them where it beats the window's best cell, None where none does."""
+    obstacle, explored, truth = two_rooms()
+    ctx = context(obstacle, explored, agent, truth_at(truth, agent))
+    scores = OracleScorer(scope="map").score(ctx)
+    field_ = agent_field(ctx, [(0, 0), (M - 1, M - 1)], PlannerConfig())
+    (i0, j0), best, best_cell = ctx.window_origin, max(float(scores.scores.max()), 0.0), None
+    for i in range((i0 + 7) % 15, M, 15):
+        for j in range((j0 + 7) % 15, M, 15):
+            if window_cell(ctx, (i, j)) is not None or not ctx.truth.navigable[i, j]:
+                continue
+            x, y = np.array([(j + 0.5) * RES]), np.array([(i + 0.5) * RES])
+            gain = full_turn_view(ctx.truth.obstacle, ctx.truth.seen, RES, x, y, 1.26, 3.25, 360, NO_MASK)[0]
+            score = gain / (field_.metres((i, j)) + 9.0)
+            if score > best:
+                best, best_cell = score, (i, j)
+    if best_cell is None:
+        assert scores.beyond is None
+    else:
+        assert scores.beyond.cell == best_cell and scores.beyond.score == pytest.approx(best)

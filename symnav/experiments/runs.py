@@ -14,7 +14,10 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import shutil
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -206,6 +209,38 @@ def train_runs(spec: BenchmarkSpec, runs: list[tuple[Contender, str]], progress:
         train(run.policy, scenes, t.steps, envs=t.envs, seed=run.seed, out=folder, ppo=t.ppo, env=t.env, init=init,
               progress=progress)
         _ship(folder / "policy", run.shipped(spec))
+
+
+@contextmanager
+def claimed(spec: BenchmarkSpec, run: Contender) -> Iterator[bool]:
+    """Claim training run ``run`` for this process while the block runs: True if it was free, False if another
+    live process on this machine holds it. The claim is the file ``<run folder>/claim.pid`` made atomically with
+    this process's id; a file whose process is gone (a killed lane) is taken over. Lanes that share a machine
+    (``scripts/train_missing.py``, one per core) so never train one run twice at once."""
+    path = run.stage_folder(spec, "ppo").parent / "claim.pid"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    for _ in range(2):
+        try:
+            fd = os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+        except FileExistsError:
+            try:
+                holder = int(path.read_text() or 0)
+                os.kill(holder, 0)
+            except (ValueError, ProcessLookupError, FileNotFoundError):
+                path.unlink(missing_ok=True)  # its process is gone: take it over
+                continue
+            except PermissionError:  # alive, another user's
+                pass
+            yield False
+            return
+        with os.fdopen(fd, "w") as claim:
+            claim.write(str(os.getpid()))
+        try:
+            yield True
+        finally:
+            path.unlink(missing_ok=True)
+        return
+    yield False
 
 
 def _ship(export: Path, folder: Path) -> None:

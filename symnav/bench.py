@@ -11,8 +11,11 @@ runs) and in wall seconds. The requirement is a ratio of at least 0.7 (docs/plan
 
 The evaluation figure is one ``s-ans`` episode of ``mp3d/test`` (1000 steps, shipped weights, one core) as
 ``symnav evaluate`` runs it: its seconds, wall and CPU, and the share of them spent in the policy's decisions.
-``scripts/compare_speed.py REV`` runs these figures for a git revision and this tree in alternation and prints
-the ratios (docs/design.md, "Performance").
+With ``--batch``, the batched-evaluation figure: the CPU seconds an episode of ``s-ans`` takes over the first 8
+episodes of ``mp3d/test`` as ``symnav evaluate`` runs them one by one and as ``symnav evaluate --batch 8`` steps
+them together, deciding for all 8 in one forward pass, each way twice in the order alone, together, together,
+alone; and their ratio. ``scripts/compare_speed.py REV`` runs these figures for a git revision and this tree in
+alternation and prints the ratios (docs/design.md, "Performance").
 """
 
 from __future__ import annotations
@@ -132,12 +135,36 @@ def bench_steady(steps: int = 3000, split_at: int = 1000, policy: str = "frontie
     }
 
 
-def run(nets: bool = False, train: bool = False, steps: int = 1000) -> dict:
+def bench_eval_batch(steps: int = 1000, episodes: int = 8, episode: tuple[str, int, str] = EVAL_EPISODE) -> dict:
+    """CPU seconds per episode of ``episodes`` evaluation episodes run alone and stepped together (module
+    docstring), and alone over together."""
+    from symnav.config import to_dict
+    from symnav.eval.evaluate import EvalConfig, run_group
+
+    _one_core()
+    split, _, name = episode
+    cfg = to_dict(EvalConfig(policy=name, scenes=split, seeds=1, steps=steps))
+    keys = [(0, i) for i in range(episodes)]
+    run_group(cfg, [(0, 0)])  # loads and compiles
+    seconds: dict[str, list[float]] = {"alone": [], "together": []}
+    for way in ("alone", "together", "together", "alone"):
+        c0 = time.process_time()
+        for group in ([[key] for key in keys] if way == "alone" else [keys]):
+            run_group(cfg, group)
+        seconds[way].append((time.process_time() - c0) / episodes)
+    alone, together = (statistics.median(seconds[w]) for w in ("alone", "together"))
+    return {"eval_batch_episodes": f"{split} #0-{episodes - 1}, {name}, {steps} steps", "eval_alone_cpu_s": alone,
+            "eval_batched_cpu_s": together, "eval_batch_ratio": alone / together}
+
+
+def run(nets: bool = False, train: bool = False, steps: int = 1000, batch: bool = False) -> dict:
     """All requested figures as one JSON-ready dict."""
     from symnav.robot.bench import bench_agent
 
     figures = {**bench_loop(steps), **bench_steady(), **bench_eval(steps)}
     figures["agent"] = bench_agent(steps)
+    if batch:
+        figures.update(bench_eval_batch(steps))
     if nets:
         from symnav.policy.bench import bench_nets
 
@@ -162,6 +189,10 @@ def format_table(figures: dict) -> str:
     if "eval_episode_s" in figures:
         lines.append(f"evaluation ({figures['eval_episode']}): {figures['eval_episode_s']:.2f} s an episode "
                      f"({figures['eval_episode_cpu_s']:.2f} CPU s), {figures['eval_decide_share']:.0%} of it deciding")
+    if "eval_batch_ratio" in figures:
+        lines.append(f"batched evaluation ({figures['eval_batch_episodes']}): {figures['eval_alone_cpu_s']:.2f} CPU "
+                     f"s an episode alone, {figures['eval_batched_cpu_s']:.2f} stepped together: "
+                     f"{figures['eval_batch_ratio']:.2f}x")
     if "agent" in figures:
         from symnav.robot.bench import format_agent
 

@@ -158,7 +158,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
     cfg = EvalConfig(policy=args.policy, scenes=args.scenes, seeds=args.seeds, steps=args.steps,
                      checkpoint=args.checkpoint, deterministic=args.deterministic, early=args.early_decisions,
-                     agent=_agent_config(args))
+                     batch=args.batch, agent=_agent_config(args))
     results = evaluate(cfg, args.out, workers=args.workers, shard=shard)
     summary = results["summary"]
     if not results["complete"]:
@@ -229,7 +229,7 @@ def cmd_data(args: argparse.Namespace) -> int:
 def cmd_bench(args: argparse.Namespace) -> int:
     from symnav import bench
 
-    figures = bench.run(nets=args.nets, train=args.train, steps=args.steps)
+    figures = bench.run(nets=args.nets, train=args.train, steps=args.steps, batch=args.batch)
     print(json.dumps(figures, indent=1) if args.json else bench.format_table(figures))
     return 0
 
@@ -358,6 +358,9 @@ def _evaluate_parser(sub) -> None:
                    help="decide again as soon as the goal is reached, blocked or unreachable (oracle, oracle-map, "
                    "frontier-labels)")
     p.add_argument("--workers", type=_count(1), help="parallel worker processes (default: one per core)")
+    p.add_argument("--batch", type=_count(1), default=1,
+                   help="episodes each worker steps together, a learned network deciding for all of them in one "
+                   "forward pass (default 1: every record exactly as the episode alone gives it)")
     _agent_options(p)
     p.add_argument("--shard", metavar="K/N", help="run only the K-th (from 0) of N disjoint parts of the episodes, "
                    "e.g. one per machine or SLURM array task; join them with --merge")
@@ -420,6 +423,7 @@ def _bench_parser(sub) -> None:
     p.add_argument("--json", action="store_true", help="print the figures as JSON instead of a table")
     p.add_argument("--nets", action="store_true", help="also time every network and preset")
     p.add_argument("--train", action="store_true", help="also measure PPO training throughput")
+    p.add_argument("--batch", action="store_true", help="also time 8 s-ans evaluation episodes alone and batched")
     p.add_argument("--steps", type=_count(1), default=1000, help="low-level steps per loop measurement")
 
 

@@ -130,14 +130,14 @@ def test_invariance_and_evaluate_commands(tmp_path, capsys):
 def test_evaluate_with_a_failed_episode_exits_non_zero_naming_the_count(tmp_path, monkeypatch, capsys):
     from symnav.eval import evaluate as module
 
-    replay = module.replay
+    start = module.start_episode
 
-    def seed_one_raises(cfg, seed, index, policy=None):
+    def seed_one_raises(cfg, seed, index, policy):
         if seed == 1:
             raise RuntimeError("boom")
-        return replay(cfg, seed, index, policy)
+        return start(cfg, seed, index, policy)
 
-    monkeypatch.setattr(module, "replay", seed_one_raises)
+    monkeypatch.setattr(module, "start_episode", seed_one_raises)
     code = main(["evaluate", "--policy", "random", "--scenes", "procedural:small:2", "--seeds", "2", "--steps",
                  "10", "--workers", "1", "--out", str(tmp_path / "ev")])
     assert code == 2

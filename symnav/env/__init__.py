@@ -2,7 +2,8 @@
 ``import symnav``)."""
 
 from symnav.env.agent import AgentConfig, Explorer
-from symnav.env.episode import EpisodeRecord, run_episode
+from symnav.env.episode import EpisodeRecord, EpisodeRun, run_episode
 from symnav.env.gym_env import EnvConfig, ExploreEnv, make_vector_env
 
-__all__ = ["AgentConfig", "EnvConfig", "EpisodeRecord", "Explorer", "ExploreEnv", "make_vector_env", "run_episode"]
+__all__ = ["AgentConfig", "EnvConfig", "EpisodeRecord", "EpisodeRun", "Explorer", "ExploreEnv", "make_vector_env",
+           "run_episode"]

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from symnav.env.agent import Explorer
-from symnav.policy.base import GlobalPolicy
+from symnav.policy.base import Cell, DecisionContext, GlobalPolicy
 from symnav.robot import GoalSchedule
 
 
@@ -33,6 +33,68 @@ class EpisodeRecord:
         return self.area_seen_m2[-1][1]
 
 
+class EpisodeRun:
+    """One episode of ``policy`` on ``explorer`` stepped from outside, one low-level step at a time: what
+    :func:`run_episode` loops over, and what a batched evaluation steps in lockstep with other episodes, taking
+    their decisions together (:func:`symnav.policy.learned.decide_together`)."""
+
+    def __init__(
+        self,
+        explorer: Explorer,
+        policy: GlobalPolicy,
+        rng: np.random.Generator,
+        steps: int = 1000,
+        decision_period: int = 25,
+        record_every: int = 25,
+        on_step: Callable[[Explorer], None] | None = None,
+    ):
+        self.explorer, self.policy, self.steps = explorer, policy, steps
+        self.record_every, self.on_step = record_every, on_step
+        explorer.reset()
+        self.schedule = GoalSchedule(policy, rng, decision_period)
+        self.area = [(0, explorer.area_seen_m2())]
+        self.t = 0
+
+    @property
+    def done(self) -> bool:
+        return self.t >= self.steps
+
+    @property
+    def deciding(self) -> bool:
+        """Whether this step is a global decision (every ``decision_period``-th step)."""
+        return self.schedule.deciding
+
+    def context(self) -> DecisionContext:
+        """What the policy sees at this step."""
+        return self.explorer.context(privileged=self.policy.privileged)
+
+    def step(self, ctx: DecisionContext, decided: Cell | None = None) -> None:
+        """One low-level step toward this step's goal, decided (or kept) at ``ctx``; ``decided`` is the goal of a
+        decision the policy took outside (:meth:`~symnav.robot.GoalSchedule.next_goal`)."""
+        self.explorer.step(self.schedule.next_goal(ctx, self.explorer.status, decided))
+        if self.on_step is not None:
+            self.on_step(self.explorer)
+        self.t += 1
+        if self.t % self.record_every == 0 or self.t == self.steps:
+            self.area.append((self.t, self.explorer.area_seen_m2()))
+
+    def finish(self) -> EpisodeRecord:
+        """Step the episode to its end, alone; its record."""
+        while not self.done:
+            self.step(self.context())
+        return self.record()
+
+    def record(self) -> EpisodeRecord:
+        explorer = self.explorer
+        return EpisodeRecord(
+            area_seen_m2=self.area,
+            true_path=np.array(explorer.true_path),
+            estimated_path=np.array(explorer.estimated_path),
+            goals=self.schedule.goals,
+            pose_error_m=explorer.pose_error_m(),
+        )
+
+
 def run_episode(
     explorer: Explorer,
     policy: GlobalPolicy,
@@ -44,20 +106,4 @@ def run_episode(
 ) -> EpisodeRecord:
     """Run ``steps`` low-level steps of ``policy`` on ``explorer`` from its episode's start, the goals timed by
     the agent's :class:`~symnav.robot.GoalSchedule` as :meth:`~symnav.robot.ExplorationAgent.act` times them."""
-    explorer.reset()
-    schedule = GoalSchedule(policy, rng, decision_period)
-    area = [(0, explorer.area_seen_m2())]
-    for t in range(steps):
-        ctx = explorer.context(privileged=policy.privileged)
-        explorer.step(schedule.next_goal(ctx, explorer.status))
-        if on_step is not None:
-            on_step(explorer)
-        if (t + 1) % record_every == 0 or t + 1 == steps:
-            area.append((t + 1, explorer.area_seen_m2()))
-    return EpisodeRecord(
-        area_seen_m2=area,
-        true_path=np.array(explorer.true_path),
-        estimated_path=np.array(explorer.estimated_path),
-        goals=schedule.goals,
-        pose_error_m=explorer.pose_error_m(),
-    )
+    return EpisodeRun(explorer, policy, rng, steps, decision_period, record_every, on_step).finish()

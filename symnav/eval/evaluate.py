@@ -33,11 +33,12 @@ import torch
 from tqdm import tqdm
 
 from symnav.config import from_dict, to_dict
-from symnav.env import AgentConfig, EpisodeRecord, Explorer, run_episode
+from symnav.env import AgentConfig, EpisodeRecord, EpisodeRun, Explorer
 from symnav.errors import SymnavError
 from symnav.eval.coverage import coverage_fields, with_coverage
 from symnav.io import atomic_write, atomic_write_json, ensure_writable_dir
 from symnav.policy import GlobalPolicy, make_policy, weights_sha256
+from symnav.policy.learned import NetworkPolicy, decide_together
 from symnav.world import episodes, load_scene
 
 DDOF = 1
@@ -54,6 +55,7 @@ class EvalConfig:
     checkpoint: str | None = None
     deterministic: bool = False
     early: bool = False  # the policy also decides when its goal is reached, blocked or unreachable
+    batch: int = 1  # episodes one worker steps in lockstep, a learned network's decisions in one forward pass
     agent: AgentConfig = field(default_factory=AgentConfig)
 
 
@@ -68,15 +70,23 @@ def replay(
     """Episode ``index`` of run ``seed`` exactly as the evaluation runs it (deterministic), through ``policy``
     when given (e.g. a wrapper of the configured policy that records its inputs); returns the finished explorer
     (its maps, seen grid) and the episode record."""
-    episode = episodes(cfg.scenes)[index]
-    if policy is None:
-        policy = make_policy(
-            cfg.policy, checkpoint=cfg.checkpoint, deterministic=cfg.deterministic or None, early=cfg.early or None
-        )
-    explorer = Explorer(load_scene(episode.scene), episode, cfg.agent, episode_seed(seed, index))
     with _one_torch_thread():
-        record = run_episode(explorer, policy, np.random.default_rng([seed, index, 1]), cfg.steps)
-    return explorer, record
+        run = start_episode(cfg, seed, index, policy or _make_policy(cfg))
+        return run.explorer, run.finish()
+
+
+def start_episode(cfg: EvalConfig, seed: int, index: int, policy: GlobalPolicy) -> EpisodeRun:
+    """Episode ``index`` of run ``seed`` at its start, with ``policy``: its simulator and the policy's draws seeded
+    from the pair, as every evaluation runs it."""
+    episode = episodes(cfg.scenes)[index]
+    explorer = Explorer(load_scene(episode.scene), episode, cfg.agent, episode_seed(seed, index))
+    return EpisodeRun(explorer, policy, np.random.default_rng([seed, index, 1]), cfg.steps)
+
+
+def _make_policy(cfg: EvalConfig) -> GlobalPolicy:
+    return make_policy(
+        cfg.policy, checkpoint=cfg.checkpoint, deterministic=cfg.deterministic or None, early=cfg.early or None
+    )
 
 
 @contextmanager
@@ -91,23 +101,73 @@ def _one_torch_thread() -> Iterator[None]:
         torch.set_num_threads(previous)
 
 
-def _run_one(cfg_dict: dict, seed: int, index: int) -> dict:
-    """The record of episode ``index`` of run ``seed``; an episode that raises gives a failure record (``"failed":
-    true``, its error and traceback) instead, so that one bad episode never ends the evaluation."""
+def run_group(cfg_dict: dict, keys: list[tuple[int, int]]) -> list[dict]:
+    """The records of episodes ``keys`` (seed, index), stepped in lockstep in this process: at each step every
+    episode's context, then one forward pass for the decisions of a learned network
+    (:func:`~symnav.policy.learned.decide_together`; alone, an episode runs exactly as :func:`replay` runs it),
+    then every episode's step. An episode that raises gives a failure record (``"failed": true``, its error and
+    traceback) instead, and the others go on, so that one bad episode never ends the evaluation; a batched forward
+    that raises fails the episodes deciding in it."""
     cfg = from_dict(EvalConfig, cfg_dict)
-    try:
-        explorer, record = replay(cfg, seed, index)
-    except Exception as err:  # recorded in failed.jsonl and counted in the summary, never dropped
-        episode = episodes(cfg.scenes)[index]
-        return {
-            "scene": episode.scene, "start": list(episode.start), "seed": seed, "index": index, "failed": True,
+    split = episodes(cfg.scenes)
+    records: dict[tuple[int, int], dict] = {}
+    runs: dict[tuple[int, int], EpisodeRun] = {}
+
+    def fail(key: tuple[int, int], err: Exception) -> None:
+        episode = split[key[1]]
+        records[key] = {
+            "scene": episode.scene, "start": list(episode.start), "seed": key[0], "index": key[1], "failed": True,
             "error": f"{type(err).__name__}: {err}", "traceback": traceback.format_exc(),
         }  # fmt: skip
+        runs.pop(key, None)
+
+    with _one_torch_thread():
+        first: GlobalPolicy | None = None
+        for seed, index in keys:
+            try:
+                policy = first.for_another_episode() if isinstance(first, NetworkPolicy) else _make_policy(cfg)
+                first = first or policy
+                run = start_episode(cfg, seed, index, policy)
+                if run.done:
+                    records[seed, index] = _record(cfg, (seed, index), run)
+                else:
+                    runs[seed, index] = run
+            except Exception as err:  # recorded in failed.jsonl and counted in the summary, never dropped
+                fail((seed, index), err)
+        while runs:
+            contexts = {}
+            for key, run in list(runs.items()):
+                try:
+                    contexts[key] = run.context()
+                except Exception as err:
+                    fail(key, err)
+            together = [k for k in contexts if runs[k].deciding and isinstance(runs[k].policy, NetworkPolicy)]
+            decided = {}
+            try:
+                if together:
+                    goals = decide_together([runs[k].policy for k in together], [contexts[k] for k in together])
+                    decided = dict(zip(together, goals, strict=True))
+            except Exception as err:
+                for key in together:
+                    fail(key, err)
+            for key in [k for k in contexts if k in runs]:
+                try:
+                    runs[key].step(contexts[key], decided.get(key))
+                    if runs[key].done:
+                        records[key] = _record(cfg, key, runs.pop(key))
+                except Exception as err:
+                    fail(key, err)
+    return [records[key] for key in keys]
+
+
+def _record(cfg: EvalConfig, key: tuple[int, int], run: EpisodeRun) -> dict:
+    """The record of finished episode ``key`` (seed, index)."""
+    explorer, record = run.explorer, run.record()
     return {
         "scene": explorer.episode.scene,
         "start": list(explorer.episode.start),
-        "seed": seed,
-        "index": index,
+        "seed": key[0],
+        "index": key[1],
         "area_seen_m2": [[s, round(a, 4)] for s, a in record.area_seen_m2],
         "final_area_m2": round(record.final_area_m2, 4),
         **coverage_fields(explorer.scene, record.final_area_m2, cfg.agent.sim),
@@ -115,8 +175,8 @@ def _run_one(cfg_dict: dict, seed: int, index: int) -> dict:
     }
 
 
-def _star(job: tuple[dict, int, int]) -> dict:
-    return _run_one(*job)
+def _star(job: tuple[dict, list[tuple[int, int]]]) -> list[dict]:
+    return run_group(*job)
 
 
 def _over_seeds(records: list[dict], seeds: int, key: str) -> dict:
@@ -187,11 +247,16 @@ def parse_shard(text: str) -> tuple[int, int]:
     return k, n
 
 
-def shard_keys(seeds: int, count: int, shard: tuple[int, int] = (0, 1)) -> list[tuple[int, int]]:
-    """The (seed, episode index) pairs of shard ``(k, n)``: every n-th pair of the evaluation's order from the
-    k-th, so that the parts are disjoint, cover it, and share its slow and fast episodes alike."""
+def shard_groups(
+    seeds: int, count: int, shard: tuple[int, int] = (0, 1), batch: int = 1
+) -> list[list[tuple[int, int]]]:
+    """The (seed, episode index) pairs of shard ``(k, n)`` in their lockstep groups: the evaluation's order cut
+    into groups of ``batch`` consecutive pairs, and every n-th group from the k-th, so that the parts are
+    disjoint, cover it, share its slow and fast episodes alike, and batch every episode with the same others as
+    an unsharded run does."""
+    pairs = [(s, i) for s in range(seeds) for i in range(count)]
     k, n = shard
-    return [(s, i) for s in range(seeds) for i in range(count)][k::n]
+    return [pairs[a : a + batch] for a in range(0, len(pairs), batch)][k::n]
 
 
 def evaluate(
@@ -202,13 +267,13 @@ def evaluate(
     shard: tuple[int, int] = (0, 1),
 ) -> dict:
     """Run (or finish) the evaluation ``cfg`` into ``out`` and return the results; with ``shard`` (k, n) only its
-    k-th of n parts (:func:`shard_keys`; :func:`merge` joins the parts' folders)."""
+    k-th of n parts (:func:`shard_groups`; :func:`merge` joins the parts' folders)."""
     if cfg.seeds <= 0:
         raise SymnavError(f"seeds = {cfg.seeds} is not a positive number of runs; give 1 or more.")
+    if cfg.batch <= 0:
+        raise SymnavError(f"batch = {cfg.batch} is not a positive number of episodes; give 1 (no batching) or more.")
     split = episodes(cfg.scenes)
-    make_policy(  # fail early
-        cfg.policy, checkpoint=cfg.checkpoint, deterministic=cfg.deterministic or None, early=cfg.early or None
-    )
+    _make_policy(cfg)  # fail early
     out = ensure_writable_dir(out)
     cfg_dict = to_dict(cfg)
     identity = _identity(cfg, cfg_dict)
@@ -227,13 +292,15 @@ def evaluate(
         atomic_write_json(config_path, identity)
     done = _read_log(log_path)
     failed: dict[tuple[int, int], dict] = {}
-    keys = shard_keys(cfg.seeds, len(split), shard)
-    jobs = [(cfg_dict, s, i) for s, i in keys if (s, i) not in done]
+    groups = shard_groups(cfg.seeds, len(split), shard, cfg.batch)
+    keys = [key for group in groups for key in group]
+    # a group is run whole again when any of its episodes is missing, so that each batches with the same others
+    jobs = [(cfg_dict, group) for group in groups if any(key not in done for key in group)]
     workers = max(1, min(workers or os.cpu_count() or 1, len(jobs) or 1))
     bar = tqdm(total=len(keys), initial=len(done), disable=not progress, unit="ep",
                desc=f"{cfg.policy} on {cfg.scenes}")
     with log_path.open("a") as log, _mapped(jobs, workers) as finished, bar:
-        for record in finished:
+        for record in (r for group in finished for r in group if (r["seed"], r["index"]) not in done):
             key = (record["seed"], record["index"])
             if record.get("failed"):
                 with (out / "failed.jsonl").open("a") as failures:
@@ -291,7 +358,7 @@ def merge(out: str | Path, folders: list[str | Path]) -> dict:
     seeds = base["seeds"]
     split = episodes(base["scenes"])
     found = {(r["seed"], r["index"]): r for part in parts.values() for r in part["episodes"]}
-    records = [found[key] for key in shard_keys(seeds, len(split))]
+    records = [found[key] for group in shard_groups(seeds, len(split)) for key in group]
     out = ensure_writable_dir(out)
     atomic_write_json(out / "config.json", base)
     return _write_results(out, base, records, [], seeds)

@@ -11,6 +11,7 @@ of the imitation phase) or ``imitation-ppo`` (imitation, then PPO fine-tuning); 
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -63,12 +64,35 @@ class NetworkPolicy(GlobalPolicy):
         super().reset(rng)
         self.generator.manual_seed(int(rng.integers(2**63)))
 
-    @torch.no_grad()
     def decide(self, ctx: DecisionContext) -> Cell:
-        state = torch.from_numpy(ctx.state)[None]
-        frontier = torch.from_numpy(ctx.frontier)[None] if self.model.masks_frontiers else None
-        step = self.model.act(state, frontier, deterministic=self.deterministic, generator=self.generator)
-        return ctx.goal_cell(int(step.action[0]))
+        return decide_together([self], [ctx])[0]
+
+    def for_another_episode(self) -> NetworkPolicy:
+        """A policy of the same network (shared, not copied) with its own generator, for an episode run beside
+        this one's (a batched evaluation)."""
+        return NetworkPolicy(self.model, self.deterministic)
+
+
+@torch.no_grad()
+def decide_together(policies: Sequence[NetworkPolicy], contexts: Sequence[DecisionContext]) -> list[Cell]:
+    """The goals of decisions of several episodes, ``policies[k]`` deciding at ``contexts[k]``, from one forward
+    pass of their shared network over the stacked states (docs/design.md, "Evaluation"): each goal is drawn from
+    its own row with its own policy's generator, exactly as the policy deciding alone draws it
+    (:meth:`NetworkPolicy.decide` is this function on one episode), so only the logits' last bits can differ from
+    a lone decision's, as a batched forward adds up in another order."""
+    model = policies[0].model
+    if any(p.model is not model for p in policies):
+        raise SymnavError("decisions taken together must share one network; make each episode's policy with "
+                          "NetworkPolicy.for_another_episode.")
+    state = torch.from_numpy(np.stack([ctx.state for ctx in contexts]))
+    frontier = torch.from_numpy(np.stack([ctx.frontier for ctx in contexts])) if model.masks_frontiers else None
+    logits, value = model(state, frontier)
+    goals = []
+    for k, (policy, ctx) in enumerate(zip(policies, contexts, strict=True)):
+        step = model.step_from(logits[k : k + 1], value[k : k + 1, 0], deterministic=policy.deterministic,
+                               generator=policy.generator)
+        goals.append(ctx.goal_cell(int(step.action[0])))
+    return goals
 
 
 def load_network_policy(name: str, checkpoint: str | Path | None = None, deterministic: bool = False) -> NetworkPolicy:

@@ -360,13 +360,27 @@ class GlobalPolicyNet(nn.Module):
         from it (with ``generator``, else torch's global generator), its arg-max with ``deterministic``, or, when
         ``action`` is given, those actions scored (PPO's update)."""
         logits, value = self(state, frontier)
+        return self.step_from(logits, value.squeeze(-1), action, deterministic=deterministic, generator=generator)
+
+    @staticmethod
+    def step_from(
+        logits: torch.Tensor,
+        value: torch.Tensor,
+        action: torch.Tensor | None = None,
+        *,
+        deterministic: bool = False,
+        generator: torch.Generator | None = None,
+    ) -> PolicyStep:
+        """:meth:`act` on the outputs of a forward pass (``logits`` (B, 256), ``value`` (B,)): the goal
+        distribution and its action, drawn, the arg-max, or the ``action`` given, scored. A batched evaluation
+        (:func:`symnav.policy.learned.decide_together`) calls it on each row of one forward over many episodes."""
         dist = Categorical(logits=logits)
         if action is None:
             if deterministic:
                 action = logits.argmax(dim=-1)
             else:
                 action = torch.multinomial(dist.probs, 1, True, generator=generator).squeeze(-1)
-        return PolicyStep(action, dist.log_prob(action), dist.entropy(), value.squeeze(-1), logits)
+        return PolicyStep(action, dist.log_prob(action), dist.entropy(), value, logits)
 
     def critic(self, state: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """``(value[B, 1], critic features[B, F])`` from one trunk pass."""

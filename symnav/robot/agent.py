@@ -84,10 +84,16 @@ class GoalSchedule:
         self.goal: Cell | None = None
         self.goals: list[tuple[int, Cell]] = []
 
-    def next_goal(self, ctx: DecisionContext, status: NavStatus) -> Cell:
-        """The goal of this step: a new decision, a re-target, or the current goal."""
-        if self.steps % self.period == 0:
-            new_goal = self.policy.decide(ctx)
+    @property
+    def deciding(self) -> bool:
+        """Whether the next step is a decision."""
+        return self.steps % self.period == 0
+
+    def next_goal(self, ctx: DecisionContext, status: NavStatus, decided: Cell | None = None) -> Cell:
+        """The goal of this step: a new decision (``decided``, where the policy's decision was taken outside, e.g.
+        together with other episodes'), a re-target, or the current goal."""
+        if self.deciding:
+            new_goal = self.policy.decide(ctx) if decided is None else decided
         else:
             new_goal = self.policy.retarget(ctx, status)
         if new_goal is not None and new_goal != self.goal:

@@ -86,50 +86,66 @@ def test_a_learned_policy_gives_the_same_records_in_process_and_in_workers(tmp_p
     model = build_global_policy("s-ans")
     save_policy(tmp_path / "weights", model, model.cfg)
     cfg = config(policy="s-ans", checkpoint=str(tmp_path / "weights"), seeds=2, steps=50, scenes="procedural:small:4")
-    threads, run_episode = [], module.run_episode
-    monkeypatch.setattr(module, "run_episode", lambda *a: threads.append(torch.get_num_threads()) or run_episode(*a))
+    threads, decide = [], module.decide_together
+    monkeypatch.setattr(module, "decide_together", lambda *a: threads.append(torch.get_num_threads()) or decide(*a))
     previous = torch.get_num_threads()
     torch.set_num_threads(2)
     try:
         here = evaluate(cfg, tmp_path / "here", workers=1, progress=False)
-        assert threads == [1, 1] and torch.get_num_threads() == 2
+        assert threads == [1] * 4 and torch.get_num_threads() == 2  # 2 episodes deciding at steps 0 and 25
     finally:
         torch.set_num_threads(previous)
     there = evaluate(cfg, tmp_path / "there", workers=2, progress=False)
     assert here["episodes"] == there["episodes"]
 
 
-def test_a_failing_episode_is_recorded_the_others_go_on_and_a_resume_retries_it(tmp_path, monkeypatch):
+def flaky_explorers(module, monkeypatch, broken: dict[int, int], built: list[int] | None = None) -> None:
+    """Explorers whose episode (by simulator seed, mapped to its index) raises at its 10th step; ``built`` collects
+    the seed of every explorer made."""
+    class Flaky(module.Explorer):
+        def __init__(self, scene, episode, cfg, seed, recorder=None):
+            super().__init__(scene, episode, cfg, seed, recorder)
+            self.index = broken.get(seed)
+            if built is not None:
+                built.append(seed)
+
+        def step(self, goal_cell):
+            if self.index is not None and self.steps == 10:
+                raise RuntimeError(f"planner blew up in episode {self.index}")
+            return super().step(goal_cell)
+
+    monkeypatch.setattr(module, "Explorer", Flaky)
+
+
+@pytest.mark.parametrize("batch", [1, 3])
+def test_a_failing_episode_is_recorded_the_others_go_on_and_a_resume_retries_it(tmp_path, monkeypatch, batch):
     from symnav.eval import evaluate as module
+    from symnav.eval.evaluate import episode_seed
 
-    replay, broken = module.replay, {(1, 3)}
-
-    def flaky(cfg, seed, index, policy=None):
-        if (seed, index) in broken:
-            raise RuntimeError(f"planner blew up in episode {index}")
-        return replay(cfg, seed, index, policy)
-
-    monkeypatch.setattr(module, "replay", flaky)
-    cfg = config(steps=25)
+    broken = {episode_seed(1, 3): 3}
+    flaky_explorers(module, monkeypatch, broken)
+    cfg = config(steps=25, batch=batch)
     first = evaluate(cfg, tmp_path, workers=1, progress=False)
     assert not first["complete"] and len(first["episodes"]) == 39
     assert first["summary"]["failed"] == 1 and first["summary"]["episodes"] == 39
     assert first["failed"] == [{"scene": first["failed"][0]["scene"], "start": first["failed"][0]["start"],
                                 "seed": 1, "index": 3, "error": "RuntimeError: planner blew up in episode 3"}]
     (logged,) = [json.loads(line) for line in (tmp_path / "failed.jsonl").read_text().splitlines()]
-    assert "Traceback" in logged["traceback"] and "flaky" in logged["traceback"]
+    assert "Traceback" in logged["traceback"] and "in step" in logged["traceback"]
     stored = json.loads((tmp_path / "results.json").read_text())
     assert stored["complete"] is False and stored["summary"]["failed"] == 1
     # the mean is over the finished episodes: seed 1 without its episode 3
     seed1 = [r["final_area_m2"] for r in first["episodes"] if r["seed"] == 1]
     assert len(seed1) == 19 and np.isclose(first["summary"]["per_seed_mean"][1], np.mean(seed1))
 
-    broken.clear()  # the cause fixed: the same call reruns only the failed episode
-    calls = []
-    monkeypatch.setattr(module, "replay", lambda *a: calls.append(a[1:3]) or replay(*a))
+    broken.clear()  # the cause fixed: the same call reruns only the failed episode's group
+    built = []
+    flaky_explorers(module, monkeypatch, broken, built)
     resumed = evaluate(cfg, tmp_path, workers=1, progress=False)
-    assert calls == [(1, 3)] and resumed["complete"] and resumed["failed"] == []
-    assert len(resumed["episodes"]) == 40 and resumed["summary"]["failed"] == 0
+    group = [(1, 3)] if batch == 1 else [(1, 1), (1, 2), (1, 3)]  # pairs 21-23 of the evaluation's order
+    assert built == [episode_seed(*key) for key in group] and resumed["complete"] and resumed["failed"] == []
+    assert resumed["episodes"] == evaluate(config(steps=25), tmp_path / "clean", workers=1, progress=False)["episodes"]
+    assert resumed["summary"]["failed"] == 0
     assert len((tmp_path / "failed.jsonl").read_text().splitlines()) == 1  # the failed attempt stays on record
 
 
@@ -139,7 +155,7 @@ def test_every_episode_failing_leaves_no_mean(tmp_path, monkeypatch):
     def broken(*args, **kwargs):
         raise ValueError("no map")
 
-    monkeypatch.setattr(module, "replay", broken)
+    monkeypatch.setattr(module, "Explorer", broken)
     results = evaluate(config(seeds=2, steps=10, scenes="procedural:small:4"), tmp_path, workers=1, progress=False)
     assert not results["complete"] and results["episodes"] == []
     assert results["summary"]["per_seed_mean"] == [None, None] and results["summary"]["mean"] is None
@@ -147,14 +163,15 @@ def test_every_episode_failing_leaves_no_mean(tmp_path, monkeypatch):
 
 
 def test_shards_merge_into_the_results_of_one_unsharded_run_bit_for_bit(tmp_path):
-    from symnav.eval.evaluate import merge, parse_shard, shard_keys
+    from symnav.eval.evaluate import merge, parse_shard, shard_groups
 
     cfg = config(scenes="procedural:small:2", seeds=3, steps=20)
     evaluate(cfg, tmp_path / "whole", workers=1, progress=False)
     parts = [tmp_path / f"part{k}" for k in range(2)]
     for k, folder in enumerate(parts):
         evaluate(cfg, folder, workers=1, progress=False, shard=(k, 2))
-    assert sorted(shard_keys(3, 1, (0, 2)) + shard_keys(3, 1, (1, 2))) == shard_keys(3, 1)
+    assert sorted(shard_groups(3, 1, (0, 2)) + shard_groups(3, 1, (1, 2))) == shard_groups(3, 1)
+    assert shard_groups(2, 3, (1, 2), batch=2) == [[(0, 2), (1, 0)]]  # whole groups: batched alike in every shard
     merge(tmp_path / "merged", parts[::-1])
     for name in ("results.json", "config.json"):
         assert (tmp_path / "merged" / name).read_bytes() == (tmp_path / "whole" / name).read_bytes()
@@ -166,3 +183,26 @@ def test_shards_merge_into_the_results_of_one_unsharded_run_bit_for_bit(tmp_path
         parse_shard("two")
     with pytest.raises(SymnavError, match="0 <= K < N"):
         parse_shard("2/2")
+
+
+def test_batched_decisions_keep_each_episodes_draws_and_batched_shards_merge_bit_for_bit(tmp_path):
+    """Three episodes stepped in lockstep, two and one at a time (batch 2), the network deciding for both in one
+    forward pass: each episode still draws from its own generator, so its record is the lone episode's (a draw
+    could only tip where the logits' last bits differ, which these do not); sharded, the batched run merges into
+    the unsharded batched one bit for bit."""
+    from symnav.eval.evaluate import merge
+
+    lone = config(policy="s-ans-fc", scenes="procedural:small:5", seeds=3, steps=60)
+    batched = config(policy="s-ans-fc", scenes="procedural:small:5", seeds=3, steps=60, batch=2)
+    alone = evaluate(lone, tmp_path / "lone", workers=1, progress=False)
+    together = evaluate(batched, tmp_path / "batched", workers=1, progress=False)
+    assert together["episodes"] == alone["episodes"]
+    assert json.loads((tmp_path / "batched" / "config.json").read_text())["batch"] == 2
+    parts = [tmp_path / f"part{k}" for k in range(2)]
+    for k, folder in enumerate(parts):
+        evaluate(batched, folder, workers=1, progress=False, shard=(k, 2))
+    merge(tmp_path / "merged", parts)
+    assert (tmp_path / "merged" / "results.json").read_bytes() == (tmp_path / "batched" / "results.json").read_bytes()
+    with pytest.raises(SymnavError, match="batch = 0 is not a positive number of episodes"):
+        evaluate(config(batch=0), tmp_path / "bad", workers=1, progress=False)
+    assert not (tmp_path / "bad").exists()

@@ -185,14 +185,14 @@ paths: {scenes: "procedural:small:1", episodes: [0], policies: [fbe], layouts: [
 def test_a_failed_episode_stops_the_benchmark_before_any_report_and_keeps_the_rest(tmp_path, monkeypatch):
     from symnav.eval import evaluate as module
 
-    replay = module.replay
+    start = module.start_episode
 
-    def fbe_seed_one_raises(cfg, seed, index, policy=None):
+    def fbe_seed_one_raises(cfg, seed, index, policy):
         if cfg.policy == "fbe" and seed == 1:
             raise RuntimeError("boom")
-        return replay(cfg, seed, index, policy)
+        return start(cfg, seed, index, policy)
 
-    monkeypatch.setattr(module, "replay", fbe_seed_one_raises)
+    monkeypatch.setattr(module, "start_episode", fbe_seed_one_raises)
     spec, out = tmp_path / "classical.yaml", tmp_path / "out"
     spec.write_text(CLASSICAL)
     out.mkdir()

@@ -22,12 +22,16 @@ from symnav.errors import SymnavError
 _FOUR = ndimage.generate_binary_structure(2, 1)
 
 
-def frontier_mask(obstacle: np.ndarray, explored: np.ndarray, min_unknown_cells: int = 1) -> np.ndarray:
+def frontier_mask(
+    obstacle: np.ndarray, explored: np.ndarray, min_unknown_cells: int = 1,
+    explored_box: tuple[slice, slice] | None = None,
+) -> np.ndarray:
     """Bool grid of the frontier cells of ``obstacle`` and ``explored`` (same-shape grids, bool or {0, 1}).
 
     Unexplored pockets of fewer than ``min_unknown_cells`` 4-connected cells inside the explored area count as
     explored (gaps between the depth points of far floor are holes in the map, not unknown space); the default 1
-    counts every unexplored cell."""
+    counts every unexplored cell. ``explored_box``, the smallest box (rows, columns) holding every explored cell
+    where the caller keeps it (:attr:`~symnav.mapping.Mapper.explored_box`), saves scanning the grid for it."""
     obstacle, explored = np.asarray(obstacle), np.asarray(explored)
     if obstacle.ndim != 2 or obstacle.shape != explored.shape:
         raise SymnavError(
@@ -35,7 +39,7 @@ def frontier_mask(obstacle: np.ndarray, explored: np.ndarray, min_unknown_cells:
             "pass two channels of one map."
         )
     mask = np.zeros(explored.shape, dtype=bool)
-    box = _bounding_box(explored, pad=1)
+    box = _bounding_box(explored, pad=1, tight=explored_box)
     if box is None:
         return mask
     rows, cols = box
@@ -95,7 +99,8 @@ class FrontierComponents:
     def cells(self, label: int) -> np.ndarray:
         """The (n, 2) int cells (i, j) of curve ``label``, in row-major order."""
         rows, cols = self.box
-        return np.argwhere(self.local == label) + (rows.start, cols.start)
+        i, j = np.divmod(np.flatnonzero(self.local == label), self.local.shape[1])  # 2-D nonzero is 10x slower
+        return np.stack([i + rows.start, j + cols.start], axis=1)
 
 
 def frontier_components(mask: np.ndarray) -> FrontierComponents:
@@ -162,10 +167,10 @@ def _root(parent, label):
     return label
 
 
-def _bounding_box(grid: np.ndarray, pad: int) -> tuple[slice, slice] | None:
-    """The smallest box holding every cell of ``grid`` above 0.5 (every True cell of a mask), grown by ``pad``
-    cells within the grid."""
-    r0, r1, c0, c1 = _box(grid)
+def _bounding_box(grid: np.ndarray, pad: int, tight: tuple[slice, slice] | None = None) -> tuple[slice, slice] | None:
+    """The smallest box holding every cell of ``grid`` above 0.5 (every True cell of a mask), or that box
+    ``tight`` when the caller knows it, grown by ``pad`` cells within the grid."""
+    r0, r1, c0, c1 = _box(grid) if tight is None else (tight[0].start, tight[0].stop, tight[1].start, tight[1].stop)
     if r0 < 0:
         return None
     h, w = grid.shape

@@ -5,7 +5,8 @@ frame is the episode's start frame with the agent starting at the centre cell, h
 "Mapping"). Each step the pose estimate advances (:mod:`symnav.mapping.pose`), the frame is registered with it
 (:mod:`symnav.mapping.projection`; obstacle and explored are sticky, as in ANS), the current-location channel is
 the 3 x 3 block of cells around the agent's cell (as ANS draws it) and the visited channel gains the line of cells
-from the previous estimated cell to the new one.
+from the previous estimated cell to the new one. The registration also keeps the bounding box of the explored
+cells, so that the frontier need not scan the whole map for it (:func:`~symnav.mapping.frontier.frontier_mask`).
 """
 
 from __future__ import annotations
@@ -55,7 +56,7 @@ class Mapper:
     """Builds the 4-channel global map and the pose estimate of one episode from depth and odometry.
 
     ``maps`` (4, M, M) float32, ``pose`` the map-frame estimate (a copy), ``agent_cell`` its (i, j) cell, clamped
-    to the map should the estimate leave it.
+    to the map should the estimate leave it, ``explored_box`` the box of the explored cells.
     """
 
     def __init__(self, cfg: MapperConfig, camera: CameraConfig):
@@ -66,15 +67,23 @@ class Mapper:
         self._projector = DepthProjector(camera, cfg.vision_range_m, cfg.obstacle_band_m, match_range)
         self._estimator = PoseEstimator(cfg.pose_mode, cfg.scanmatch, shape, cfg.res, cfg.vision_range_m)
         self.agent_cell = (cfg.map_size // 2, cfg.map_size // 2)
+        self._explored_box = np.array([cfg.map_size, 0, cfg.map_size, 0])  # rows r0:r1, columns c0:c1
 
     @property
     def pose(self) -> np.ndarray:
         """The estimated map-frame pose (x, y, theta)."""
         return self._estimator.pose.copy()
 
+    @property
+    def explored_box(self) -> tuple[slice, slice] | None:
+        """The rows and columns of the smallest box holding every explored cell; None before any."""
+        r0, r1, c0, c1 = self._explored_box.tolist()
+        return (slice(r0, r1), slice(c0, c1)) if r0 < r1 else None
+
     def reset(self, depth: np.ndarray) -> None:
         """Start a new episode at the map centre and map its first frame."""
         self.maps.fill(0.0)
+        self._explored_box[:] = (self.cfg.map_size, 0, self.cfg.map_size, 0)
         self._estimator.reset(self.cfg.start_pose())
         self._register(self._projector.project(depth))
         self.agent_cell = self._cell_of(self._estimator.pose)
@@ -91,7 +100,9 @@ class Mapper:
         _move_marks(self.maps[LOCATION], self.maps[VISITED], i0, j0, i1, j1)
 
     def _register(self, scan: Scan) -> None:
-        new_obstacles = register(scan, self._estimator.pose, self.cfg.res, self.maps[OBSTACLE], self.maps[EXPLORED])
+        new_obstacles = register(
+            scan, self._estimator.pose, self.cfg.res, self.maps[OBSTACLE], self.maps[EXPLORED], self._explored_box
+        )
         self._estimator.observe_obstacles(new_obstacles)
 
     def _cell_of(self, pose: np.ndarray) -> tuple[int, int]:

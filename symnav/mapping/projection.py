@@ -83,16 +83,19 @@ class DepthProjector:
 
 
 def register(
-    scan: Scan, pose: np.ndarray, res: float, obstacle_map: np.ndarray, explored_map: np.ndarray
+    scan: Scan, pose: np.ndarray, res: float, obstacle_map: np.ndarray, explored_map: np.ndarray,
+    explored_box: np.ndarray | None = None,
 ) -> np.ndarray:
     """Mark ``scan`` seen from map-frame ``pose`` in the two channels; return the (K, 2) newly set obstacle cells.
 
-    Points that fall outside the map are dropped.
+    Points that fall outside the map are dropped. ``explored_box``, int64 (r0, r1, c0, c1), is grown in place to
+    hold the rows [r0, r1) and columns [c0, c1) of the cells this scan explores (empty while r0 >= r1).
     """
     new_cells = np.empty((len(scan.points), 2), dtype=np.int64)
+    box = np.array([explored_map.shape[0], 0, explored_map.shape[1], 0]) if explored_box is None else explored_box
     k = _register(
         scan.points, scan.obstacle, scan.in_range, scan.column, scan.width, float(pose[0]), float(pose[1]),
-        float(pose[2]), res, obstacle_map, explored_map, new_cells,
+        float(pose[2]), res, obstacle_map, explored_map, new_cells, box,
     )
     return new_cells[:k]
 
@@ -125,8 +128,10 @@ def _project(depth, ray_right, ray_down, camera_height, max_depth, vision_range,
 
 
 @njit(cache=True, nogil=True)
-def _register(points, obstacle, in_range, column, width, x, y, theta, res, obstacle_map, explored_map, new_cells):
+def _register(points, obstacle, in_range, column, width, x, y, theta, res, obstacle_map, explored_map, new_cells,
+              box):
     rows, cols = obstacle_map.shape
+    r0, r1, c0, c1 = box[0], box[1], box[2], box[3]
     c, s = np.cos(theta), np.sin(theta)
     last = np.full((width, 2), np.nan)  # per image column: its last point (forward, left) ...
     cell = np.empty((width, 2), dtype=np.int64)  # ... and that point's cell, -1 off the map
@@ -148,9 +153,11 @@ def _register(points, obstacle, in_range, column, width, x, y, theta, res, obsta
                 continue
             cell[u, 0], cell[u, 1] = i, j
             explored_map[i, j] = 1.0
+            r0, r1, c0, c1 = min(r0, i), max(r1, i + 1), min(c0, j), max(c1, j + 1)
         if obstacle[p] and obstacle_map[i, j] == 0.0:
             obstacle_map[i, j] = 1.0
             new_cells[k, 0] = i
             new_cells[k, 1] = j
             k += 1
+    box[0], box[1], box[2], box[3] = r0, r1, c0, c1
     return k

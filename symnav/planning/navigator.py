@@ -53,6 +53,7 @@ from symnav.planning.lookahead import short_term_goal_point
 from symnav.sim.actions import Action
 
 Cell = tuple[int, int]
+_FOUR = ndimage.generate_binary_structure(2, 1)  # ndimage.label's default connectivity, built once
 
 
 @dataclass(frozen=True)
@@ -183,7 +184,7 @@ class Navigator:
         for window in self._windows(obstacle, agent, goal):
             costmap = build_costmap(obstacle, window, self.cfg, self.collisions.grid, clear_around=position)
             passable = costmap.classes != LETHAL
-            labels, _ = ndimage.label(passable)
+            labels, _ = ndimage.label(passable, _FOUR)
             target = goal
             if not passable[window.local(goal)]:
                 _, nearest = ndimage.distance_transform_edt(~passable, return_indices=True)

@@ -75,6 +75,7 @@ class DecisionContext:
     agent_cell: Cell
     local_size: int = LOCAL_SIZE  # G
     truth: GroundTruth | None = None  # given to privileged policies and teachers only
+    explored_box: tuple[slice, slice] | None = None  # the mapper's box of the explored cells (None: not known)
 
     def __post_init__(self) -> None:
         grid_step(self.local_size)
@@ -110,7 +111,7 @@ class DecisionContext:
     @cached_property
     def global_frontier(self) -> np.ndarray:
         """Bool (M, M) frontier cells of the whole map."""
-        return frontier_mask(self.maps[0], self.maps[1])
+        return frontier_mask(self.maps[0], self.maps[1], explored_box=self.explored_box)
 
     @cached_property
     def frontier(self) -> np.ndarray:

@@ -14,6 +14,7 @@ the origin, heading along +x, +y to its left (docs/architecture.md, "Frames and 
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -237,7 +238,7 @@ class ExplorationAgent:
         """What a global policy sees now (its 8 x G x G state is built only if asked for)."""
         return DecisionContext(
             maps=self.mapper.maps, pose=self.mapper.pose, agent_cell=self.mapper.agent_cell,
-            local_size=self.cfg.local_size,
+            local_size=self.cfg.local_size, explored_box=self.mapper.explored_box,
         )
 
     @property
@@ -308,7 +309,7 @@ def _check_odometry(odometry) -> np.ndarray:
         values = np.asarray(odometry, dtype=np.float64)
     except (TypeError, ValueError):
         values = None
-    if values is None or values.shape != (3,) or not np.isfinite(values).all():
+    if values is None or values.shape != (3,) or not all(map(math.isfinite, values.tolist())):
         raise SymnavError(
             f"odometry {odometry if values is None else values.tolist()!r} must be three finite numbers (forward m, "
             "left m, counter-clockwise turn rad) since the last frame; pass zeros for a frame without odometry."
@@ -318,16 +319,13 @@ def _check_odometry(odometry) -> np.ndarray:
 
 @njit(cache=True, nogil=True)
 def _count_readings(depth, max_depth):
-    """How many pixels of ``depth`` are negative, in (0, max_depth) and finite at or beyond ``max_depth``."""
+    """How many pixels of ``depth`` are negative, in (0, max_depth) and finite at or beyond ``max_depth`` (summed
+    without branches, which the compiler vectorises)."""
     negative, in_range, beyond = 0, 0, 0
-    rows, cols = depth.shape
-    for v in range(rows):
-        for u in range(cols):
-            d = depth[v, u]
-            if d < 0.0:
-                negative += 1
-            elif 0.0 < d < max_depth:
-                in_range += 1
-            elif d >= max_depth and d < np.inf:
-                beyond += 1
+    flat = depth.ravel()
+    for k in range(flat.size):
+        d = flat[k]
+        negative += np.int32(d < 0.0)
+        in_range += np.int32(d > 0.0) & np.int32(d < max_depth)
+        beyond += np.int32(d >= max_depth) & np.int32(d < np.inf)
     return negative, in_range, beyond

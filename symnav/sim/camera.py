@@ -141,16 +141,23 @@ def first_obstacle(obstacle, res, x, y, dx, dy, t_limit):
 
 
 @numba.njit(cache=True)
-def pixel_hit(t_wall, slope, cam_h, wall_h):
+def pixel_hit(t_wall, slope, t_floor, cam_h, wall_h):
     """``(t, kind)`` for the ray of downward ``slope`` in a column whose first obstacle boundary is at
-    z-depth ``t_wall``: the floor, the wall face, or nothing (``(inf, HIT_NONE)``)."""
-    if slope > 0.0:
-        t_floor = cam_h / slope
-        if t_floor <= t_wall:
-            return t_floor, HIT_FLOOR
+    z-depth ``t_wall``: the floor, the wall face, or nothing (``(inf, HIT_NONE)``). ``t_floor`` is the row's
+    floor depth (:func:`floor_depths`)."""
+    if slope > 0.0 and t_floor <= t_wall:
+        return t_floor, HIT_FLOOR
     if t_wall < math.inf and cam_h - t_wall * slope <= wall_h:
         return t_wall, HIT_WALL
     return math.inf, HIT_NONE
+
+
+def floor_depths(slopes: np.ndarray, cam_h: float) -> np.ndarray:
+    """Per row of downward ``slopes``, the z-depth ``cam_h / slope`` at which its ray meets the floor (inf for the
+    rows that never do): constants of the camera, which :func:`pixel_hit` takes rather than divides per pixel."""
+    depths = np.full(slopes.shape, np.inf)
+    np.divide(cam_h, slopes, out=depths, where=slopes > 0.0)
+    return depths
 
 
 @numba.njit(cache=True)
@@ -165,10 +172,10 @@ def _cast_columns(obstacle, res, x, y, theta, offsets, t_limit, hits):
 
 
 @numba.njit(cache=True)
-def _shade(t_wall, slopes, cam_h, wall_h, max_depth, depth):
+def _shade(t_wall, slopes, t_floor, cam_h, wall_h, max_depth, depth):
     for v in range(slopes.shape[0]):
         for u in range(t_wall.shape[0]):
-            t, _ = pixel_hit(t_wall[u], slopes[v], cam_h, wall_h)
+            t, _ = pixel_hit(t_wall[u], slopes[v], t_floor[v], cam_h, wall_h)
             depth[v, u] = min(t, max_depth)
 
 
@@ -179,6 +186,7 @@ class DepthCamera:
         self.cfg = cfg
         self.offsets = cfg.column_offsets()
         self.slopes = cfg.row_slopes()
+        self.floor_depths = floor_depths(self.slopes, cfg.height_m)
         w = cfg.width
         self._hits = ColumnHits(np.empty(w), np.empty(w), np.empty(w), np.empty(w, np.int64), np.empty(w, np.int64))
 
@@ -194,7 +202,7 @@ class DepthCamera:
         drawn from ``rng`` (rays without a return keep ``max_depth_m``)."""
         cfg = self.cfg
         depth = np.empty((cfg.height, cfg.width), dtype=np.float32)
-        _shade(hits.t_wall, self.slopes, cfg.height_m, WALL_HEIGHT_M, cfg.max_depth_m, depth)
+        _shade(hits.t_wall, self.slopes, self.floor_depths, cfg.height_m, WALL_HEIGHT_M, cfg.max_depth_m, depth)
         if cfg.depth_noise_std > 0.0:
             if rng is None:
                 raise SymnavError("depth noise needs a random generator; pass rng to DepthCamera.shade.")

@@ -21,7 +21,7 @@ from symnav.world.scene import WALL_HEIGHT_M
 
 
 @numba.njit(cache=True)
-def _mark(seen, res, x, y, hits, slopes, cam_h, wall_h, t_max, vision_range):
+def _mark(seen, res, x, y, hits, slopes, t_floor, cam_h, wall_h, t_max, vision_range):
     # Rows are scanned bottom-up (slopes decreasing): the floor points recede until the first row that reaches
     # the column's wall (or passes over it); no row above that one reaches the floor again.
     h, w = seen.shape
@@ -29,7 +29,7 @@ def _mark(seen, res, x, y, hits, slopes, cam_h, wall_h, t_max, vision_range):
     for u in range(t_wall.shape[0]):
         norm = math.hypot(dir_x[u], dir_y[u])  # horizontal metres per unit z-depth
         for v in range(slopes.shape[0] - 1, -1, -1):
-            t, kind = pixel_hit(t_wall[u], slopes[v], cam_h, wall_h)
+            t, kind = pixel_hit(t_wall[u], slopes[v], t_floor[v], cam_h, wall_h)
             if kind == HIT_NONE or t > t_max or t * norm > vision_range:
                 break
             if kind == HIT_WALL:
@@ -50,7 +50,10 @@ def mark_seen(
     within ``vision_range_m`` of the agent."""
     cfg = camera.cfg
     x, y = float(pose[0]), float(pose[1])
-    _mark(seen, res, x, y, hits, camera.slopes, cfg.height_m, WALL_HEIGHT_M, cfg.max_depth_m, vision_range_m)
+    _mark(
+        seen, res, x, y, hits, camera.slopes, camera.floor_depths, cfg.height_m, WALL_HEIGHT_M, cfg.max_depth_m,
+        vision_range_m,
+    )
 
 
 NO_MASK = np.zeros((0, 0), dtype=np.bool_)  # full_turn_view marks no cells

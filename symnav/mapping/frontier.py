@@ -43,31 +43,39 @@ def frontier_mask(
     if box is None:
         return mask
     rows, cols = box
-    padded = np.zeros((rows.stop - rows.start + 2, cols.stop - cols.start + 2), dtype=bool)  # beyond: known
-    unknown = padded[1:-1, 1:-1]
-    np.logical_not(np.greater(explored[box], 0.5, out=unknown), out=unknown)
+    padded = _unknown(explored, rows.start, cols.start, rows.stop - rows.start, cols.stop - cols.start)
     if min_unknown_cells > 1:
+        unknown = padded[1:-1, 1:-1]
         labels, count = ndimage.label(unknown, _FOUR)
         small = np.bincount(labels.ravel(), minlength=count + 1) < min_unknown_cells
         small[0] = False
         unknown &= ~small[labels]
-    mask[box] = _rim(padded, obstacle, rows.start, cols.start)
+    _rim(padded, obstacle, rows.start, cols.start, mask)
     return mask
 
 
 @njit(cache=True, nogil=True)
-def _rim(padded, obstacle, i0, j0):
-    """The known cells of ``padded[1:-1, 1:-1]`` (True = unknown, the rim of ``padded`` counts as known) that are
-    no obstacle (``obstacle`` > 0.5) and have an unknown 4-neighbour; ``padded[1, 1]`` is cell (i0, j0) of the
-    whole grid ``obstacle``, which is taken whole (not as a view of the box) so that the compiler vectorises the
-    branch-free loop."""
+def _unknown(explored, i0, j0, h, w):
+    """The unexplored cells (``explored`` not above 0.5) of the h x w box at cell (i0, j0), with a rim of one
+    known cell around: an (h + 2, w + 2) bool grid."""
+    padded = np.zeros((h + 2, w + 2), dtype=np.bool_)
+    for i in range(h):
+        for j in range(w):
+            padded[i + 1, j + 1] = not explored[i0 + i, j0 + j] > 0.5
+    return padded
+
+
+@njit(cache=True, nogil=True)
+def _rim(padded, obstacle, i0, j0, mask):
+    """Set in ``mask`` the known cells of ``padded[1:-1, 1:-1]`` (True = unknown, the rim of ``padded`` counts as
+    known) that are no obstacle (``obstacle`` > 0.5) and have an unknown 4-neighbour; ``padded[1, 1]`` is cell
+    (i0, j0) of the whole grids ``obstacle`` and ``mask``, which are taken whole (not as views of the box) so that
+    the compiler vectorises the branch-free loop."""
     h, w = padded.shape[0] - 2, padded.shape[1] - 2
-    out = np.empty((h, w), dtype=np.bool_)
     for i in range(h):
         for j in range(w):
             near = padded[i, j + 1] | padded[i + 2, j + 1] | padded[i + 1, j] | padded[i + 1, j + 2]
-            out[i, j] = near & (not padded[i + 1, j + 1]) & (not obstacle[i0 + i, j0 + j] > 0.5)
-    return out
+            mask[i0 + i, j0 + j] = near & (not padded[i + 1, j + 1]) & (not obstacle[i0 + i, j0 + j] > 0.5)
 
 
 @dataclass(frozen=True, eq=False)

@@ -88,8 +88,9 @@ def register(
 ) -> np.ndarray:
     """Mark ``scan`` seen from map-frame ``pose`` in the two channels; return the (K, 2) newly set obstacle cells.
 
-    Points that fall outside the map are dropped. ``explored_box``, int64 (r0, r1, c0, c1), is grown in place to
-    hold the rows [r0, r1) and columns [c0, c1) of the cells this scan explores (empty while r0 >= r1).
+    Points that fall outside the map are dropped. ``explored_box``, int64 (r0, r1, c0, c1): the rows [r0, r1) and
+    columns [c0, c1) of a box holding the explored cells (empty while r0 >= r1), grown in place by the cells this
+    scan newly explores.
     """
     new_cells = np.empty((len(scan.points), 2), dtype=np.int64)
     box = np.array([explored_map.shape[0], 0, explored_map.shape[1], 0]) if explored_box is None else explored_box
@@ -152,8 +153,9 @@ def _register(points, obstacle, in_range, column, width, x, y, theta, res, obsta
                 cell[u, 0] = -1
                 continue
             cell[u, 0], cell[u, 1] = i, j
-            explored_map[i, j] = 1.0
-            r0, r1, c0, c1 = min(r0, i), max(r1, i + 1), min(c0, j), max(c1, j + 1)
+            if explored_map[i, j] != 1.0:  # newly explored: the box may grow
+                explored_map[i, j] = 1.0
+                r0, r1, c0, c1 = min(r0, i), max(r1, i + 1), min(c0, j), max(c1, j + 1)
         if obstacle[p] and obstacle_map[i, j] == 0.0:
             obstacle_map[i, j] = 1.0
             new_cells[k, 0] = i

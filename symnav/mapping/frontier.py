@@ -22,12 +22,16 @@ from symnav.errors import SymnavError
 _FOUR = ndimage.generate_binary_structure(2, 1)
 
 
-def frontier_mask(obstacle: np.ndarray, explored: np.ndarray, min_unknown_cells: int = 1) -> np.ndarray:
+def frontier_mask(
+    obstacle: np.ndarray, explored: np.ndarray, min_unknown_cells: int = 1,
+    explored_box: tuple[slice, slice] | None = None,
+) -> np.ndarray:
     """Bool grid of the frontier cells of ``obstacle`` and ``explored`` (same-shape grids, bool or {0, 1}).
 
     Unexplored pockets of fewer than ``min_unknown_cells`` 4-connected cells inside the explored area count as
     explored (gaps between the depth points of far floor are holes in the map, not unknown space); the default 1
-    counts every unexplored cell."""
+    counts every unexplored cell. ``explored_box``, the smallest box (rows, columns) holding every explored cell
+    where the caller keeps it (:attr:`~symnav.mapping.Mapper.explored_box`), saves scanning the grid for it."""
     obstacle, explored = np.asarray(obstacle), np.asarray(explored)
     if obstacle.ndim != 2 or obstacle.shape != explored.shape:
         raise SymnavError(
@@ -35,35 +39,43 @@ def frontier_mask(obstacle: np.ndarray, explored: np.ndarray, min_unknown_cells:
             "pass two channels of one map."
         )
     mask = np.zeros(explored.shape, dtype=bool)
-    box = _bounding_box(explored, pad=1)
+    box = _bounding_box(explored, pad=1, tight=explored_box)
     if box is None:
         return mask
     rows, cols = box
-    padded = np.zeros((rows.stop - rows.start + 2, cols.stop - cols.start + 2), dtype=bool)  # beyond: known
-    unknown = padded[1:-1, 1:-1]
-    np.logical_not(np.greater(explored[box], 0.5, out=unknown), out=unknown)
+    padded = _unknown(explored, rows.start, cols.start, rows.stop - rows.start, cols.stop - cols.start)
     if min_unknown_cells > 1:
+        unknown = padded[1:-1, 1:-1]
         labels, count = ndimage.label(unknown, _FOUR)
         small = np.bincount(labels.ravel(), minlength=count + 1) < min_unknown_cells
         small[0] = False
         unknown &= ~small[labels]
-    mask[box] = _rim(padded, obstacle, rows.start, cols.start)
+    _rim(padded, obstacle, rows.start, cols.start, mask)
     return mask
 
 
 @njit(cache=True, nogil=True)
-def _rim(padded, obstacle, i0, j0):
-    """The known cells of ``padded[1:-1, 1:-1]`` (True = unknown, the rim of ``padded`` counts as known) that are
-    no obstacle (``obstacle`` > 0.5) and have an unknown 4-neighbour; ``padded[1, 1]`` is cell (i0, j0) of the
-    whole grid ``obstacle``, which is taken whole (not as a view of the box) so that the compiler vectorises the
-    branch-free loop."""
+def _unknown(explored, i0, j0, h, w):
+    """The unexplored cells (``explored`` not above 0.5) of the h x w box at cell (i0, j0), with a rim of one
+    known cell around: an (h + 2, w + 2) bool grid."""
+    padded = np.zeros((h + 2, w + 2), dtype=np.bool_)
+    for i in range(h):
+        for j in range(w):
+            padded[i + 1, j + 1] = not explored[i0 + i, j0 + j] > 0.5
+    return padded
+
+
+@njit(cache=True, nogil=True)
+def _rim(padded, obstacle, i0, j0, mask):
+    """Set in ``mask`` the known cells of ``padded[1:-1, 1:-1]`` (True = unknown, the rim of ``padded`` counts as
+    known) that are no obstacle (``obstacle`` > 0.5) and have an unknown 4-neighbour; ``padded[1, 1]`` is cell
+    (i0, j0) of the whole grids ``obstacle`` and ``mask``, which are taken whole (not as views of the box) so that
+    the compiler vectorises the branch-free loop."""
     h, w = padded.shape[0] - 2, padded.shape[1] - 2
-    out = np.empty((h, w), dtype=np.bool_)
     for i in range(h):
         for j in range(w):
             near = padded[i, j + 1] | padded[i + 2, j + 1] | padded[i + 1, j] | padded[i + 1, j + 2]
-            out[i, j] = near & (not padded[i + 1, j + 1]) & (not obstacle[i0 + i, j0 + j] > 0.5)
-    return out
+            mask[i0 + i, j0 + j] = near & (not padded[i + 1, j + 1]) & (not obstacle[i0 + i, j0 + j] > 0.5)
 
 
 @dataclass(frozen=True, eq=False)
@@ -95,7 +107,8 @@ class FrontierComponents:
     def cells(self, label: int) -> np.ndarray:
         """The (n, 2) int cells (i, j) of curve ``label``, in row-major order."""
         rows, cols = self.box
-        return np.argwhere(self.local == label) + (rows.start, cols.start)
+        i, j = np.divmod(np.flatnonzero(self.local == label), self.local.shape[1])  # 2-D nonzero is 10x slower
+        return np.stack([i + rows.start, j + cols.start], axis=1)
 
 
 def frontier_components(mask: np.ndarray) -> FrontierComponents:
@@ -162,10 +175,10 @@ def _root(parent, label):
     return label
 
 
-def _bounding_box(grid: np.ndarray, pad: int) -> tuple[slice, slice] | None:
-    """The smallest box holding every cell of ``grid`` above 0.5 (every True cell of a mask), grown by ``pad``
-    cells within the grid."""
-    r0, r1, c0, c1 = _box(grid)
+def _bounding_box(grid: np.ndarray, pad: int, tight: tuple[slice, slice] | None = None) -> tuple[slice, slice] | None:
+    """The smallest box holding every cell of ``grid`` above 0.5 (every True cell of a mask), or that box
+    ``tight`` when the caller knows it, grown by ``pad`` cells within the grid."""
+    r0, r1, c0, c1 = _box(grid) if tight is None else (tight[0].start, tight[0].stop, tight[1].start, tight[1].stop)
     if r0 < 0:
         return None
     h, w = grid.shape

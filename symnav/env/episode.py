@@ -96,14 +96,9 @@ class EpisodeRun:
 
 
 def run_episode(
-    explorer: Explorer,
-    policy: GlobalPolicy,
-    rng: np.random.Generator,
-    steps: int = 1000,
-    decision_period: int = 25,
-    record_every: int = 25,
-    on_step: Callable[[Explorer], None] | None = None,
+    explorer: Explorer, policy: GlobalPolicy, rng: np.random.Generator, steps: int = 1000, **options
 ) -> EpisodeRecord:
     """Run ``steps`` low-level steps of ``policy`` on ``explorer`` from its episode's start, the goals timed by
-    the agent's :class:`~symnav.robot.GoalSchedule` as :meth:`~symnav.robot.ExplorationAgent.act` times them."""
-    return EpisodeRun(explorer, policy, rng, steps, decision_period, record_every, on_step).finish()
+    the agent's :class:`~symnav.robot.GoalSchedule` as :meth:`~symnav.robot.ExplorationAgent.act` times them;
+    ``options`` are :class:`EpisodeRun`'s (``decision_period``, ``record_every``, ``on_step``)."""
+    return EpisodeRun(explorer, policy, rng, steps, **options).finish()

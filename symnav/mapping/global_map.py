@@ -63,7 +63,6 @@ class Mapper:
         self.cfg = cfg
         shape = (cfg.map_size, cfg.map_size)
         self.maps = np.zeros((4, *shape), dtype=np.float32)
-        self._maps_clear = True  # no episode has written the maps yet: the first reset need not clear 15 MB again
         match_range = cfg.scanmatch.match_range_m if cfg.pose_mode == "scanmatch" else 0.0
         self._projector = DepthProjector(camera, cfg.vision_range_m, cfg.obstacle_band_m, match_range)
         self._estimator = PoseEstimator(cfg.pose_mode, cfg.scanmatch, shape, cfg.res, cfg.vision_range_m)
@@ -83,9 +82,7 @@ class Mapper:
 
     def reset(self, depth: np.ndarray) -> None:
         """Start a new episode at the map centre and map its first frame."""
-        if not self._maps_clear:
-            self.maps.fill(0.0)
-        self._maps_clear = False
+        self.maps.fill(0.0)
         self._explored_box[:] = (self.cfg.map_size, 0, self.cfg.map_size, 0)
         self._estimator.reset(self.cfg.start_pose())
         self._register(self._projector.project(depth))

@@ -69,4 +69,4 @@ orderings:
     chain: [s-ans-fc, s-ans]
     tests: [procedural-small/test, procedural-large/test, mp3d/test, s3dis/all]
 # The report shows these benchmarks' results beside this one's, where they exist.
-compare: [results/paper]
+compare: [results/paper, results/paper-large]

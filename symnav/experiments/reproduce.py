@@ -79,7 +79,7 @@ oracle, which sees the true floor, then PPO fine-tuning from that; the paper tra
 
 
 # The sections whose tables are also written as Markdown to DIR/tables.md, for a README.
-MARKDOWN_SECTIONS = ("Table 2", "Ablation", "Appendix")
+MARKDOWN_SECTIONS = ("Table 2", "Both recipes side by side", "The paper's orderings", "Ablation", "Appendix")
 WEIGHTS_FILE = "weights.json"  # a benchmark's {run label: SHA-256 of its weights file}
 
 
@@ -369,14 +369,16 @@ def _sections(spec: BenchmarkSpec, path: Path, out: Path, results: tables.Result
                   "navigable cells white, obstacles dark grey")])
     departures = Section("Where symnav departs from the paper", text=DEPARTURES + (
         "\n\n" + IMITATION_DEPARTURE if "imitation" in spec.training.stages else ""))
-    return [setup, Section("Table 2", tables=[table2]), *side_by_side, orderings, ablation_section, appendix, critic,
-            symmetry, goal_choice, pictures, departures]
+    return [setup, Section("Table 2", tables=[table2]), *side_by_side, orderings, ablation_section,
+            *([appendix] if ap.policies else []), critic, symmetry, goal_choice, pictures, departures]
 
 
 def compared_results(spec: BenchmarkSpec, out: Path) -> list[tuple[str, tables.Results]]:
-    """``(name, results)`` of each benchmark of ``compare`` whose folder holds results (its ``results.json``, with
-    the coverage ratio computed from the floors where it predates it); another folder is left out of the report."""
-    compared = []
+    """``(name, results)`` per recipe of the benchmarks of ``compare`` whose folders hold results (their
+    ``results.json``, with the coverage ratio computed from the floors where it predates it); benchmarks of one
+    recipe share a column (``paper`` and ``paper-large``: PPO only on other tests), the first folder's record kept
+    where two hold the same contender and test. Another folder is left out of the report."""
+    merged: dict[str, tuple[list[str], tables.Results]] = {}
     for folder in map(Path, spec.compare):
         if folder.resolve() == out.resolve() or not (folder / "results.json").is_file():
             print(f"note: the report leaves out {folder}, which holds no results of another benchmark yet",
@@ -384,8 +386,9 @@ def compared_results(spec: BenchmarkSpec, out: Path) -> list[tuple[str, tables.R
             continue
         other = from_dict(BenchmarkSpec, json.loads((folder / "benchmark.json").read_text()))
         records = json.loads((folder / "results.json").read_text())
-        results = {(Contender(r["policy"], r["trained_on"], r["training_seed"]), r["test"]): completed(r)
-                   for r in records}
-        compared.append((f"{other.name} ({RECIPES[other.training.recipe]})", results))
-    return compared
+        names, results = merged.setdefault(RECIPES[other.training.recipe], ([], {}))
+        names.append(other.name)
+        for r in records:
+            results.setdefault((Contender(r["policy"], r["trained_on"], r["training_seed"]), r["test"]), completed(r))
+    return [(f"{' + '.join(names)} ({recipe})", results) for recipe, (names, results) in merged.items()]
 

@@ -292,25 +292,54 @@ def test_a_shipped_run_of_another_budget_is_refused_naming_it(tmp_path, monkeypa
     assert "\n" not in err and not Path("out").exists()
 
 
+def _other_benchmark(folder, name, recipe, test, mean):
+    """A results folder of benchmark ``name`` (recipe ``recipe``) holding one record of ans seed 1 on ``test``."""
+    from symnav.config import to_dict
+    from symnav.experiments.spec import BenchmarkSpec, TrainingSpec
+
+    folder.mkdir(parents=True)
+    training = TrainingSpec(recipe=recipe, imitation_steps=400 if recipe == "imitation-ppo" else 0)
+    (folder / "benchmark.json").write_text(json.dumps(to_dict(BenchmarkSpec(name=name, training=training))))
+    episodes = [{"scene": "procedural:small:4", "seed": s, "final_area_m2": a} for s, a in ((0, mean - 5),
+                                                                                            (1, mean + 5))]
+    record = {"label": "ans@procedural-small#1", "policy": "ans", "trained_on": "procedural-small",
+              "training_seed": 1, "test": test, "config": {"seeds": 2, "agent": {}},
+              "episodes": episodes, "summary": {"mean": mean, "std": 7.07}}
+    (folder / "results.json").write_text(json.dumps([record]))
+
+
 def test_the_other_recipes_results_are_read_with_their_coverage_ratio(tmp_path):
     """A results folder of another benchmark (its recipe from benchmark.json), written before the coverage ratio,
     gives its records keyed like this benchmark's contenders, with the ratio computed from the floors."""
-    from symnav.config import to_dict
     from symnav.experiments.reproduce import compared_results
     from symnav.experiments.runs import Contender
-    from symnav.experiments.spec import BenchmarkSpec, TrainingSpec
+    from symnav.experiments.spec import BenchmarkSpec
 
     other = tmp_path / "results" / "other"
-    other.mkdir(parents=True)
-    recipe = TrainingSpec(recipe="imitation-ppo", imitation_steps=400)
-    (other / "benchmark.json").write_text(json.dumps(to_dict(BenchmarkSpec(name="other", training=recipe))))
-    episodes = [{"scene": "procedural:small:4", "seed": s, "final_area_m2": a} for s, a in ((0, 30.0), (1, 40.0))]
-    record = {"label": "ans@procedural-small#1", "policy": "ans", "trained_on": "procedural-small",
-              "training_seed": 1, "test": "procedural-small/test", "config": {"seeds": 2, "agent": {}},
-              "episodes": episodes, "summary": {"mean": 35.0, "std": 7.07}}
-    (other / "results.json").write_text(json.dumps([record]))
+    _other_benchmark(other, "other", "imitation-ppo", "procedural-small/test", 35.0)
     spec = BenchmarkSpec(name="this", compare=(str(other), str(tmp_path / "results" / "empty")))
     [(name, results)] = compared_results(spec, tmp_path / "results" / "this")
     assert name == "other (imitation + PPO)"
     result = results[(Contender("ans", "procedural-small", 1), "procedural-small/test")]
     assert 0 < result["summary"]["coverage"]["mean"] < 1 and result["summary"]["mean"] == pytest.approx(35.0)
+
+
+def test_benchmarks_of_one_recipe_share_a_column(tmp_path):
+    """Two compared benchmarks of one recipe (``paper`` and ``paper-large``) make one column holding both's tests,
+    the first folder's record kept where both hold one contender on one test; another recipe keeps its own."""
+    from symnav.experiments.reproduce import compared_results
+    from symnav.experiments.runs import Contender
+    from symnav.experiments.spec import BenchmarkSpec
+
+    folders = [tmp_path / name for name in ("small", "large", "again", "imitation")]
+    _other_benchmark(folders[0], "small", "ppo", "procedural-small/test", 35.0)
+    _other_benchmark(folders[1], "large", "ppo", "procedural-large/test", 80.0)
+    _other_benchmark(folders[2], "again", "ppo", "procedural-small/test", 50.0)
+    _other_benchmark(folders[3], "imitation", "imitation-ppo", "procedural-small/test", 40.0)
+    spec = BenchmarkSpec(name="this", compare=tuple(map(str, folders)))
+    (ppo, ppo_results), (imitation, _) = compared_results(spec, tmp_path / "this")
+    assert (ppo, imitation) == ("small + large + again (PPO only)", "imitation (imitation + PPO)")
+    ans = Contender("ans", "procedural-small", 1)
+    assert set(ppo_results) == {(ans, "procedural-small/test"), (ans, "procedural-large/test")}
+    assert ppo_results[(ans, "procedural-small/test")]["summary"]["mean"] == pytest.approx(35.0)
+    assert ppo_results[(ans, "procedural-large/test")]["summary"]["mean"] == pytest.approx(80.0)

@@ -12,11 +12,14 @@ maps, which is not exact; this layer refuses such sizes.
 
 from __future__ import annotations
 
-from math import comb
+import math
 
+import numpy as np
 import torch
 import torch.nn.functional as F
+from numba import njit
 from torch import nn
+from torch.autograd.function import once_differentiable
 
 from symnav.errors import SymnavError
 from symnav.nn.exact import check_padding_mode, exact_output_size
@@ -26,19 +29,89 @@ def binomial_taps(size: int) -> torch.Tensor:
     """The 1-D binomial filter ``C(size-1, i) / 2^(size-1)`` (exact in binary floating point)."""
     if size < 1:
         raise SymnavError(f"BlurPool filter_size must be at least 1, got {size}.")
-    return torch.tensor([comb(size - 1, i) for i in range(size)], dtype=torch.get_default_dtype()) / 2 ** (size - 1)
+    taps = [math.comb(size - 1, i) for i in range(size)]
+    return torch.tensor(taps, dtype=torch.get_default_dtype()) / 2 ** (size - 1)
 
 
 def max_2x2(x: torch.Tensor) -> torch.Tensor:
-    """The max over 2 x 2 windows at stride 1 (``F.max_pool2d(x, 2, stride=1)``, the same values).
+    """The max over 2 x 2 windows at stride 1: ``F.max_pool2d(x, 2, stride=1)``, its values, memory format and,
+    with gradients, its gradients, bit for bit.
 
-    Outside autograd it is the max of four shifted views, several times faster than ``max_pool2d`` on CPU;
-    with gradients ``max_pool2d``, whose backward is the faster one.
+    On CPU one compiled pass (:func:`_max_2x2_kernel`) takes the window's first largest cell in ``max_pool2d``'s
+    scan order (NaN counting as largest), and the backward adds each output's gradient into that cell in
+    ``max_pool2d``'s output order (:func:`_max_2x2_backward_kernel`), so even tied windows route as it does.
+    ``max_pool2d``'s own CPU forward is the slow part of a p4 trunk's training step (docs/design.md,
+    "Performance"); other devices use it.
     """
-    if torch.is_grad_enabled() and x.requires_grad:
+    if x.device.type != "cpu":
         return F.max_pool2d(x, 2, stride=1)
-    top = torch.maximum(x[..., :-1, :-1], x[..., :-1, 1:])
-    return torch.maximum(top, torch.maximum(x[..., 1:, :-1], x[..., 1:, 1:]))
+    return _Max2x2.apply(x)
+
+
+def _channels_last(x: torch.Tensor) -> bool:
+    return x.dim() == 4 and not x.is_contiguous() and x.is_contiguous(memory_format=torch.channels_last)
+
+
+def _cells(x: torch.Tensor) -> np.ndarray:
+    """A (planes, H, W, channels) NumPy view of ``x`` (..., H, W), contiguous in memory: (N, H, W, C) for a
+    channels-last ``x``, else (all leading dimensions, H, W, 1)."""
+    if _channels_last(x):
+        return x.permute(0, 2, 3, 1).numpy()
+    return x.reshape(-1, *x.shape[-2:], 1).numpy()
+
+
+class _Max2x2(torch.autograd.Function):
+    @staticmethod
+    def forward(ctx, x: torch.Tensor) -> torch.Tensor:
+        x = x.detach()
+        fmt = torch.channels_last if _channels_last(x) else torch.contiguous_format
+        x = x.contiguous(memory_format=fmt)
+        shape = (*x.shape[:-2], x.shape[-2] - 1, x.shape[-1] - 1)
+        out = torch.empty(shape, dtype=x.dtype, memory_format=fmt)
+        arg = torch.empty(shape, dtype=torch.uint8, memory_format=fmt)
+        _max_2x2_kernel(_cells(x), _cells(out), _cells(arg))
+        ctx.save_for_backward(arg)
+        ctx.in_shape, ctx.fmt = x.shape, fmt
+        return out
+
+    @staticmethod
+    @once_differentiable
+    def backward(ctx, grad: torch.Tensor) -> torch.Tensor:
+        (arg,) = ctx.saved_tensors
+        grad = grad.contiguous(memory_format=ctx.fmt)
+        out = torch.empty(ctx.in_shape, dtype=grad.dtype, memory_format=ctx.fmt).zero_()
+        _max_2x2_backward_kernel(_cells(grad), _cells(arg), _cells(out))
+        return out
+
+
+@njit(cache=True, nogil=True)
+def _max_2x2_kernel(x, out, arg):
+    """``out[p, a, b, c]`` = the max of ``x[p, a:a+2, b:b+2, c]``; ``arg`` = which cell (0-3, row-major) held it
+    first."""
+    planes, h, w, channels = out.shape
+    for p in range(planes):
+        for a in range(h):
+            for b in range(w):
+                for c in range(channels):
+                    best, k = x[p, a, b, c], 0
+                    for cell in range(1, 4):
+                        v = x[p, a + (cell >> 1), b + (cell & 1), c]
+                        if v > best or math.isnan(v):
+                            best, k = v, cell
+                    out[p, a, b, c] = best
+                    arg[p, a, b, c] = k
+
+
+@njit(cache=True, nogil=True)
+def _max_2x2_backward_kernel(grad, arg, out):
+    """Add each output's gradient ``grad[p, a, b, c]`` into its window's cell ``arg[p, a, b, c]`` of ``out``."""
+    planes, h, w, channels = grad.shape
+    for p in range(planes):
+        for a in range(h):
+            for b in range(w):
+                for c in range(channels):
+                    k = arg[p, a, b, c]
+                    out[p, a + (k >> 1), b + (k & 1), c] += grad[p, a, b, c]
 
 
 class BlurPool(nn.Module):

@@ -94,8 +94,22 @@ def test_circular_padding_needs_a_size_divisible_by_the_stride():
         BlurPool(padding_mode="circular", in_size=15)
 
 
+@pytest.mark.parametrize("dtype", [torch.float32, torch.float64])
 @pytest.mark.parametrize("grad", [False, True])
-def test_max_2x2_is_max_pool2d(grad):
-    x = torch.randn(2, 12, 9, 9).round(decimals=1).requires_grad_(grad)  # rounding makes ties
-    x = x.contiguous(memory_format=torch.channels_last) if not grad else x
-    assert torch.equal(max_2x2(x), F.max_pool2d(x, 2, stride=1))
+def test_max_2x2_is_max_pool2d(grad, dtype):
+    """Values and gradients bit for bit, ties (rounding and ReLU zeros make many) and NaN included, on a
+    channels-last and on a 5-D p4 input."""
+    x = torch.relu(torch.randn(2, 12, 9, 9, dtype=dtype)).round(decimals=1)
+    x[0, 0, 3, 3] = float("nan")
+    x = x.contiguous(memory_format=torch.channels_last)
+    for shape in (x.shape, (2, 3, 4, 9, 9)):
+        mine, ref = (x.detach().reshape(shape).clone().requires_grad_(grad) for _ in range(2))
+        out = max_2x2(mine)
+        expected = F.max_pool2d(ref.reshape(-1, *shape[-3:]), 2, stride=1).reshape(*shape[:-2], 8, 8)
+        assert torch.equal(out.nan_to_num(-1.0), expected.nan_to_num(-1.0))
+        assert out.stride() == expected.stride()  # the same memory format, so later layers add up alike
+        if grad:
+            upstream = torch.randn(out.shape, dtype=dtype)
+            out.backward(upstream)
+            expected.backward(upstream)
+            assert torch.equal(mine.grad, ref.grad)

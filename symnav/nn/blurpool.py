@@ -41,9 +41,9 @@ def max_2x2(x: torch.Tensor) -> torch.Tensor:
     scan order (NaN counting as largest), and the backward adds each output's gradient into that cell in
     ``max_pool2d``'s output order (:func:`_max_2x2_backward_kernel`), so even tied windows route as it does.
     ``max_pool2d``'s own CPU forward is the slow part of a p4 trunk's training step (docs/design.md,
-    "Performance"); other devices use it.
+    "Performance"); other devices and dtypes use it.
     """
-    if x.device.type != "cpu":
+    if x.device.type != "cpu" or x.dtype not in (torch.float32, torch.float64):
         return F.max_pool2d(x, 2, stride=1)
     return _Max2x2.apply(x)
 

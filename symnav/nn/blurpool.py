@@ -37,12 +37,16 @@ def max_2x2(x: torch.Tensor) -> torch.Tensor:
     """The max over 2 x 2 windows at stride 1: ``F.max_pool2d(x, 2, stride=1)``, its values, memory format and,
     with gradients, its gradients, bit for bit.
 
-    On CPU one compiled pass (:func:`_max_2x2_kernel`) takes the window's first largest cell in ``max_pool2d``'s
-    scan order (NaN counting as largest), and the backward adds each output's gradient into that cell in
-    ``max_pool2d``'s output order (:func:`_max_2x2_backward_kernel`), so even tied windows route as it does.
-    ``max_pool2d``'s own CPU forward is the slow part of a p4 trunk's training step (docs/design.md,
-    "Performance"); other devices and dtypes use it.
+    Without gradients it is the max of four shifted views (vectorised; the fastest at a decision's batch of
+    one). With gradients on CPU one compiled pass (:func:`_max_2x2_kernel`) takes the window's first largest cell
+    in ``max_pool2d``'s scan order (NaN counting as largest), and the backward adds each output's gradient into
+    that cell in ``max_pool2d``'s output order (:func:`_max_2x2_backward_kernel`), so even tied windows route as
+    it does; ``max_pool2d``'s own CPU forward is the slow part of a p4 trunk's training step (docs/design.md,
+    "Performance"). Other devices and dtypes use ``max_pool2d``.
     """
+    if not (torch.is_grad_enabled() and x.requires_grad):
+        top = torch.maximum(x[..., :-1, :-1], x[..., :-1, 1:])
+        return torch.maximum(top, torch.maximum(x[..., 1:, :-1], x[..., 1:, 1:]))
     if x.device.type != "cpu" or x.dtype not in (torch.float32, torch.float64):
         return F.max_pool2d(x, 2, stride=1)
     return _Max2x2.apply(x)

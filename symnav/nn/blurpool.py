@@ -40,7 +40,7 @@ def max_2x2(x: torch.Tensor) -> torch.Tensor:
     Without gradients it is the max of four shifted views (vectorised; the fastest at a decision's batch of
     one). With gradients on CPU one compiled pass (:func:`_max_2x2_kernel`) takes the window's first largest cell
     in ``max_pool2d``'s scan order (NaN counting as largest), and the backward adds each output's gradient into
-    that cell in ``max_pool2d``'s output order (:func:`_max_2x2_backward_kernel`), so even tied windows route as
+    that cell in ``max_pool2d``'s order (:func:`_max_2x2_backward_kernel`), so even tied windows route as
     it does; ``max_pool2d``'s own CPU forward is the slow part of a p4 trunk's training step (docs/design.md,
     "Performance"). Other devices and dtypes use ``max_pool2d``.
     """
@@ -83,7 +83,7 @@ class _Max2x2(torch.autograd.Function):
     def backward(ctx, grad: torch.Tensor) -> torch.Tensor:
         (arg,) = ctx.saved_tensors
         grad = grad.contiguous(memory_format=ctx.fmt)
-        out = torch.empty(ctx.in_shape, dtype=grad.dtype, memory_format=ctx.fmt).zero_()
+        out = torch.empty(ctx.in_shape, dtype=grad.dtype, memory_format=ctx.fmt)
         _max_2x2_backward_kernel(_cells(grad), _cells(arg), _cells(out))
         return out
 
@@ -108,14 +108,23 @@ def _max_2x2_kernel(x, out, arg):
 
 @njit(cache=True, nogil=True)
 def _max_2x2_backward_kernel(grad, arg, out):
-    """Add each output's gradient ``grad[p, a, b, c]`` into its window's cell ``arg[p, a, b, c]`` of ``out``."""
+    """``out[p, i, j, c]`` = the sum of the gradients ``grad`` of the windows whose max cell (``arg``) it is, added
+    in ``max_pool2d``'s order: the windows at (i-1, j-1), (i-1, j), (i, j-1), (i, j), from 0 in ``out``'s dtype."""
     planes, h, w, channels = grad.shape
     for p in range(planes):
-        for a in range(h):
-            for b in range(w):
+        for i in range(h + 1):
+            for j in range(w + 1):
                 for c in range(channels):
-                    k = arg[p, a, b, c]
-                    out[p, a + (k >> 1), b + (k & 1), c] += grad[p, a, b, c]
+                    total = out.dtype.type(0.0)
+                    if i > 0 and j > 0 and arg[p, i - 1, j - 1, c] == 3:
+                        total += grad[p, i - 1, j - 1, c]
+                    if i > 0 and j < w and arg[p, i - 1, j, c] == 2:
+                        total += grad[p, i - 1, j, c]
+                    if i < h and j > 0 and arg[p, i, j - 1, c] == 1:
+                        total += grad[p, i, j - 1, c]
+                    if i < h and j < w and arg[p, i, j, c] == 0:
+                        total += grad[p, i, j, c]
+                    out[p, i, j, c] = total
 
 
 class BlurPool(nn.Module):

@@ -65,6 +65,8 @@ def _cells(x: torch.Tensor) -> np.ndarray:
 
 
 class _Max2x2(torch.autograd.Function):
+    """:func:`max_2x2` where gradients flow: the compiled forward keeps each window's argmax for the backward."""
+
     @staticmethod
     def forward(ctx, x: torch.Tensor) -> torch.Tensor:
         x = x.detach()

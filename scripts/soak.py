@@ -3,6 +3,7 @@ the step rate by step index (is a late step as fast as an early one?).
 
     python scripts/soak.py --episodes 5000 --out runs/soak            # the full run (days on two cores)
     python scripts/soak.py --episodes 5000 --minutes 10 --out runs/soak   # a slice; the same command goes on
+    python scripts/soak.py --episodes 5000 --workers 2 --out runs/soak    # on two cores
 
 Episode k runs combination k mod their number, in a fixed shuffled order, of the 8 splits (procedural-large/test,
 mp3d and s3dis floors included), every registered policy (12: the learned ones with their shipped weights, the
@@ -21,6 +22,8 @@ import itertools
 import json
 import time
 import traceback
+from collections.abc import Callable, Iterator
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from pathlib import Path
 
 import numpy as np
@@ -69,6 +72,32 @@ def run_job(spec: dict) -> dict:
             "slowest_steps": [[int(t), round(float(seconds[t]), 4)] for t in slowest]}
 
 
+def _one_thread() -> None:
+    torch.set_num_threads(1)  # as the evaluation runs episodes: a decision is one small forward pass
+
+
+def in_order(ks: range, work: Callable[[dict], dict], workers: int, deadline: float) -> Iterator[dict]:
+    """``work(job(k))`` for each k of ``ks``, on ``workers`` processes, yielded in order of k; no episode starts
+    after ``deadline`` (a ``time.perf_counter`` time), so a slice ends with whole episodes."""
+    if workers == 1:
+        yield from (work(job(k)) for k in ks if time.perf_counter() < deadline)
+        return
+    with ProcessPoolExecutor(workers, initializer=_one_thread) as pool:
+        running: dict[Future, int] = {}
+        finished: dict[int, dict] = {}
+        todo, first = iter(ks), ks.start
+        while True:
+            while len(running) < workers and time.perf_counter() < deadline and (k := next(todo, None)) is not None:
+                running[pool.submit(work, job(k))] = k
+            if not running:
+                return
+            for future in wait(running, return_when=FIRST_COMPLETED).done:
+                finished[running.pop(future)] = future.result()
+            while first in finished:
+                yield finished.pop(first)
+                first += 1
+
+
 def read_log(path: Path) -> list[dict]:
     """The finished episodes of an earlier (possibly killed) run; a torn last line is cut off the log."""
     if not path.exists():
@@ -113,17 +142,18 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=5000)
     parser.add_argument("--minutes", type=float, default=float("inf"), help="start no episode after this long")
     parser.add_argument("--out", default="runs/soak")
+    parser.add_argument("--workers", type=int, default=1, help="episodes run at once, one core each")
     args = parser.parse_args()
-    torch.set_num_threads(1)  # as the evaluation runs episodes: a decision is one small forward pass
+    if args.workers < 1:
+        parser.error(f"--workers {args.workers} is not a number of processes; give 1 or more.")
+    _one_thread()
     out = ensure_writable_dir(args.out)
     log_path = out / "episodes.jsonl"
     done = read_log(log_path)
-    t0 = time.perf_counter()
+    deadline = time.perf_counter() + 60.0 * args.minutes
     with log_path.open("a") as log:
-        for k in range(len(done), args.episodes):
-            if time.perf_counter() - t0 > 60.0 * args.minutes:
-                break
-            record = run_job(job(k))
+        for record in in_order(range(len(done), args.episodes), run_job, args.workers, deadline):
+            k = record["k"]
             log.write(json.dumps(record) + "\n")
             log.flush()
             done.append(record)

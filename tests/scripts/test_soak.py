@@ -1,7 +1,8 @@
 """scripts/soak.py: its episode list covers every split, policy and length; its summary counts crashes and rates
-by step index; a torn log is cut back."""
+by step index; a torn log is cut back; episodes on several workers come back in order."""
 
 import runpy
+import time
 from pathlib import Path
 
 import pytest
@@ -33,3 +34,17 @@ def test_summary_counts_crashes_and_gives_rates_by_step_index(tmp_path):
     log = tmp_path / "episodes.jsonl"
     log.write_text('{"k": 0}\n{"k": 1')
     assert SOAK["read_log"](log) == [{"k": 0}] and log.read_text() == '{"k": 0}\n'
+
+
+def slow_first(spec: dict) -> dict:
+    """A stand-in episode: the earlier the episode, the longer it takes, so the workers finish out of order."""
+    time.sleep(0.05 * (6 - spec["k"] % 6))
+    return {"k": spec["k"], "policy": spec["policy"]}
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_episodes_come_back_in_order_and_none_starts_after_the_deadline(workers):
+    records = list(SOAK["in_order"](range(3, 9), slow_first, workers, float("inf")))
+    assert [r["k"] for r in records] == [3, 4, 5, 6, 7, 8]
+    assert [r["policy"] for r in records] == [SOAK["job"](k)["policy"] for k in range(3, 9)]
+    assert list(SOAK["in_order"](range(3, 9), slow_first, workers, time.perf_counter())) == []

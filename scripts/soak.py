@@ -1,7 +1,7 @@
 """The soak run of issue 19: many episodes across every split and policy, reporting crashes, the slowest steps and
 the step rate by step index (is a late step as fast as an early one?).
 
-    python scripts/soak.py --episodes 5000 --out runs/soak            # the full run (days on two cores)
+    python scripts/soak.py --episodes 5000 --out runs/soak            # the full run (about 9 h on one core)
     python scripts/soak.py --episodes 5000 --minutes 10 --out runs/soak   # a slice; the same command goes on
     python scripts/soak.py --episodes 5000 --workers 2 --out runs/soak    # on two cores
 

@@ -13,7 +13,8 @@ scan-matching poses, seed k: any slice of consecutive episodes mixes them all, a
 episode is one line of OUT/episodes.jsonl (its step rate in 250-step bins, its five slowest steps, or its crash
 with the traceback), so a killed run loses only the episode in flight and the same command resumes after the
 last one done. OUT/summary.json and the printed summary give the crashes, the ten slowest steps and the steps/s of
-each 250-step bin over all episodes, and per policy.
+each 250-step bin over all episodes, and per policy, and issue 19's steady-speed ratio: steps/s of steps 1000-3000
+over steps 0-1000 of the T=3000 episodes (``frontier`` on procedural-small/val, and each policy on every split).
 """
 
 import argparse
@@ -109,17 +110,40 @@ def read_log(path: Path) -> list[dict]:
     return [json.loads(line) for line in complete.splitlines()]
 
 
+def _bin_totals(records: list[dict]) -> tuple[dict[int, float], dict[int, int]]:
+    """The summed seconds and steps of each 250-step bin over ``records``."""
+    seconds, steps = collections.defaultdict(float), collections.defaultdict(int)
+    for r in records:
+        for b, rate in enumerate(r["bin_steps_per_s"]):
+            seconds[b] += BIN / rate
+            steps[b] += BIN
+    return seconds, steps
+
+
+def late_over_early(records: list[dict], split_at: int = 1000) -> dict:
+    """Issue 19's steady-speed figure over the episodes of ``records`` that ran the longest T: steps/s of steps
+    [0, ``split_at``) and [``split_at``, T), and their ratio (late over early)."""
+    longest = [r for r in records if r["steps_done"] == LENGTHS[-1]]
+    seconds, steps = _bin_totals(longest)
+    early = [b for b in seconds if b * BIN < split_at]
+    late = [b for b in seconds if b * BIN >= split_at]
+    if not early or not late:
+        return {"episodes": len(longest)}
+    rate = {part: sum(steps[b] for b in bins) / sum(seconds[b] for b in bins)
+            for part, bins in (("early", early), ("late", late))}
+    return {"episodes": len(longest), f"steps_per_s_0-{split_at}": round(rate["early"], 1),
+            f"steps_per_s_{split_at}-{LENGTHS[-1]}": round(rate["late"], 1),
+            "ratio": round(rate["late"] / rate["early"], 3)}
+
+
 def summarise(done: list[dict]) -> dict:
     """Crashes, the slowest steps and the steps/s of each bin of step indices (all episodes, and per policy: the
-    bin's steps over the summed seconds of the episodes that reached it)."""
+    bin's steps over the summed seconds of the episodes that reached it), and the late-over-early ratio of steps/s
+    (issue 19, item 4: ``frontier`` on procedural-small/val, and per policy)."""
     ran = [r for r in done if not r["crashed"]]
 
     def by_bin(records: list[dict]) -> dict[str, float]:
-        seconds, steps = collections.defaultdict(float), collections.defaultdict(int)
-        for r in records:
-            for b, rate in enumerate(r["bin_steps_per_s"]):
-                seconds[b] += BIN / rate
-                steps[b] += BIN
+        seconds, steps = _bin_totals(records)
         return {f"{b * BIN}-{(b + 1) * BIN}": round(steps[b] / seconds[b], 1) for b in sorted(seconds)}
 
     slowest = sorted(((s, t, r["policy"], r["scene"], r["k"]) for r in ran for t, s in r["slowest_steps"]),
@@ -134,6 +158,11 @@ def summarise(done: list[dict]) -> dict:
         "slowest_steps": [{"seconds": s, "step": t, "policy": p, "scene": sc, "k": k} for s, t, p, sc, k in slowest],
         "steps_per_s_by_step": by_bin(ran),
         "steps_per_s_by_step_per_policy": {p: by_bin([r for r in ran if r["policy"] == p]) for p in POLICY_NAMES},
+        "steady_speed": {
+            "frontier on procedural-small/val": late_over_early(
+                [r for r in ran if r["policy"] == "frontier" and r["split"] == "procedural-small/val"]),
+            "per_policy": {p: late_over_early([r for r in ran if r["policy"] == p]) for p in POLICY_NAMES},
+        },
     }
 
 

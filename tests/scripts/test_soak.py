@@ -1,5 +1,6 @@
 """scripts/soak.py: its episode list covers every split, policy and length; its summary counts crashes and rates
-by step index; a torn log is cut back; episodes on several workers come back in order."""
+by step index and gives the late-over-early ratio; a torn log is cut back; episodes on several workers come back
+in order."""
 
 import runpy
 import time
@@ -31,6 +32,19 @@ def test_summary_counts_crashes_and_gives_rates_by_step_index(tmp_path):
         "seconds": 0.9, "step": 7, "policy": "frontier", "scene": "s", "k": 1}
     assert summary["steps_per_s_by_step"]["0-250"] == pytest.approx(100.0)
     assert summary["steps_per_s_by_step"]["250-500"] == pytest.approx(500 / (5 + 10), abs=0.05)  # rounded
+    assert summary["steady_speed"]["per_policy"]["fbe"] == {"episodes": 0}  # no episode ran T=3000
+
+
+def test_steady_speed_is_the_rate_of_late_steps_over_early_ones_of_the_longest_episodes():
+    bins = [100.0] * 4 + [50.0] * 8  # steps 0-1000 at 100 steps/s, 1000-3000 at 50
+    longest = {"k": 0, "policy": "frontier", "scene": "s", "split": "procedural-small/val", "steps_done": 3000,
+               "crashed": "", "bin_steps_per_s": bins, "slowest_steps": [[0, 0.1]]}
+    shorter = {**longest, "k": 1, "steps_done": 1000, "bin_steps_per_s": [10.0] * 4}
+    steady = SOAK["summarise"]([longest, shorter])["steady_speed"]["frontier on procedural-small/val"]
+    assert steady == {"episodes": 1, "steps_per_s_0-1000": 100.0, "steps_per_s_1000-3000": 50.0, "ratio": 0.5}
+
+
+def test_a_torn_last_line_is_cut_off_the_log(tmp_path):
     log = tmp_path / "episodes.jsonl"
     log.write_text('{"k": 0}\n{"k": 1')
     assert SOAK["read_log"](log) == [{"k": 0}] and log.read_text() == '{"k": 0}\n'

@@ -4,17 +4,19 @@ the step rate by step index (is a late step as fast as an early one?).
     python scripts/soak.py --episodes 5000 --out runs/soak            # the full run (about 9 h on one core)
     python scripts/soak.py --episodes 5000 --minutes 10 --out runs/soak   # a slice; the same command goes on
     python scripts/soak.py --episodes 5000 --workers 2 --out runs/soak    # on two cores
+    python scripts/soak.py --episodes 5000 --rerun 881 --out runs/soak    # episode 881 again (after a fix), then on
 
 Episode k runs combination k mod their number, in a fixed shuffled order, of the 8 splits (procedural-large/test,
 mp3d and s3dis floors included), every registered policy (12: the learned ones with their shipped weights, the
 two oracles among them) and T = 1000, 2000 or 3000 steps, on that split's episode (k * 7919) % size, noise on,
 scan-matching poses, seed k: any slice of consecutive episodes mixes them all, and 5000 episodes run each of the
-288 combinations 17 or 18 times. Each finished
-episode is one line of OUT/episodes.jsonl (its step rate in 250-step bins, its five slowest steps, or its crash
-with the traceback), so a killed run loses only the episode in flight and the same command resumes after the
-last one done. OUT/summary.json and the printed summary give the crashes, the ten slowest steps and the steps/s of
-each 250-step bin over all episodes, and per policy, and issue 19's steady-speed ratio: steps/s of steps 1000-3000
-over steps 0-1000 of the T=3000 episodes (``frontier`` on procedural-small/val, and each policy on every split).
+288 combinations 17 or 18 times. Each finished episode is one line of OUT/episodes.jsonl (its step rate in
+250-step bins, its five slowest steps, or its crash with the traceback), so a killed run loses only the episode
+in flight and the same command resumes after the last one done; ``--rerun`` runs finished episodes again first
+and replaces their records. OUT/summary.json and the printed summary give the crashes, the ten slowest steps and
+the steps/s of each 250-step bin over all episodes, and per policy, and issue 19's steady-speed ratio: steps/s of
+steps 1000-3000 over steps 0-1000 of the T=3000 episodes (``frontier`` on procedural-small/val, and each policy on
+every split).
 """
 
 import argparse
@@ -23,7 +25,7 @@ import itertools
 import json
 import time
 import traceback
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from pathlib import Path
 
@@ -77,19 +79,19 @@ def _one_thread() -> None:
     torch.set_num_threads(1)  # as the evaluation runs episodes: a decision is one small forward pass
 
 
-def in_order(ks: range, work: Callable[[dict], dict], workers: int, deadline: float) -> Iterator[dict]:
-    """``work(job(k))`` for each k of ``ks``, on ``workers`` processes, yielded in order of k; no episode starts
-    after ``deadline`` (a ``time.perf_counter`` time), so a slice ends with whole episodes."""
+def in_order(ks: Sequence[int], work: Callable[[dict], dict], workers: int, deadline: float) -> Iterator[dict]:
+    """``work(job(k))`` for each k of ``ks``, on ``workers`` processes, yielded in the order of ``ks``; no episode
+    starts after ``deadline`` (a ``time.perf_counter`` time), so a slice ends with whole episodes."""
     if workers == 1:
         yield from (work(job(k)) for k in ks if time.perf_counter() < deadline)
         return
     with ProcessPoolExecutor(workers, initializer=_one_thread) as pool:
-        running: dict[Future, int] = {}
+        running: dict[Future, int] = {}  # an episode in flight -> its place in ks
         finished: dict[int, dict] = {}
-        todo, first = iter(ks), ks.start
+        todo, first = iter(enumerate(ks)), 0
         while True:
-            while len(running) < workers and time.perf_counter() < deadline and (k := next(todo, None)) is not None:
-                running[pool.submit(work, job(k))] = k
+            while len(running) < workers and time.perf_counter() < deadline and (item := next(todo, None)):
+                running[pool.submit(work, job(item[1]))] = item[0]
             if not running:
                 return
             for future in wait(running, return_when=FIRST_COMPLETED).done:
@@ -166,12 +168,31 @@ def summarise(done: list[dict]) -> dict:
     }
 
 
+def report(record: dict) -> None:
+    print(f"{record['k']}: {record['policy']} on {record['scene']}, T={record['steps']}: "
+          f"{record['crashed'] or str(record['wall_s']) + ' s'}", flush=True)
+
+
+def rerun(done: list[dict], ks: list[int], log_path: Path, workers: int, parser: argparse.ArgumentParser) -> None:
+    """Run the finished episodes ``ks`` again (after a fix) and put their new records in their places in ``done``
+    and the log, rewritten whole after each one."""
+    if outside := [k for k in ks if not 0 <= k < len(done)]:
+        parser.error(f"--rerun {outside[0]} is not a finished episode of {log_path}; give numbers from 0 to "
+                     f"{len(done) - 1}.")
+    for record in in_order(ks, run_job, workers, float("inf")):
+        done[record["k"]] = record
+        atomic_write(log_path, lambda p: p.write_text("".join(json.dumps(r) + "\n" for r in done)))
+        report(record)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=5000)
     parser.add_argument("--minutes", type=float, default=float("inf"), help="start no episode after this long")
     parser.add_argument("--out", default="runs/soak")
     parser.add_argument("--workers", type=int, default=1, help="episodes run at once, one core each")
+    parser.add_argument("--rerun", type=int, nargs="+", default=[], metavar="K",
+                        help="finished episodes to run again first, their records replaced (after a fix)")
     args = parser.parse_args()
     if args.workers < 1:
         parser.error(f"--workers {args.workers} is not a number of processes; give 1 or more.")
@@ -179,15 +200,15 @@ def main() -> None:
     out = ensure_writable_dir(args.out)
     log_path = out / "episodes.jsonl"
     done = read_log(log_path)
+    if args.rerun:
+        rerun(done, sorted(set(args.rerun)), log_path, args.workers, parser)
     deadline = time.perf_counter() + 60.0 * args.minutes
     with log_path.open("a") as log:
         for record in in_order(range(len(done), args.episodes), run_job, args.workers, deadline):
-            k = record["k"]
             log.write(json.dumps(record) + "\n")
             log.flush()
             done.append(record)
-            print(f"{k}: {record['policy']} on {record['scene']}, T={record['steps']}: "
-                  f"{record['crashed'] or str(record['wall_s']) + ' s'}", flush=True)
+            report(record)
     summary = summarise(done)
     atomic_write_json(out / "summary.json", summary)
     print(json.dumps(summary, indent=1))

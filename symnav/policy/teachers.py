@@ -28,6 +28,7 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass, field
+from fractions import Fraction
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -96,13 +97,14 @@ def window_action(
             return window_cell(ctx, (int(path[k - 1, 0]), int(path[k - 1, 1])))
     ai, aj = ctx.agent_cell
     di, dj = target[0] - ai, target[1] - aj
-    # the largest s in [0, 1] keeping agent + s (target - agent) inside the window (the agent is inside it)
+    # the largest s in [0, 1] keeping agent + s (target - agent) inside the window (the agent is inside it), in
+    # exact fractions: in floats s * d can round to just past the window's edge (119 / 175 * 175 > 119)
     s = min(
-        1.0,
-        (i0 + g - 1 - ai) / di if di > 0 else (i0 - ai) / di if di < 0 else 1.0,
-        (j0 + g - 1 - aj) / dj if dj > 0 else (j0 - aj) / dj if dj < 0 else 1.0,
+        Fraction(1),
+        Fraction(i0 + g - 1 - ai, di) if di > 0 else Fraction(i0 - ai, di) if di < 0 else Fraction(1),
+        Fraction(j0 + g - 1 - aj, dj) if dj > 0 else Fraction(j0 - aj, dj) if dj < 0 else Fraction(1),
     )
-    return window_cell(ctx, (ai + int(math.floor(s * di)), aj + int(math.floor(s * dj))))
+    return window_cell(ctx, (ai + math.floor(s * di), aj + math.floor(s * dj)))
 
 
 def grid_distance_logits(action: int, temperature: float = FRONTIER_TEMPERATURE) -> np.ndarray:

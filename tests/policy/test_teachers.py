@@ -103,6 +103,25 @@ def test_a_target_outside_the_window_is_labelled_where_the_path_to_it_leaves_the
     assert row == GRID - 1 and col == (agent[1] - j0) // 15
 
 
+def test_the_straight_line_to_a_walled_off_target_always_leaves_by_the_window_edge_it_crosses():
+    """The soak run's crash (issue 19): ``frontier-labels`` on mp3d:house45_floor_0 labelled a target 175 rows
+    above the agent with no path to it, and in floats the line's crossing of the window's top edge,
+    ``119 / 175 * 175``, rounded to just past the edge: no grid cell. Every row distance up to 200 is tried here,
+    up and left, the target cut off by a wall across the whole map."""
+    size, agent = 400, (200, 200)
+    obstacle = np.zeros((size, size), bool)
+    obstacle[60:64, :] = True
+    maps = np.zeros((4, size, size), np.float32)
+    pose = np.array([(agent[1] + 0.5) * RES, (agent[0] + 0.5) * RES, 0.0])
+    for wall, edge in ((obstacle, lambda a: a // GRID), (obstacle.T, lambda a: a % GRID)):
+        maps[0], maps[1] = wall, 1.0
+        ctx = DecisionContext(maps=maps.copy(), pose=pose, agent_cell=agent)
+        for far in range(60):
+            target = (far, agent[1] + 7) if wall is obstacle else (agent[0] + 7, far)
+            action = window_action(ctx, target, PlannerConfig())
+            assert action is not None and edge(action) == 0, (target, action)
+
+
 def test_the_oracle_scores_the_unseen_room_behind_the_door_highest():
     obstacle, explored, truth = two_rooms()
     agent = (150, 100)

@@ -1,7 +1,8 @@
 """scripts/soak.py: its episode list covers every split, policy and length; its summary counts crashes and rates
 by step index and gives the late-over-early ratio; a torn log is cut back; episodes on several workers come back
-in order."""
+in order; a rerun of an episode not run is refused."""
 
+import argparse
 import runpy
 import time
 from pathlib import Path
@@ -60,5 +61,14 @@ def slow_first(spec: dict) -> dict:
 def test_episodes_come_back_in_order_and_none_starts_after_the_deadline(workers):
     records = list(SOAK["in_order"](range(3, 9), slow_first, workers, float("inf")))
     assert [r["k"] for r in records] == [3, 4, 5, 6, 7, 8]
+    assert [r["k"] for r in SOAK["in_order"]([8, 2, 5], slow_first, workers, float("inf"))] == [8, 2, 5]
     assert [r["policy"] for r in records] == [SOAK["job"](k)["policy"] for k in range(3, 9)]
     assert list(SOAK["in_order"](range(3, 9), slow_first, workers, time.perf_counter())) == []
+
+
+def test_rerunning_an_episode_that_has_not_run_is_refused_and_the_log_is_left_alone(tmp_path, capsys):
+    log = tmp_path / "episodes.jsonl"
+    log.write_text('{"k": 0}\n')
+    with pytest.raises(SystemExit):
+        SOAK["rerun"]([{"k": 0}], [0, 1], log, 1, argparse.ArgumentParser())
+    assert "--rerun 1 is not a finished episode" in capsys.readouterr().err and log.read_text() == '{"k": 0}\n'

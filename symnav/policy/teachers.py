@@ -95,16 +95,21 @@ def window_action(
     for k in range(1, len(path)):
         if window_cell(ctx, (int(path[k, 0]), int(path[k, 1]))) is None:
             return window_cell(ctx, (int(path[k - 1, 0]), int(path[k - 1, 1])))
-    ai, aj = ctx.agent_cell
-    di, dj = target[0] - ai, target[1] - aj
-    # the largest s in [0, 1] keeping agent + s (target - agent) inside the window (the agent is inside it), in
-    # exact fractions: in floats s * d can round to just past the window's edge (119 / 175 * 175 > 119)
-    s = min(
-        Fraction(1),
-        Fraction(i0 + g - 1 - ai, di) if di > 0 else Fraction(i0 - ai, di) if di < 0 else Fraction(1),
-        Fraction(j0 + g - 1 - aj, dj) if dj > 0 else Fraction(j0 - aj, dj) if dj < 0 else Fraction(1),
-    )
-    return window_cell(ctx, (ai + math.floor(s * di), aj + math.floor(s * dj)))
+    return window_cell(ctx, line_exit(ctx.agent_cell, target, ctx.window_origin, ctx.local_size))
+
+
+def line_exit(agent: Cell, target: Cell, origin: Cell, size: int) -> Cell:
+    """The cell where the straight line from ``agent`` to ``target`` leaves the ``size`` x ``size`` window whose
+    cell (0, 0) is map cell ``origin`` (the agent inside it), or ``target`` inside it: ``agent + s (target -
+    agent)`` floored, ``s`` the largest in [0, 1] that keeps it inside. In exact fractions: in floats ``s (target -
+    agent)`` can round past the window's edge (119 / 175 * 175 > 119, the soak run's crash of issue 19)."""
+    (ai, aj), (di, dj) = agent, (target[0] - agent[0], target[1] - agent[1])
+
+    def reach(a: int, d: int, low: int) -> Fraction:
+        return Fraction(low + size - 1 - a, d) if d > 0 else Fraction(low - a, d) if d < 0 else Fraction(1)
+
+    s = min(Fraction(1), reach(ai, di, origin[0]), reach(aj, dj, origin[1]))
+    return ai + math.floor(s * di), aj + math.floor(s * dj)
 
 
 def grid_distance_logits(action: int, temperature: float = FRONTIER_TEMPERATURE) -> np.ndarray:

@@ -1,7 +1,11 @@
 """Teachers and their labels (symnav.policy.teachers) and the privileged oracles (symnav.policy.oracle)."""
 
+from fractions import Fraction
+
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from symnav.errors import SymnavError
 from symnav.planning import PlannerConfig
@@ -12,6 +16,7 @@ from symnav.policy.teachers import (
     ORACLE_TEMPERATURE,
     OracleTeacher,
     agent_field,
+    line_exit,
     make_teacher,
     window_action,
     window_cell,
@@ -120,6 +125,28 @@ def test_the_straight_line_to_a_walled_off_target_always_leaves_by_the_window_ed
             target = (far, agent[1] + 7) if wall is obstacle else (agent[0] + 7, far)
             action = window_action(ctx, target, PlannerConfig())
             assert action is not None and edge(action) == 0, (target, action)
+
+
+@settings(derandomize=True, database=None, max_examples=500, deadline=None)
+@given(st.integers(-500, 500), st.integers(-500, 500), st.sampled_from([2, 15, 240]), st.data())
+def test_the_straight_line_leaves_the_window_on_its_border_and_on_the_line(i0, j0, size, data):
+    """:func:`line_exit` for any agent in any window and any target: the target itself inside the window, else a
+    border cell of the window, the floor of a point of the line from the agent to the target."""
+    agent = (i0 + data.draw(st.integers(0, size - 1)), j0 + data.draw(st.integers(0, size - 1)))
+    target = (data.draw(st.integers(-3000, 3000)), data.draw(st.integers(-3000, 3000)))
+    i, j = line_exit(agent, target, (i0, j0), size)
+    assert i0 <= i < i0 + size and j0 <= j < j0 + size
+    if i0 <= target[0] < i0 + size and j0 <= target[1] < j0 + size:
+        assert (i, j) == target
+        return
+    assert i in (i0, i0 + size - 1) or j in (j0, j0 + size - 1)
+    # (i, j) is the floor of agent + s (target - agent) for one s in [0, 1]
+    (ai, aj), (di, dj) = agent, (target[0] - agent[0], target[1] - agent[1])
+    low = max(Fraction(i - ai, di) if di > 0 else 0, Fraction(i + 1 - ai, di) if di < 0 else 0,
+              Fraction(j - aj, dj) if dj > 0 else 0, Fraction(j + 1 - aj, dj) if dj < 0 else 0)
+    high = min(Fraction(i + 1 - ai, di) if di > 0 else 1, Fraction(i - ai, di) if di < 0 else 1,
+               Fraction(j + 1 - aj, dj) if dj > 0 else 1, Fraction(j - aj, dj) if dj < 0 else 1)
+    assert low <= high and (di or ai == i) and (dj or aj == j)
 
 
 def test_the_oracle_scores_the_unseen_room_behind_the_door_highest():

@@ -169,6 +169,7 @@ def summarise(done: list[dict]) -> dict:
 
 
 def report(record: dict) -> None:
+    """Print one finished episode: its number, policy, scene and length, and its wall time or its crash."""
     print(f"{record['k']}: {record['policy']} on {record['scene']}, T={record['steps']}: "
           f"{record['crashed'] or str(record['wall_s']) + ' s'}", flush=True)
 

@@ -77,6 +77,7 @@ def cmd_explore(args: argparse.Namespace) -> int:
             out=out,
             agent=_agent_config(args),
             checkpoint=args.checkpoint,
+            options=_policy_settings(args),
             start=args.start,
             episode=args.episode,
             video=args.video,
@@ -158,7 +159,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
     cfg = EvalConfig(policy=args.policy, scenes=args.scenes, seeds=args.seeds, steps=args.steps,
                      checkpoint=args.checkpoint, deterministic=args.deterministic, early=args.early_decisions,
-                     batch=args.batch, agent=_agent_config(args))
+                     batch=args.batch, options=_policy_settings(args), agent=_agent_config(args))
     results = evaluate(cfg, args.out, workers=args.workers, shard=shard)
     summary = results["summary"]
     if not results["complete"]:
@@ -223,6 +224,41 @@ def cmd_data(args: argparse.Namespace) -> int:
             print(floor)
         print("procedural:small:SEED, procedural:large:SEED and rosmap:PATH.yaml need no download; splits: "
               + ", ".join(SPLITS))
+    return 0
+
+
+def cmd_predictor(args: argparse.Namespace) -> int:
+    if args.predictor_command == "dataset":
+        return _predictor_dataset(args)
+    from symnav.predict.train import TrainConfig, train_predictor
+
+    cfg = TrainConfig(arch=args.arch, dataset=args.dataset, target=args.target, seed=args.seed, epochs=args.epochs,
+                      batch=args.batch, lr=args.lr)
+    state = train_predictor(cfg, args.out, progress=sys.stderr.isatty())
+    print(f"trained predictor {args.arch} (seed {args.seed}): {state['epoch']} epochs, {state['updates']} updates, "
+          f"validation loss {state['val_loss']:.4f} (wrote {args.out}/model.safetensors)")
+    return 0
+
+
+def _predictor_dataset(args: argparse.Namespace) -> int:
+    from symnav.eval.evaluate import parse_shard
+    from symnav.predict.config import DatasetConfig
+    from symnav.predict.dataset import build, merge
+
+    if args.merge:
+        if len(args.merge) < 2:
+            raise SymnavError("--merge takes the output folder, then the folders of the shards; give OUT DIR...")
+        header = merge(args.merge[0], args.merge[1:])
+    else:
+        if args.out is None:
+            raise SymnavError("predictor dataset needs --out DIR (or --merge OUT DIR... to join shards).")
+        cfg = DatasetConfig(splits=tuple(args.splits), visits=tuple(args.visits), every=args.every, crop=args.crop,
+                            steps=args.steps, max_gb=args.max_gb, agent=_agent_config(args))
+        header = build(cfg, args.out, workers=args.workers or 1, shard=parse_shard(args.shard) if args.shard else
+                       (0, 1), progress=sys.stderr.isatty())
+    states = sum(entry["states"] for entry in header["shards"])
+    episodes = sum(len(entry["jobs"]) for entry in header["shards"])
+    print(f"gain dataset: {states} states of {episodes} episodes (wrote {args.out or args.merge[0]}/dataset.json)")
     return 0
 
 
@@ -306,6 +342,18 @@ def _policy_options(p: argparse.ArgumentParser, default: str | None = None, requ
     p.add_argument("--checkpoint", metavar="DIR",
                    help="folder with model.safetensors + config.json of a learned policy (default: the shipped "
                         "weights)")
+    p.add_argument("--option", action="append", default=[], metavar="KEY=VALUE",
+                   help="a setting of the policy itself, e.g. c_m=3 (repeatable; an unknown one lists the "
+                        "policy's settings)")
+
+
+def _policy_settings(args: argparse.Namespace) -> dict:
+    """The ``--option KEY=VALUE`` settings of the policy, values read as YAML scalars."""
+    from symnav.config import apply_overrides
+
+    if any("." in item.partition("=")[0] for item in args.option):
+        raise SymnavError(f"--option takes KEY=VALUE with a plain KEY, got {args.option}; e.g. --option c_m=3.")
+    return apply_overrides({}, args.option)
 
 
 def _explore_parser(sub) -> None:
@@ -418,6 +466,37 @@ def _data_parser(sub) -> None:
     _list_commands(p, data, p.summary)
 
 
+def _predictor_parser(sub) -> None:
+    from symnav.predict.config import DatasetConfig
+
+    defaults = DatasetConfig()
+    p = _command(sub, "predictor", "build the gain predictor's dataset and train the predictor", cmd_predictor)
+    predictor = _subcommands(p, "predictor_command")
+    data = _command(predictor, "dataset", "decision states of training floors with their unseen-floor labels",
+                    cmd_predictor)
+    data.add_argument("--splits", nargs="+", default=list(defaults.splits), help="training splits visited")
+    data.add_argument("--visits", nargs="+", default=list(defaults.visits), help="explorers, in turn per episode")
+    data.add_argument("--every", type=_count(1), default=defaults.every, help="keep every EVERY-th decision")
+    data.add_argument("--crop", type=_count(8), default=defaults.crop, help="map cells of the square kept")
+    data.add_argument("--steps", type=_count(1), default=defaults.steps, help="low-level steps per episode")
+    data.add_argument("--max-gb", type=float, default=defaults.max_gb, help="bound of the packed states")
+    data.add_argument("--workers", type=_count(1), help="parallel worker processes (default 1)")
+    data.add_argument("--shard", metavar="K/N", help="build only the K-th of N disjoint parts; join with --merge")
+    data.add_argument("--merge", nargs="+", metavar=("OUT", "DIR"), help="join the shards' folders DIR... into OUT")
+    data.add_argument("--out", metavar="DIR", help="output folder (the same command resumes it)")
+    _agent_options(data)
+    fit = _command(predictor, "train", "train a gain predictor on a dataset (resumable)", cmd_predictor)
+    fit.add_argument("--arch", required=True, help="predictor architecture: p4-unet or plain-unet")
+    fit.add_argument("--dataset", required=True, metavar="DIR", help="dataset folder (`predictor dataset`)")
+    fit.add_argument("--target", default="visible", help="label trained for: visible or free")
+    fit.add_argument("--seed", type=int, default=0, help="training seed")
+    fit.add_argument("--epochs", type=_count(1), default=8, help="passes over the training states")
+    fit.add_argument("--batch", type=_count(1), default=16, help="states per update")
+    fit.add_argument("--lr", type=float, default=2e-3, help="Adam learning rate")
+    fit.add_argument("--out", required=True, metavar="DIR", help="output folder (the same command resumes it)")
+    _list_commands(p, predictor, p.summary)
+
+
 def _bench_parser(sub) -> None:
     p = _command(sub, "bench", "measure the speed of the loop, the networks and training", cmd_bench)
     p.add_argument("--json", action="store_true", help="print the figures as JSON instead of a table")
@@ -429,7 +508,7 @@ def _bench_parser(sub) -> None:
 
 # one parser function per subcommand, in --help order
 SUBCOMMANDS = (_explore_parser, _replay_parser, _train_parser, _imitate_parser, _evaluate_parser, _states_parser,
-               _invariance_parser, _reproduce_parser, _data_parser, _bench_parser)
+               _invariance_parser, _reproduce_parser, _data_parser, _predictor_parser, _bench_parser)
 
 
 def _subcommands(parser: _Parser, dest: str):

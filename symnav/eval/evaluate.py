@@ -23,10 +23,11 @@ import json
 import multiprocessing as mp
 import os
 import traceback
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import torch
@@ -56,6 +57,7 @@ class EvalConfig:
     deterministic: bool = False
     early: bool = False  # the policy also decides when its goal is reached, blocked or unreachable
     batch: int = 1  # episodes one worker steps in lockstep, a learned network's decisions in one forward pass
+    options: dict[str, Any] = field(default_factory=dict)  # the policy's own settings (make_policy's options)
     agent: AgentConfig = field(default_factory=AgentConfig)
 
 
@@ -85,7 +87,8 @@ def start_episode(cfg: EvalConfig, seed: int, index: int, policy: GlobalPolicy) 
 
 def _make_policy(cfg: EvalConfig) -> GlobalPolicy:
     return make_policy(
-        cfg.policy, checkpoint=cfg.checkpoint, deterministic=cfg.deterministic or None, early=cfg.early or None
+        cfg.policy, checkpoint=cfg.checkpoint, deterministic=cfg.deterministic or None, early=cfg.early or None,
+        **cfg.options,
     )
 
 
@@ -175,7 +178,7 @@ def _record(cfg: EvalConfig, key: tuple[int, int], run: EpisodeRun) -> dict:
     }
 
 
-def _star(job: tuple[dict, list[tuple[int, int]]]) -> list[dict]:
+def _run_job(job: tuple[dict, list[tuple[int, int]]]) -> list[dict]:
     return run_group(*job)
 
 
@@ -299,7 +302,7 @@ def evaluate(
     workers = max(1, min(workers or os.cpu_count() or 1, len(jobs) or 1))
     bar = tqdm(total=len(keys), initial=len(done), disable=not progress, unit="ep",
                desc=f"{cfg.policy} on {cfg.scenes}")
-    with log_path.open("a") as log, _mapped(jobs, workers) as finished, bar:
+    with log_path.open("a") as log, mapped(_run_job, jobs, workers) as finished, bar:
         for record in (r for group in finished for r in group if (r["seed"], r["index"]) not in done):
             key = (record["seed"], record["index"])
             if record.get("failed"):
@@ -365,13 +368,14 @@ def merge(out: str | Path, folders: list[str | Path]) -> dict:
 
 
 @contextmanager
-def _mapped(jobs: list, workers: int) -> Iterator[Iterator[dict]]:
-    """Episode records as they finish, in this process or in ``workers`` spawned ones."""
+def mapped(run: Callable[[Any], Any], jobs: list, workers: int) -> Iterator[Iterator]:
+    """``run`` of each job as they finish, in this process or in ``workers`` spawned ones (``run`` must be a
+    module-level function, which spawned workers import); the pool ends with the block."""
     if workers == 1:
-        yield map(_star, jobs)
+        yield map(run, jobs)
         return
     with mp.get_context("spawn").Pool(workers) as pool:
-        yield pool.imap_unordered(_star, jobs, chunksize=1)
+        yield pool.imap_unordered(run, jobs, chunksize=1)
 
 
 def _read_log(path: Path) -> dict[tuple[int, int], dict]:

@@ -8,7 +8,7 @@ stream the caller passes (the command line passes its terminal, and nothing when
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TextIO
 
@@ -37,6 +37,7 @@ class ExploreRequest:
     out: Path
     agent: AgentConfig
     checkpoint: str | None = None
+    options: dict = field(default_factory=dict)  # the policy's own settings (make_policy's options)
     start: tuple[float, float, float] | None = None
     episode: int = 0
     video: bool = False
@@ -67,7 +68,7 @@ def explore(req: ExploreRequest) -> dict:
     if req.steps < 0:
         raise SymnavError(f"the step count {req.steps} is negative; give a number of steps >= 0 (the paper uses "
                           "1000).")
-    policy = make_policy(req.policy, checkpoint=req.checkpoint)
+    policy = make_policy(req.policy, checkpoint=req.checkpoint, **req.options)
     split = episodes(req.scene)
     if not 0 <= req.episode < len(split):
         raise SymnavError(f"episode index {req.episode} is outside '{req.scene}', which has {len(split)} episodes; "

@@ -22,7 +22,7 @@ from symnav.policy.base import GRID, DecisionContext, GlobalPolicy, goal_cell
 
 LEARNED = POLICY_NAMES  # every network of the architecture table is a learned policy
 # they see the true floor: upper reference rows in every table, never baselines
-PRIVILEGED = frozenset({"oracle", "oracle-map"})
+PRIVILEGED = frozenset({"oracle", "oracle-map", "frontier-gain-oracle"})
 _NETWORK_ATTRIBUTES = ("build_global_policy", "net_config", "NetConfig")  # imported lazily (torch)
 
 POLICIES = MappingProxyType(
@@ -33,6 +33,8 @@ POLICIES = MappingProxyType(
         "oracle": ("symnav.policy.teachers:TeacherPolicy", ("oracle",)),  # privileged: sees the true floor
         "oracle-map": ("symnav.policy.teachers:TeacherPolicy", ("oracle-map",)),  # privileged, the whole map
         "frontier-labels": ("symnav.policy.teachers:TeacherPolicy", ("frontier",)),
+        "frontier-gain": ("symnav.policy.predictor:gain_explorer", ()),  # frontier + a learned gain predictor
+        "frontier-gain-oracle": ("symnav.policy.gain:gain_oracle", ()),  # privileged: the true gain
         **{name: ("symnav.policy.learned:load_network_policy", (name,)) for name in LEARNED},
     }
 )

@@ -109,7 +109,7 @@ def save_checkpoint(out: Path, model: GlobalPolicyNet, ckpt: Checkpoint) -> Path
     tmp = Path(tempfile.mkdtemp(dir=folder, prefix=".tmp-"))
     try:
         save_policy(tmp, model, model.cfg, {"steps": ckpt.state.steps})
-        tensors, meta = _split_optimizer(ckpt.optimizer)
+        tensors, meta = split_optimizer(ckpt.optimizer)
         save_file(tensors, tmp / "optimizer.safetensors")
         _write_json(tmp / "optimizer.json", meta)
         _write_json(tmp / "state.json", {"state": asdict(ckpt.state), "seeds": ckpt.seeds})
@@ -130,7 +130,7 @@ def load_checkpoint(path: Path, policy: str) -> Checkpoint:
         saved = json.loads((path / "state.json").read_text())
         return Checkpoint(
             model=model.state_dict(),
-            optimizer=_join_optimizer(
+            optimizer=join_optimizer(
                 load_file(path / "optimizer.safetensors"), json.loads((path / "optimizer.json").read_text())
             ),
             state=TrainingState(**saved["state"]),
@@ -142,7 +142,7 @@ def load_checkpoint(path: Path, policy: str) -> Checkpoint:
         ) from None
 
 
-def _split_optimizer(state_dict: dict) -> tuple[dict[str, torch.Tensor], dict]:
+def split_optimizer(state_dict: dict) -> tuple[dict[str, torch.Tensor], dict]:
     """An optimiser's ``state_dict`` as tensors named ``<param>.<key>`` plus JSON for everything else."""
     tensors, scalars = {}, {}
     for pid, entry in state_dict["state"].items():
@@ -154,7 +154,7 @@ def _split_optimizer(state_dict: dict) -> tuple[dict[str, torch.Tensor], dict]:
     return tensors, {"param_groups": state_dict["param_groups"], "scalars": scalars}
 
 
-def _join_optimizer(tensors: dict[str, torch.Tensor], meta: dict) -> dict:
+def join_optimizer(tensors: dict[str, torch.Tensor], meta: dict) -> dict:
     state: dict[int, dict] = {}
     for name, value in tensors.items():
         pid, key = name.split(".", 1)

@@ -1,0 +1,53 @@
+"""The gain predictor's typed configs, torch-free (the CLI reads their defaults): the dataset and the training run
+(docs/training.md, "Gain predictor")."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from symnav.env import AgentConfig
+from symnav.errors import SymnavError
+from symnav.world import episodes
+
+FORMAT = "symnav-gain-dataset/1"
+PLANES = ("obstacle", "explored", "visible", "free")  # the agent's map, then the label of each target
+TRAIN_SPLITS = ("procedural-small/train", "mp3d/train")
+DECISION_PERIOD = 25  # steps between global decisions (the episode loop's)
+
+
+@dataclass
+class DatasetConfig:
+    """What a dataset is: two builds with equal configs may share an output folder."""
+
+    splits: tuple[str, ...] = TRAIN_SPLITS
+    visits: tuple[str, ...] = ("frontier", "frontier-gain-oracle")  # explorers, taken in turn over the episodes
+    every: int = 4  # keep every ``every``-th global decision of an episode, from the first
+    crop: int = 384  # map cells of the square cut around the agent (19.2 m at 5 cm)
+    steps: int = 1000
+    seed: int = 0
+    max_gb: float = 2.0  # bound of the packed planes; a build that would pass it is refused before it starts
+    agent: AgentConfig = field(default_factory=AgentConfig)
+
+    def __post_init__(self) -> None:
+        if self.crop % 8 or self.crop <= 0:
+            raise SymnavError(f"dataset crop = {self.crop} is not a positive multiple of 8 map cells; use e.g. 384.")
+        if self.every < 1:
+            raise SymnavError(f"dataset every = {self.every} is not a positive number of decisions; use 1 or more.")
+
+    @property
+    def state_bytes(self) -> int:
+        """Bytes of one packed state."""
+        return len(PLANES) * self.crop * self.crop // 8
+
+    def jobs(self) -> list[tuple[str, int, str]]:
+        """The (split, episode index, explorer) of every episode the dataset visits, in build order."""
+        out = []
+        for split in self.splits:
+            for index in range(len(episodes(split))):
+                out.append((split, index, self.visits[(len(out)) % len(self.visits)]))
+        return out
+
+    def bound_bytes(self) -> int:
+        """The most bytes the packed states can take: every kept decision of every episode."""
+        decisions = -(-self.steps // DECISION_PERIOD)
+        return len(self.jobs()) * -(-decisions // self.every) * self.state_bytes

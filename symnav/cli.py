@@ -253,7 +253,7 @@ def _predictor_dataset(args: argparse.Namespace) -> int:
         if args.out is None:
             raise SymnavError("predictor dataset needs --out DIR (or --merge OUT DIR... to join shards).")
         cfg = DatasetConfig(splits=tuple(args.splits), visits=tuple(args.visits), every=args.every, crop=args.crop,
-                            steps=args.steps, max_gb=args.max_gb, agent=_agent_config(args))
+                            steps=args.steps, episodes=args.episodes, max_gb=args.max_gb, agent=_agent_config(args))
         header = build(cfg, args.out, workers=args.workers or 1, shard=parse_shard(args.shard) if args.shard else
                        (0, 1), progress=sys.stderr.isatty())
     states = sum(entry["states"] for entry in header["shards"])
@@ -479,6 +479,7 @@ def _predictor_parser(sub) -> None:
     data.add_argument("--every", type=_count(1), default=defaults.every, help="keep every EVERY-th decision")
     data.add_argument("--crop", type=_count(8), default=defaults.crop, help="map cells of the square kept")
     data.add_argument("--steps", type=_count(1), default=defaults.steps, help="low-level steps per episode")
+    data.add_argument("--episodes", type=_count(1), help="only the first EPISODES episodes of each split")
     data.add_argument("--max-gb", type=float, default=defaults.max_gb, help="bound of the packed states")
     data.add_argument("--workers", type=_count(1), help="parallel worker processes (default 1)")
     data.add_argument("--shard", metavar="K/N", help="build only the K-th of N disjoint parts; join with --merge")

@@ -24,6 +24,7 @@ class DatasetConfig:
     every: int = 4  # keep every ``every``-th global decision of an episode, from the first
     crop: int = 384  # map cells of the square cut around the agent (19.2 m at 5 cm)
     steps: int = 1000
+    episodes: int | None = None  # only the first EPISODES episodes of each split (None: all)
     seed: int = 0
     max_gb: float = 2.0  # bound of the packed planes; a build that would pass it is refused before it starts
     agent: AgentConfig = field(default_factory=AgentConfig)
@@ -43,7 +44,7 @@ class DatasetConfig:
         """The (split, episode index, explorer) of every episode the dataset visits, in build order."""
         out = []
         for split in self.splits:
-            for index in range(len(episodes(split))):
+            for index in range(len(episodes(split)))[: self.episodes]:
                 out.append((split, index, self.visits[(len(out)) % len(self.visits)]))
         return out
 

@@ -15,6 +15,7 @@ holds, so that a killed build resumes after its last shard. The visits come from
 from __future__ import annotations
 
 import json
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -98,7 +99,7 @@ def build(cfg: DatasetConfig, out: str | Path, workers: int = 1, shard: tuple[in
     path = out / "dataset.json"
     if path.exists():
         header = json.loads(path.read_text())
-        if {k: v for k, v in header.items() if k != "shards"} != identity:
+        if _with_defaults(header) != identity:
             raise SymnavError(f"output folder '{out}' holds another dataset (its dataset.json differs); choose "
                               "another output folder or delete that one.")
     else:
@@ -119,6 +120,16 @@ def build(cfg: DatasetConfig, out: str | Path, workers: int = 1, shard: tuple[in
         if pending:
             header = _flush(out, header, pending)
     return header
+
+
+def _with_defaults(header: dict) -> dict:
+    """A stored header's identity with the defaults of settings added since it was written."""
+    extra = ("format", "planes", "shard", "shards")
+    try:
+        cfg = to_dict(from_dict(DatasetConfig, {k: v for k, v in header.items() if k not in extra}))
+    except SymnavError:
+        return header
+    return {"format": header.get("format"), "planes": header.get("planes"), **cfg, "shard": header.get("shard")}
 
 
 def _flush(out: Path, header: dict, pending: list[tuple[tuple, np.ndarray]]) -> dict:
@@ -199,7 +210,7 @@ def load_dataset(folder: str | Path, target: Target | None = None, res: float | 
         try:
             with np.load(Path(folder) / entry["file"], allow_pickle=False) as data:
                 parts.append(data["states"])
-        except (OSError, ValueError, KeyError) as exc:
+        except (OSError, ValueError, KeyError, zipfile.BadZipFile) as exc:
             raise SymnavError(f"shard '{entry['file']}' of the dataset '{folder}' cannot be read ({exc}); build "
                               "the dataset again.") from None
     states = np.concatenate(parts)

@@ -11,8 +11,8 @@ counters as safetensors and JSON, no pickle) from which a killed run resumes; th
     tb/                 TensorBoard logs (training and validation loss)
     model.safetensors, config.json   the export (what the explorer's --option predictor=DIR reads)
 
-Under ``torchrun`` with N ranks each rank takes its share of every batch; the gradients are averaged over the
-ranks (:class:`~symnav.rl.distributed.Ranks`), so N ranks equal one process on the union batch.
+Under ``torchrun`` with N ranks each rank takes its share of every batch and ``DistributedDataParallel`` averages
+the gradients over the ranks, so N ranks equal one process on the union batch.
 """
 
 from __future__ import annotations
@@ -27,6 +27,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 from safetensors.torch import load_file, save_file
+from torch.nn.parallel import DistributedDataParallel
 from tqdm import tqdm
 
 from symnav.errors import SymnavError
@@ -103,6 +104,7 @@ def _train(cfg: TrainConfig, out: Path, ranks: Ranks, progress: bool) -> dict:
         atomic_write_json(run, identity)
     torch.manual_seed(cfg.seed)
     model = GainUNet(cfg.predictor)
+    net = DistributedDataParallel(model) if ranks.world_size > 1 else model
     optimizer = torch.optim.Adam(model.parameters(), lr=cfg.lr)
     state = {"epoch": 0, "updates": 0, "train_loss": math.nan, "val_loss": math.nan}
     if (out / "checkpoint" / "state.json").exists():
@@ -118,12 +120,7 @@ def _train(cfg: TrainConfig, out: Path, ranks: Ranks, progress: bool) -> dict:
         for start in range(0, len(order) - cfg.batch + 1, cfg.batch):
             batch = order[start : start + cfg.batch]
             mine = batch[ranks.rank :: ranks.world_size]
-            optimizer.zero_grad()
-            loss = F.binary_cross_entropy_with_logits(model(x[mine].float()), y[mine].float(), reduction="sum")
-            (loss * ranks.world_size / len(batch)).backward()  # averaged over the ranks: the union batch's mean
-            ranks.average_gradients(list(model.parameters()))
-            optimizer.step()
-            losses.append(ranks.all_reduce_sum(loss.detach().clone()).item() / (len(batch) * y[0].numel()))
+            losses.append(update(net, optimizer, x[mine], y[mine], len(batch), ranks))
             state["updates"] += 1
         state["epoch"] += 1
         state["train_loss"] = float(np.mean(losses)) if losses else math.nan
@@ -140,6 +137,17 @@ def _train(cfg: TrainConfig, out: Path, ranks: Ranks, progress: bool) -> dict:
         save_predictor(out, model, extra={"epochs": state["epoch"], "updates": state["updates"],
                                           "val_loss": state["val_loss"], "seed": cfg.seed})
     return state
+
+
+def update(net: torch.nn.Module, optimizer: torch.optim.Optimizer, x: torch.Tensor, y: torch.Tensor, total: int,
+           ranks: Ranks) -> float:
+    """One step on this rank's share ``x, y`` of a batch of ``total`` states; DistributedDataParallel averages the
+    gradients over the ranks, so the step is the one of the union batch's mean loss. Returns that mean per cell."""
+    optimizer.zero_grad()
+    loss = F.binary_cross_entropy_with_logits(net(x.float()), y.float(), reduction="sum")
+    (loss * ranks.world_size / total).backward()
+    optimizer.step()
+    return ranks.all_reduce_sum(loss.detach().clone()).item() / (total * y[0].numel())
 
 
 def held_out_loss(model: GainUNet, x: torch.Tensor, y: torch.Tensor, batch: int = 64) -> float:

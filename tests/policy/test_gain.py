@@ -1,0 +1,78 @@
+"""The frontier gain: its box filter, its label carried through the pose, its utility, and an explorer that with the
+gain off is `frontier`, step for step."""
+
+import numpy as np
+import pytest
+
+from symnav.errors import SymnavError
+from symnav.eval.evaluate import EvalConfig, replay
+from symnav.planning import Window
+from symnav.policy import PRIVILEGED, make_policy
+from symnav.policy.base import DecisionContext, GroundTruth
+from symnav.policy.gain import GainUtility, box_gain, truth_label, unseen_label
+
+
+def test_box_gain_is_the_sum_over_the_square_around_each_cell():
+    label = np.random.default_rng(0).random((23, 31)) < 0.3
+    got = box_gain(label, 4, 0.25)
+    for i, j in [(0, 0), (5, 7), (22, 30), (11, 3)]:
+        expected = label[max(i - 4, 0) : i + 5, max(j - 4, 0) : j + 5].sum() * 0.25
+        assert got[i, j] == pytest.approx(expected)
+
+
+def truth_and_context(pose_estimate, true_pose, size=60):
+    obstacle = np.zeros((size, size), bool)
+    obstacle[:, 40:] = True  # a solid block from column 40: only column 40 touches free floor
+    seen = np.zeros((size, size), bool)
+    seen[:20] = True
+    truth = GroundTruth(obstacle=obstacle, navigable=~obstacle, seen=seen, res=0.05, pose=np.array(true_pose),
+                        near_m=1.0, range_m=3.25)
+    maps = np.zeros((4, size, size), np.float32)
+    return truth, DecisionContext(maps=maps, pose=np.array(pose_estimate), agent_cell=(30, 30), local_size=16,
+                                  truth=truth)
+
+
+def test_the_label_is_the_true_floors_unseen_cells_carried_through_the_pose_estimate():
+    truth, ctx = truth_and_context([1.5, 1.5, 0.0], [1.5, 1.5, 0.0])
+    window = Window(0, 0, 60, 60)
+    np.testing.assert_array_equal(unseen_label(ctx, window, "visible", 0.05) > 0.5, truth_label(truth, "visible"))
+    free = unseen_label(ctx, window, "free", 0.05) > 0.5
+    assert free[30, 39] and not free[30, 40] and not free[10, 10]  # seen rows and the wall are not free unseen
+    # the estimate believes it faces +y while it truly faces +x: map cell ahead (+y) is the true cell ahead (+x)
+    _, turned = truth_and_context([1.5, 1.5, np.pi / 2], [1.5, 1.5, 0.0])
+    label = unseen_label(turned, window, "visible", 0.05)
+    assert label[30 + 5, 30] == truth_label(truth, "visible")[30, 30 + 5]
+    assert label[30 + 15, 30] == 0.0  # 15 cells ahead (+x) lies in the solid block, away from free floor
+
+
+def test_the_utility_weighs_gain_against_path_as_documented():
+    gain, path = np.array([1.0, 30.0, 8.0]), np.array([1.0, 12.0, 2.0])
+    assert GainUtility("ratio", c_m=3.0).choose(gain, path) == 1  # 30/15 > 8/5 > 1/4
+    assert GainUtility("linear", beta=0.3).choose(gain, path) == 2  # 2 - 2.4 < 1 - 0.3 < 12 - 9
+    assert GainUtility("linear", beta=0.0).choose(gain, path) == 0  # no weight: the nearest
+    # adaptive: with little left to see the margin is near 1, so the best ratio must double the nearest's
+    assert GainUtility("adaptive", scale_m2=1e6).choose(gain, path) == 1  # 2.0 > 2 x 0.25
+    assert GainUtility("adaptive", scale_m2=1e6).choose(np.array([1.0, 1.5]), np.array([1.0, 1.0])) == 0
+    with pytest.raises(SymnavError, match="unknown gain utility 'best'"):
+        GainUtility("best")
+    with pytest.raises(SymnavError, match="c_m > 0"):
+        GainUtility("ratio", c_m=0.0)
+
+
+def test_the_privileged_twin_is_privileged_and_needs_the_truth():
+    policy = make_policy("frontier-gain-oracle", target="free", utility="linear", beta=0.2)
+    assert policy.privileged and "frontier-gain-oracle" in PRIVILEGED and policy.name == "frontier-gain-oracle"
+    with pytest.raises(SymnavError, match="unknown gain target 'walls'"):
+        make_policy("frontier-gain-oracle", target="walls")
+
+
+def test_with_the_gain_off_the_explorer_is_frontier_step_for_step():
+    cfg = EvalConfig(policy="frontier", scenes="procedural-small/val", seeds=1, steps=300)
+    for index in (0, 1, 2):
+        _, frontier = replay(cfg, 0, index)
+        _, off = replay(cfg, 0, index, make_policy("frontier-gain-oracle", utility="off"))
+        np.testing.assert_array_equal(off.true_path, frontier.true_path)
+        assert off.goals == frontier.goals
+    _, on = replay(cfg, 0, 0, make_policy("frontier-gain-oracle"))
+    _, frontier = replay(cfg, 0, 0)
+    assert on.goals != frontier.goals  # the gain changes the choice: the test above can fail

@@ -1,0 +1,82 @@
+"""The gain dataset: labelled states of training episodes, bounded before it starts, resumed after a kill, split
+over machines and merged, and refused when it is not the dataset asked for."""
+
+import json
+
+import numpy as np
+import pytest
+
+from symnav.errors import SymnavError
+from symnav.predict import dataset as ds
+from symnav.predict.config import DatasetConfig
+from symnav.predict.dataset import build, load_dataset, merge
+
+CFG = DatasetConfig(splits=("procedural-small/val",), episodes=3, every=3, steps=150, crop=128)
+
+
+def test_a_build_holds_every_episodes_labelled_states(tmp_path):
+    header = build(CFG, tmp_path / "d", progress=False, shard_episodes=2)
+    data = load_dataset(tmp_path / "d", target="free", res=0.05)
+    assert [e["counts"] for e in header["shards"]] == [[2, 2], [2]]  # decisions 0 and 3 of the 6 of 150 steps
+    assert [job[2] for e in header["shards"] for job in e["jobs"]] == ["frontier", "frontier-gain-oracle", "frontier"]
+    planes = data.planes(np.arange(len(data.states)))
+    obstacle, explored, visible, free = planes.transpose(1, 0, 2, 3)
+    assert free.sum() > 0 and (free <= visible).all()  # the free label is part of the visible one
+    # what the agent has mapped is mostly not unseen floor (the two differ by the pose drift and the mapper's fan)
+    assert visible[explored].mean() < 0.1 and visible[~explored].mean() > 5 * visible[explored].mean()
+
+
+def test_a_killed_build_resumes_to_what_an_uninterrupted_one_writes(tmp_path, monkeypatch):
+    whole = build(CFG, tmp_path / "whole", progress=False, shard_episodes=1)
+    flush = ds._flush
+
+    def killed(out, header, pending):
+        if header["shards"]:
+            raise KeyboardInterrupt  # killed after the first shard
+        return flush(out, header, pending)
+
+    monkeypatch.setattr(ds, "_flush", killed)
+    with pytest.raises(KeyboardInterrupt):
+        build(CFG, tmp_path / "again", progress=False, shard_episodes=1)
+    monkeypatch.setattr(ds, "_flush", flush)
+    again = build(CFG, tmp_path / "again", progress=False, shard_episodes=1)
+    assert again == whole
+    np.testing.assert_array_equal(load_dataset(tmp_path / "again").states, load_dataset(tmp_path / "whole").states)
+    with pytest.raises(SymnavError, match="holds another dataset"):
+        build(DatasetConfig(splits=CFG.splits, episodes=2, every=3, steps=150, crop=128), tmp_path / "again")
+
+
+def test_shards_of_a_build_merge_into_the_unsharded_build(tmp_path):
+    whole = build(CFG, tmp_path / "whole", progress=False, shard_episodes=5)
+    parts = [tmp_path / f"part{k}" for k in range(2)]
+    for k, part in enumerate(parts):
+        build(CFG, part, shard=(k, 2), progress=False, shard_episodes=5)
+    with pytest.raises(SymnavError, match="all 2 shards"):
+        merge(tmp_path / "bad", parts[:1])
+    merge(tmp_path / "merged", parts)
+    jobs = {tuple(j): n for e in json.loads((tmp_path / "merged" / "dataset.json").read_text())["shards"]
+            for j, n in zip(e["jobs"], e["counts"], strict=True)}
+    assert jobs == {tuple(j): n for e in whole["shards"] for j, n in zip(e["jobs"], e["counts"], strict=True)}
+    assert len(load_dataset(tmp_path / "merged").states) == len(load_dataset(tmp_path / "whole").states)
+
+
+def test_a_dataset_over_its_bound_is_refused_before_anything_is_written(tmp_path):
+    with pytest.raises(SymnavError, match="over its bound max_gb"):
+        build(DatasetConfig(splits=CFG.splits, crop=128, max_gb=1e-6), tmp_path / "big")
+    assert not (tmp_path / "big").exists()
+
+
+def test_a_folder_that_is_not_the_dataset_asked_for_is_refused(tmp_path):
+    with pytest.raises(SymnavError, match="holds no gain dataset"):
+        load_dataset(tmp_path)
+    build(DatasetConfig(splits=CFG.splits, episodes=1, every=3, steps=50, crop=64), tmp_path / "d", progress=False)
+    with pytest.raises(SymnavError, match="no label of the target 'walls'"):
+        load_dataset(tmp_path / "d", target="walls")
+    with pytest.raises(SymnavError, match="map of 0.05 m cells, not 0.1 m"):
+        load_dataset(tmp_path / "d", res=0.1)
+    shard = tmp_path / "d" / "shard-00000.npz"
+    shard.write_bytes(shard.read_bytes()[:50])
+    with pytest.raises(SymnavError, match="cannot be read"):
+        load_dataset(tmp_path / "d")
+    with pytest.raises(SymnavError, match="not a positive multiple of 8"):
+        DatasetConfig(crop=100)

@@ -1,7 +1,8 @@
 """Write the committed episode splits and the real floors' exclusions: ``python -m symnav.world.make_splits``.
 
 Procedural splits (no download): ``procedural-small/train`` (500 scenes, one start each), ``val`` (20) and
-``test`` (50), on disjoint scene seeds; ``procedural-large/test`` (50). Real splits (fetches the data first):
+``test`` (50), on disjoint scene seeds; ``procedural-large/test`` (50) and ``procedural-large/val`` (20, on seeds
+disjoint from the test's). Real splits (fetches the data first):
 ``exclusions.json`` (every floor's statistics and exclusion, :func:`symnav.world.gibson.assess_floor`), then
 ``mp3d/{train,val,test}`` split by house with a seeded shuffle (13 test houses, 8 val, the rest train; val 20
 episodes and test 50 spread round-robin over the floors, train 5 starts a floor) and ``s3dis/all`` (5 starts on
@@ -25,6 +26,7 @@ from symnav.world.specs import stable_seed
 SPLITS_DIR = Path(__file__).parent / "splits"
 PROCEDURAL_SMALL = {"train": 500, "val": 20, "test": 50}
 PROCEDURAL_LARGE_TEST = 50
+PROCEDURAL_LARGE_VAL = 20  # added after the test split: its own stream, seeds disjoint from the test's
 MP3D_HOUSES = {"test": 13, "val": 8}  # the rest are train
 MP3D_EPISODES = {"val": 20, "test": 50}
 MP3D_TRAIN_STARTS_PER_FLOOR = 5
@@ -54,8 +56,16 @@ def procedural_splits(seed: int) -> None:
         _write(name, seed, eps)
     name = "procedural-large/test"
     split_rng = _rng(seed, name)
+    test_seeds = split_rng.choice(10**6, size=PROCEDURAL_LARGE_TEST, replace=False)
     eps = [Episode(f"procedural:large:{s}", generate_scene("large", int(s)).sample_start(split_rng))
-           for s in tqdm(split_rng.choice(10**6, size=PROCEDURAL_LARGE_TEST, replace=False), desc=name, leave=False)]
+           for s in tqdm(test_seeds, desc=name, leave=False)]
+    _write(name, seed, eps)
+    name = "procedural-large/val"
+    split_rng = _rng(seed, name)
+    candidates = split_rng.choice(10**6, size=PROCEDURAL_LARGE_VAL + PROCEDURAL_LARGE_TEST, replace=False)
+    val_seeds = [s for s in candidates if s not in set(test_seeds)][:PROCEDURAL_LARGE_VAL]
+    eps = [Episode(f"procedural:large:{s}", generate_scene("large", int(s)).sample_start(split_rng))
+           for s in tqdm(val_seeds, desc=name, leave=False)]
     _write(name, seed, eps)
 
 

@@ -26,6 +26,7 @@ SPLITS = (
     "procedural-small/train",
     "procedural-small/val",
     "procedural-small/test",
+    "procedural-large/val",
     "procedural-large/test",
     "mp3d/train",
     "mp3d/val",

@@ -38,18 +38,21 @@ Target = Literal["visible", "free"]
 Utility = Literal["off", "ratio", "linear", "adaptive"]
 
 
-def truth_label(truth: GroundTruth, target: Target) -> np.ndarray:
-    """The unseen-floor label on the true floor's own grid (bool, the scene's shape)."""
-    free = ~truth.obstacle
-    cells = ndimage.binary_dilation(free, np.ones((3, 3), bool)) if target == "visible" else free
-    return cells & ~truth.seen
+def truth_label(truth: GroundTruth, target: Target, rows: slice = slice(None), cols: slice = slice(None)) -> np.ndarray:
+    """The unseen-floor label on the true floor's own grid (bool), on its cells ``rows`` x ``cols`` (default all)."""
+    r0, c0 = max((rows.start or 0) - 1, 0), max((cols.start or 0) - 1, 0)  # one cell more: a neighbour's floor
+    free = ~truth.obstacle[r0 : rows.stop and rows.stop + 1, c0 : cols.stop and cols.stop + 1]
+    if target == "visible":
+        free = ndimage.binary_dilation(free, np.ones((3, 3), bool))
+    seen = truth.seen[rows, cols]
+    i0, j0 = (rows.start or 0) - r0, (cols.start or 0) - c0
+    return free[i0 : i0 + seen.shape[0], j0 : j0 + seen.shape[1]] & ~seen
 
 
 def unseen_label(ctx: DecisionContext, window: Window, target: Target, res: float) -> np.ndarray:
     """The unseen-floor label (float32 0/1) of the map cells of ``window``: each cell's centre carried from the
     pose estimate to the true pose and looked up on the true floor (outside it: 0)."""
     truth = _truth(ctx)
-    label = truth_label(truth, target)
     rows = (np.arange(window.i0, window.i1) + 0.5) * res
     cols = (np.arange(window.j0, window.j1) + 0.5) * res
     angle = truth.pose[2] - ctx.pose[2]
@@ -58,10 +61,13 @@ def unseen_label(ctx: DecisionContext, window: Window, target: Target, res: floa
     x = truth.pose[0] + c * dx - s * dy
     y = truth.pose[1] + s * dx + c * dy
     i, j = np.floor(y / truth.res).astype(np.int64), np.floor(x / truth.res).astype(np.int64)
-    h, w = label.shape
+    h, w = truth.obstacle.shape
+    out = np.zeros(i.shape, dtype=np.float32)
     inside = (i >= 0) & (i < h) & (j >= 0) & (j < w)
-    out = np.zeros(inside.shape, dtype=np.float32)
-    out[inside] = label[i[inside], j[inside]]
+    if inside.any():  # the label on the box of the true-floor cells the window reaches
+        r0, r1, c0, c1 = i[inside].min(), i[inside].max() + 1, j[inside].min(), j[inside].max() + 1
+        label = truth_label(truth, target, slice(r0, r1), slice(c0, c1))
+        out[inside] = label[i[inside] - r0, j[inside] - c0]
     return out
 
 

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, field
 
 from symnav.env import AgentConfig
@@ -41,12 +42,11 @@ class DatasetConfig:
         return len(PLANES) * self.crop * self.crop // 8
 
     def jobs(self) -> list[tuple[str, int, str]]:
-        """The (split, episode index, explorer) of every episode the dataset visits, in build order."""
-        out = []
-        for split in self.splits:
-            for index in range(len(episodes(split)))[: self.episodes]:
-                out.append((split, index, self.visits[(len(out)) % len(self.visits)]))
-        return out
+        """The (split, episode index, explorer) of every episode the dataset visits, in build order: the splits
+        taken in turn, so that any part of a build covers each of them, and the explorers in turn."""
+        lists = [[(split, index) for index in range(len(episodes(split)))[: self.episodes]] for split in self.splits]
+        order = [pair for turn in itertools.zip_longest(*lists) for pair in turn if pair is not None]
+        return [(split, index, self.visits[k % len(self.visits)]) for k, (split, index) in enumerate(order)]
 
     def bound_bytes(self) -> int:
         """The most bytes the packed states can take: every kept decision of every episode."""

@@ -230,6 +230,17 @@ def cmd_data(args: argparse.Namespace) -> int:
 def cmd_predictor(args: argparse.Namespace) -> int:
     if args.predictor_command == "dataset":
         return _predictor_dataset(args)
+    if args.predictor_command == "quality":
+        from symnav.policy.predictor import load_predictor
+        from symnav.predict.dataset import load_dataset
+        from symnav.predict.quality import quality
+
+        model, _ = load_predictor(args.predictor)
+        figures = quality(model, load_dataset(args.dataset, model.cfg.target))
+        print(json.dumps(figures) if args.json else
+              f"{args.predictor} on {args.dataset}: {figures['states']} states, bce {figures['bce']:.4f}, iou "
+              f"{figures['iou']:.3f}, gain error {figures['gain_error']:.3f}, gain rank {figures['gain_rank']:.3f}")
+        return 0
     from symnav.predict.train import TrainConfig, train_predictor
 
     cfg = TrainConfig(arch=args.arch, dataset=args.dataset, target=args.target, seed=args.seed, epochs=args.epochs,
@@ -495,6 +506,11 @@ def _predictor_parser(sub) -> None:
     fit.add_argument("--batch", type=_count(1), default=16, help="states per update")
     fit.add_argument("--lr", type=float, default=2e-3, help="Adam learning rate")
     fit.add_argument("--out", required=True, metavar="DIR", help="output folder (the same command resumes it)")
+    check = _command(predictor, "quality", "a predictor's held-out quality on a dataset (bce, iou, gain error and "
+                     "rank)", cmd_predictor)
+    check.add_argument("--predictor", required=True, metavar="DIR", help="predictor folder (`predictor train`)")
+    check.add_argument("--dataset", required=True, metavar="DIR", help="dataset folder, e.g. of a test split")
+    check.add_argument("--json", action="store_true", help="print the figures as JSON")
     _list_commands(p, predictor, p.summary)
 
 

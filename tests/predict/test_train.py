@@ -74,3 +74,17 @@ def test_two_ranks_take_the_step_of_one_process_on_the_union_batch(tmp_path):
         assert torch.equal(got[0][key], got[1][key]), key
         torch.testing.assert_close(got[0][key], value, rtol=0, atol=1e-6)
     assert max((got[0][k] - alone[k]).abs().max().item() for k in alone) > 1e-4
+
+
+def test_quality_figures_are_in_range_and_a_predictor_of_nothing_has_gain_error_one(dataset, monkeypatch):
+    from symnav.predict.dataset import load_dataset
+    from symnav.predict.quality import quality
+
+    data = load_dataset(dataset)
+    model = GainUNet(PredictorConfig("plain-unet", width=2)).eval()
+    figures = quality(model, data)
+    assert figures["states"] == len(data.states) and figures["bce"] > 0 and 0 <= figures["iou"] <= 1
+    assert -1 <= figures["gain_rank"] <= 1 and figures["gain_error"] > 0
+    monkeypatch.setattr(model, "forward", lambda x: torch.full((len(x), 1, *x.shape[-2:]), -50.0))
+    nothing = quality(model, data)
+    assert nothing["gain_error"] == pytest.approx(1.0) and nothing["iou"] == 0.0

@@ -1,0 +1,59 @@
+"""A gain predictor's held-out quality on a dataset of states (docs/training.md, "Gain predictor"):
+
+- ``bce``: the mean per-cell binary cross-entropy of the predicted label against the label's fraction;
+- ``iou``: the intersection over union of the predicted label (probability above one half) and the true one (more
+  than half the coarse cell), over the cells the agent has not explored;
+- ``gain_error``: at the frontier cells (coarse cells holding a frontier cell of the agent's map), the mean
+  absolute error of the predicted gain over the mean true gain (0 is perfect; predicting no gain gives 1);
+- ``gain_rank``: the Spearman rank correlation of predicted and true gains over each state's frontier cells,
+  averaged over the states with at least three of them: what the explorer's choice among them depends on.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from scipy import stats
+
+from symnav.mapping.frontier import frontier_mask
+from symnav.policy.predictor import GainUNet, coarse_gain, coarsen
+from symnav.predict.config import PLANES
+from symnav.predict.dataset import GainDataset
+
+RADIUS_M = 3.25
+
+
+def quality(model: GainUNet, data: GainDataset, batch: int = 32) -> dict:
+    """The four figures of the module docstring over every state of ``data``."""
+    cfg = model.cfg
+    plane = PLANES.index(cfg.target)
+    res = float(data.header["agent"]["mapper"]["res"])
+    radius = int(round(RADIUS_M / (res * cfg.factor)))
+    cell_m2 = (res * cfg.factor) ** 2
+    bce, cells, inter, union, err, true_sum, ranks = 0.0, 0, 0, 0, 0.0, 0.0, []
+    for start in range(0, len(data.states), batch):
+        planes = data.planes(np.arange(start, min(start + batch, len(data.states))))
+        x = torch.from_numpy(coarsen(planes[:, :2], cfg.factor))
+        y = torch.from_numpy(coarsen(planes[:, plane : plane + 1], cfg.factor))
+        with torch.no_grad():
+            logits = model(x)
+            prob = torch.sigmoid(logits)
+            gain, true = coarse_gain(prob, radius, cell_m2), coarse_gain(y, radius, cell_m2)
+        bce += F.binary_cross_entropy_with_logits(logits, y, reduction="sum").item()
+        cells += y.numel()
+        unknown = (x[:, 1:2] < 0.5).numpy()
+        p, t = (prob.numpy() > 0.5) & unknown, (y.numpy() > 0.5) & unknown
+        inter, union = inter + int((p & t).sum()), union + int((p | t).sum())
+        for k in range(len(planes)):
+            front = frontier_mask(planes[k, 0].astype(np.float32), planes[k, 1].astype(np.float32))
+            at = coarsen(front[None].astype(np.float32), cfg.factor)[0] > 0
+            g, tg = gain[k, 0].numpy()[at], true[k, 0].numpy()[at]
+            err, true_sum = err + float(np.abs(g - tg).sum()), true_sum + float(tg.sum())
+            if len(g) >= 3 and np.ptp(tg) > 0 and np.ptp(g) > 0:
+                ranks.append(stats.spearmanr(g, tg).statistic)
+    return {"states": len(data.states), "bce": bce / max(cells, 1), "iou": inter / union if union else math.nan,
+            "gain_error": err / true_sum if true_sum else math.nan,
+            "gain_rank": float(np.mean(ranks)) if ranks else math.nan}

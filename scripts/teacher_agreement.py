@@ -18,8 +18,8 @@ import numpy as np
 from symnav.eval.evaluate import EvalConfig, replay
 from symnav.policy import make_policy
 from symnav.policy.base import Cell, DecisionContext, GlobalPolicy
+from symnav.policy.labels import window_cell
 from symnav.policy.oracle import OracleScorer
-from symnav.policy.teachers import window_cell
 
 
 class Scored(GlobalPolicy):

@@ -15,6 +15,7 @@ from pathlib import Path
 
 from symnav.errors import SymnavError, did_you_mean
 from symnav.policy import LEARNED, POLICIES
+from symnav.task import task_value
 
 DEFAULT_OUT = Path("runs/explore")
 
@@ -360,7 +361,8 @@ def _explore_parser(sub) -> None:
     p = _command(sub, "explore", "run one episode and write metrics.json and map.png", cmd_explore)
     p.add_argument("--scene", default="procedural:small:0", help="scene or split spec (see `symnav data list`)")
     _policy_options(p, default="fbe")
-    p.add_argument("--steps", type=_count(0), default=1000, help="low-level steps of the episode")
+    p.add_argument("--steps", type=_count(0), default=task_value("episode_steps"),
+                   help="low-level steps of the episode")
     p.add_argument("--seed", type=_count(0), default=0, help="seed of the noise and of the policy")
     p.add_argument("--episode", type=_count(0), default=0, help="index of the episode when --scene is a split")
     p.add_argument("--start", type=_start, metavar="X,Y,THETA",
@@ -400,7 +402,8 @@ def _evaluate_parser(sub) -> None:
     _policy_options(p, required=False)
     p.add_argument("--scenes", help="split or scene spec, e.g. mp3d/test (required but with --merge)")
     p.add_argument("--seeds", type=_count(1), default=5, help="runs over the split (seeds 0 .. SEEDS-1)")
-    p.add_argument("--steps", type=_count(1), default=1000, help="low-level steps per episode (T)")
+    p.add_argument("--steps", type=_count(1), default=task_value("episode_steps"),
+                   help="low-level steps per episode (T)")
     p.add_argument("--deterministic", action="store_true", help="take the most likely goal instead of sampling")
     p.add_argument("--early-decisions", action="store_true",
                    help="decide again as soon as the goal is reached, blocked or unreachable (oracle, oracle-map, "
@@ -425,7 +428,7 @@ def _states_parser(sub) -> None:
     p.add_argument("--scenes", required=True, help="split or scene spec whose episodes are replayed")
     p.add_argument("--episodes", type=_count(1), default=8, help="replay the first EPISODES episodes (run 0)")
     p.add_argument("--count", type=_count(1), default=64, help="states kept, evenly spaced over the decisions")
-    p.add_argument("--steps", type=_count(1), default=1000, help="low-level steps per episode")
+    p.add_argument("--steps", type=_count(1), default=task_value("episode_steps"), help="low-level steps per episode")
     _agent_options(p)
     p.add_argument("--out", required=True, metavar="FILE.safetensors",
                    help="states file: 'states' (N, 8, G, G) float32 and 'frontiers' (N, G, G) uint8")

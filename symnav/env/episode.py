@@ -1,9 +1,9 @@
 """One exploration episode driven by a global policy, and its record (docs/design.md, "Evaluation").
 
-The global policy decides every ``decision_period`` steps (25, the paper's) and may re-target in between
-(:meth:`~symnav.policy.base.GlobalPolicy.retarget`), timed as on a robot (docs/robot.md); a privileged policy
-(the oracle) also gets the ground truth with each context; the area seen (the paper's metric) is logged at step 0
-and every ``record_every`` steps.
+The global policy decides every ``decision_period`` steps (the task's, 25: :mod:`symnav.task`) and may re-target
+in between (:meth:`~symnav.policy.base.GlobalPolicy.retarget`), timed as on a robot (docs/robot.md); a privileged
+policy (the oracle) also gets the ground truth with each context; the area seen (the paper's metric) is logged at
+step 0 and every ``record_every`` steps.
 """
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ import numpy as np
 from symnav.env.agent import Explorer
 from symnav.policy.base import Cell, DecisionContext, GlobalPolicy
 from symnav.robot import GoalSchedule
+from symnav.task import task_value
 
 
 @dataclass
@@ -43,12 +44,12 @@ class EpisodeRun:
         explorer: Explorer,
         policy: GlobalPolicy,
         rng: np.random.Generator,
-        steps: int = 1000,
-        decision_period: int = 25,
+        steps: int | None = None,
+        decision_period: int | None = None,
         record_every: int = 25,
         on_step: Callable[[Explorer], None] | None = None,
     ):
-        self.explorer, self.policy, self.steps = explorer, policy, steps
+        self.explorer, self.policy, self.steps = explorer, policy, task_value("episode_steps", steps)
         self.record_every, self.on_step = record_every, on_step
         explorer.reset()
         self.schedule = GoalSchedule(policy, rng, decision_period)
@@ -96,9 +97,10 @@ class EpisodeRun:
 
 
 def run_episode(
-    explorer: Explorer, policy: GlobalPolicy, rng: np.random.Generator, steps: int = 1000, **options
+    explorer: Explorer, policy: GlobalPolicy, rng: np.random.Generator, steps: int | None = None, **options
 ) -> EpisodeRecord:
-    """Run ``steps`` low-level steps of ``policy`` on ``explorer`` from its episode's start, the goals timed by
-    the agent's :class:`~symnav.robot.GoalSchedule` as :meth:`~symnav.robot.ExplorationAgent.act` times them;
-    ``options`` are :class:`EpisodeRun`'s (``decision_period``, ``record_every``, ``on_step``)."""
+    """Run ``steps`` low-level steps (the task's T by default) of ``policy`` on ``explorer`` from its episode's
+    start, the goals timed by the agent's :class:`~symnav.robot.GoalSchedule` as
+    :meth:`~symnav.robot.ExplorationAgent.act` times them; ``options`` are :class:`EpisodeRun`'s
+    (``decision_period``, ``record_every``, ``on_step``)."""
     return EpisodeRun(explorer, policy, rng, steps, **options).finish()

@@ -2,13 +2,14 @@
 
 One ``step`` is one global decision of the paper (Sec. 3.2): the action ``a = 16 * row + col`` picks a cell of the
 16 x 16 goal grid over the agent's local window, whose centre pixel becomes the long-term goal, and the agent
-stack then runs ``decision_period`` (25) low-level steps toward it. The observation is the 8 x G x G state
-(docs/design.md, "Global policy"); the reward is the newly seen area in m2 times ``reward_scale``, 0.02 as
-Neural-SLAM's, so that an episode's return is of order one (docs/training.md, "Settings"; the scale tried first:
-"Tuning history"). An episode is ``episode_steps`` (1000) low-level steps = 40 decisions, then it is truncated.
-``info`` carries ``area_seen_m2`` and the local ``frontier`` map (for FBE-RL); with ``teacher`` set (imitation,
-:mod:`symnav.policy.teachers`) also the teacher's label of the state just observed, ``teacher_action`` and
-``teacher_logits`` (256,), computed here, where the ground truth is, and never part of the observation.
+stack then runs ``decision_period`` (25, the task's: :mod:`symnav.task`) low-level steps toward it. The
+observation is the 8 x G x G state (docs/design.md, "Global policy"); the reward is the newly seen area in m2
+times ``reward_scale``, 0.02 as Neural-SLAM's, so that an episode's return is of order one (docs/training.md,
+"Settings"; the scale tried first: "Tuning history"). An episode is ``episode_steps`` (1000) low-level steps = 40
+decisions, then it is truncated. ``info`` carries ``area_seen_m2`` and the local ``frontier`` map (for FBE-RL);
+with ``teacher`` set (imitation, :mod:`symnav.policy.teachers`) also the teacher's label of the state just
+observed, ``teacher_action`` and ``teacher_logits`` (256,), computed here, where the ground truth is, and never
+part of the observation.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from symnav.env.agent import AgentConfig, Explorer
 from symnav.errors import SymnavError
 from symnav.policy.base import GRID
 from symnav.policy.teachers import TEACHERS, Teacher, make_teacher
+from symnav.task import task_field
 from symnav.world import episodes, load_scene
 
 
@@ -34,8 +36,8 @@ class EnvConfig:
 
     scenes: str = "procedural-small/train"
     agent: AgentConfig = field(default_factory=AgentConfig)
-    episode_steps: int = 1000
-    decision_period: int = 25
+    episode_steps: int = task_field("episode_steps")
+    decision_period: int = task_field("decision_period")
     reward_scale: float = 0.02
     teacher: str | None = None  # label every decision in ``info`` (one of symnav.policy.teachers.TEACHERS)
 

@@ -40,6 +40,7 @@ from symnav.eval.coverage import coverage_fields, with_coverage
 from symnav.io import atomic_write, atomic_write_json, ensure_writable_dir
 from symnav.policy import GlobalPolicy, make_policy, weights_sha256
 from symnav.policy.learned import NetworkPolicy, decide_together
+from symnav.task import task_field
 from symnav.world import episodes, load_scene
 
 DDOF = 1
@@ -52,7 +53,7 @@ class EvalConfig:
     policy: str
     scenes: str
     seeds: int = 5
-    steps: int = 1000
+    steps: int = task_field("episode_steps")  # T
     checkpoint: str | None = None
     deterministic: bool = False
     early: bool = False  # the policy also decides when its goal is reached, blocked or unreachable

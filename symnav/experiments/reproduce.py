@@ -43,7 +43,7 @@ from symnav.experiments.runs import (
     train_runs,
     training_runs,
 )
-from symnav.experiments.spec import RECIPES, BenchmarkSpec, load_benchmark
+from symnav.experiments.spec import BenchmarkSpec, load_benchmark, recipe_title
 from symnav.experiments.states import cached_states
 from symnav.experiments.symmetry import symmetry_table
 from symnav.io import atomic_write_bytes, atomic_write_json, ensure_writable_dir
@@ -323,7 +323,7 @@ def _sections(spec: BenchmarkSpec, path: Path, out: Path, results: tables.Result
         note="paper: trained on Gibson, tested on Gibson / MP3D. A row over training seeds gives the mean ± std of "
              "the seeds' means.")
 
-    recipes = [(f"{spec.name} ({RECIPES[spec.training.recipe]})", results), *compared_results(spec, out)]
+    recipes = [(f"{spec.name} ({recipe_title(spec.training)})", results), *compared_results(spec, out)]
     declared = [(o.claim, ordering_rows(spec, o), list(o.tests)) for o in spec.orderings]
     orderings = Section("The paper's orderings", tables=[tables.orderings_table(declared, recipes)], text=(
         "The orderings of the benchmark file, under this benchmark's recipe" + (
@@ -368,7 +368,7 @@ def _sections(spec: BenchmarkSpec, path: Path, out: Path, results: tables.Result
         _save_png(out, "layouts.png", _layouts(spec), "Sample layouts of each domain",
                   "navigable cells white, obstacles dark grey")])
     departures = Section("Where symnav departs from the paper", text=DEPARTURES + (
-        "\n\n" + IMITATION_DEPARTURE if "imitation" in spec.training.stages else ""))
+        "\n\n" + IMITATION_DEPARTURE if any(a.teacher for a in spec.training.algorithms()) else ""))
     return [setup, Section("Table 2", tables=[table2]), *side_by_side, orderings, ablation_section,
             *([appendix] if ap.policies else []), critic, symmetry, goal_choice, pictures, departures]
 
@@ -386,7 +386,7 @@ def compared_results(spec: BenchmarkSpec, out: Path) -> list[tuple[str, tables.R
             continue
         other = from_dict(BenchmarkSpec, json.loads((folder / "benchmark.json").read_text()))
         records = json.loads((folder / "results.json").read_text())
-        names, results = merged.setdefault(RECIPES[other.training.recipe], ([], {}))
+        names, results = merged.setdefault(recipe_title(other.training), ([], {}))
         names.append(other.name)
         for r in records:
             results.setdefault((Contender(r["policy"], r["trained_on"], r["training_seed"]), r["test"]), completed(r))

@@ -5,9 +5,9 @@ A *contender* is a policy as a table row: a classical one (``frontier``) or a le
 with one seed (``s-ans@procedural-small#0``). A learned one is evaluated with the weights shipped in the checkpoint
 layout, ``<checkpoints>/<recipe>/<domain>/<policy>/seed<k>/`` (docs/training.md, "Imitation"), whose SHA-256
 ``symnav reproduce`` checks against the benchmark's ``weights.json``. A missing run trains stage by stage through
-:func:`symnav.rl.trainer.imitate` and :func:`symnav.rl.trainer.train` (resumable; a finished stage only re-exports)
-into ``<train_dir>/<domain>/<policy>/seed<k>/<stage>``, and its export is then shipped into the layout. Evaluation
-goes through :func:`symnav.eval.evaluate.evaluate` (resumable per episode).
+:func:`symnav.rl.trainer.train_stage`, each stage's algorithm from the registry (resumable; a finished stage only
+re-exports) into ``<train_dir>/<domain>/<policy>/seed<k>/<algorithm>``, and its export is then shipped into the
+layout. Evaluation goes through :func:`symnav.eval.evaluate.evaluate` (resumable per episode).
 """
 
 from __future__ import annotations
@@ -18,10 +18,9 @@ import os
 import shutil
 from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
-from symnav.config import from_dict
 from symnav.errors import SymnavError
 from symnav.eval.evaluate import EvalConfig, evaluate
 from symnav.experiments.spec import BenchmarkSpec, OrderingSpec
@@ -29,8 +28,7 @@ from symnav.io import sha256_file
 from symnav.policy import LEARNED
 from symnav.policy.checkpoint import CONFIG, WEIGHTS
 from symnav.policy.learned import checkpoint_folder
-from symnav.rl.imitation import ImitationConfig
-from symnav.rl.ppo import PPOConfig
+from symnav.rl.algorithm import LEGACY_ALGORITHM
 
 
 @dataclass(frozen=True)
@@ -49,11 +47,16 @@ class Contender:
         """The folder of the run's shipped weights in the checkpoint layout (None for a classical policy)."""
         if self.domain is None:
             return None
-        return checkpoint_folder(spec.training.recipe, self.domain, self.policy, self.seed, spec.training.checkpoints)
+        t = spec.training
+        return checkpoint_folder(t.recipe_name, self.domain, self.policy, self.seed, t.checkpoints)
+
+    def run_folder(self, spec: BenchmarkSpec) -> Path:
+        """The training folder of the run, ``<train_dir>/<domain>/<policy>/seed<k>``."""
+        return Path(spec.training.train_dir) / str(self.domain) / self.policy / f"seed{self.seed}"
 
     def stage_folder(self, spec: BenchmarkSpec, stage: str) -> Path:
-        """The training folder of one stage (``imitation``, ``ppo``) of the run."""
-        return Path(spec.training.train_dir) / str(self.domain) / self.policy / f"seed{self.seed}" / stage
+        """The training folder of one stage of the run, named after its algorithm (``imitation``, ``ppo``)."""
+        return self.run_folder(spec) / stage
 
     def checkpoint(self, spec: BenchmarkSpec) -> str | None:
         """The weights-only export the evaluation loads (None for a classical policy)."""
@@ -110,21 +113,17 @@ def export_stages(folder: Path) -> list[dict]:
 
 def _matches(spec: BenchmarkSpec, stages: list[dict]) -> bool:
     """Whether the stages of an export are the benchmark's recipe: its algorithms in order, each finished with its
-    budget (rounded up to the run's whole rounds) and its settings, and the teacher."""
+    budget (rounded up to the run's whole rounds) and its settings (:meth:`Algorithm.recorded_as`)."""
     t = spec.training
-    if (stages[-1].get("recipe") or "ppo") != t.recipe or len(stages) != len(t.stages):
+    if len(stages) != len(t.recipe_stages):
         return False
-    for stage, algorithm in zip(stages, t.stages, strict=True):
+    for stage, wanted, algorithm in zip(stages, t.recipe_stages, t.algorithms(), strict=True):
         run = stage["run"]
         rounds = run["envs"] * run.get("ranks", 1) * run["env"]["episode_steps"]
-        budget = math.ceil(t.stage_steps(algorithm) / rounds) * rounds
-        if run.get("algorithm", "ppo") != algorithm or not stage["steps"] >= stage["budget_steps"] == budget:
+        budget = math.ceil(wanted.steps / rounds) * rounds
+        if run.get("algorithm", LEGACY_ALGORITHM) != wanted.algorithm:
             return False
-        if algorithm == "ppo" and from_dict(PPOConfig, run["ppo"]) != t.ppo:
-            return False
-        wanted = replace(t.imitation, beta_steps=t.imitation.beta_steps or budget)
-        if algorithm == "imitation" and (run["teacher"] != t.teacher or
-                                         from_dict(ImitationConfig, run["imitation"]) != wanted):
+        if not stage["steps"] >= stage["budget_steps"] == budget or not algorithm.recorded_as(run, budget):
             return False
     return True
 
@@ -133,7 +132,7 @@ def shipped_digests(spec: BenchmarkSpec) -> dict[str, str]:
     """The SHA-256 of the weights file of every shipped run, by label. SymnavError for a shipped run of another
     recipe, budget, settings or teacher than the benchmark's, which its tables would mix with the others."""
     t = spec.training
-    wanted = " then ".join(f"{t.stage_steps(a):,} {a} steps" for a in t.stages)
+    wanted = " then ".join(f"{stage.steps:,} {stage.algorithm} steps" for stage in t.recipe_stages)
     digests = {}
     for run, _ in training_runs(spec):
         folder = run.shipped(spec)
@@ -141,10 +140,12 @@ def shipped_digests(spec: BenchmarkSpec) -> dict[str, str]:
             continue
         stages = export_stages(folder)
         if not _matches(spec, stages):
-            had = " then ".join(f"{stage['steps']:,} {stage['run'].get('algorithm', 'ppo')} steps" for stage in stages)
+            had = " then ".join(f"{stage['steps']:,} {stage['run'].get('algorithm', LEGACY_ALGORITHM)} steps"
+                                for stage in stages)
             raise SymnavError(f"shipped run '{folder}' was trained with {had}, or with other settings, where "
-                              f"benchmark '{spec.name}' trains {wanted} (recipe {t.recipe}, its training section); "
-                              f"ship a run of the benchmark's recipe there, or move that folder away to train one.")
+                              f"benchmark '{spec.name}' trains {wanted} (recipe {t.recipe_name}, its training "
+                              f"section); ship a run of the benchmark's recipe there, or move that folder away to "
+                              f"train one.")
         digests[run.label] = sha256_file(folder / WEIGHTS)
     return digests
 
@@ -156,7 +157,7 @@ def _seconds_per_step(spec: BenchmarkSpec) -> dict[tuple[str, str], float]:
         policy = json.loads(config.read_text())["policy"]
         for stage in export_stages(config.parent):
             if stage.get("wall_s") and stage.get("steps"):
-                key = (policy, stage["run"].get("algorithm", "ppo"))
+                key = (policy, stage["run"].get("algorithm", LEGACY_ALGORITHM))
                 rates.setdefault(key, []).append(stage["wall_s"] / stage["steps"])
     return {key: sum(v) / len(v) for key, v in rates.items()}
 
@@ -167,12 +168,12 @@ def training_hours(spec: BenchmarkSpec, policy: str) -> float | None:
     run ran the stage)."""
     rates = _seconds_per_step(spec)
     total = 0.0
-    for stage in spec.training.stages:
-        known = [r for (p, a), r in rates.items() if a == stage]
-        rate = rates.get((policy, stage), max(known, default=None))
+    for stage in spec.training.recipe_stages:
+        known = [r for (p, a), r in rates.items() if a == stage.algorithm]
+        rate = rates.get((policy, stage.algorithm), max(known, default=None))
         if rate is None:
             return None
-        total += rate * spec.training.stage_steps(stage)
+        total += rate * stage.steps
     return total / 3600
 
 
@@ -186,29 +187,26 @@ def missing_sentence(spec: BenchmarkSpec, missing: list[Contender]) -> str:
     total = sum(h for h in hours.values() if h is not None)
     t = spec.training
     return (f"benchmark '{spec.name}' evaluates {len(missing)} training runs whose weights are not shipped in "
-            f"{Path(t.checkpoints) / t.recipe}/: {named}, {about(total)} of training here in all (the shipped "
+            f"{Path(t.checkpoints) / t.recipe_name}/: {named}, {about(total)} of training here in all (the shipped "
             f"runs' wall time per step); pass --train-missing to train only those (resumable, into "
             f"{t.train_dir}/), or ship their policy/ exports as <domain>/<policy>/seed<k>/ there")
 
 
 def train_runs(spec: BenchmarkSpec, runs: list[tuple[Contender, str]], progress: bool = True) -> None:
-    """Train (or finish) ``runs`` stage by stage with the benchmark's recipe, then ship each final export into the
-    checkpoint layout."""
-    from symnav.rl.trainer import imitate, train
+    """Train (or finish) ``runs`` stage by stage with the benchmark's recipe, each stage from the export of the
+    one before (:func:`symnav.rl.trainer.train_stage`), then ship each final export into the checkpoint layout."""
+    from symnav.rl.trainer import train_stage
 
     t = spec.training
     for run, scenes in runs:
-        print(f"training {run.label} on {scenes} ({t.recipe}) into {run.stage_folder(spec, 'ppo').parent}")
+        print(f"training {run.label} on {scenes} ({t.recipe_name}) into {run.run_folder(spec)}")
         init = None
-        if "imitation" in t.stages:
-            folder = run.stage_folder(spec, "imitation")
-            imitate(run.policy, t.teacher, scenes, t.imitation_steps, envs=t.envs, seed=run.seed, out=folder,
-                    imitation=t.imitation, env=t.env, progress=progress)
+        for stage, algorithm in zip(t.recipe_stages, t.algorithms(), strict=True):
+            folder = run.stage_folder(spec, stage.algorithm)
+            train_stage(algorithm, run.policy, scenes, stage.steps, envs=t.envs, seed=run.seed, out=folder,
+                        env=t.env, init=init, progress=progress)
             init = folder / "policy"
-        folder = run.stage_folder(spec, "ppo")
-        train(run.policy, scenes, t.steps, envs=t.envs, seed=run.seed, out=folder, ppo=t.ppo, env=t.env, init=init,
-              progress=progress)
-        _ship(folder / "policy", run.shipped(spec))
+        _ship(init, run.shipped(spec))
 
 
 @contextmanager
@@ -217,7 +215,7 @@ def claimed(spec: BenchmarkSpec, run: Contender) -> Iterator[bool]:
     live process on this machine holds it. The claim is the file ``<run folder>/claim.pid`` made atomically with
     this process's id; a file whose process is gone (a killed lane) is taken over. Lanes that share a machine
     (``scripts/train_missing.py``, one per core) so never train one run twice at once."""
-    path = run.stage_folder(spec, "ppo").parent / "claim.pid"
+    path = run.run_folder(spec) / "claim.pid"
     path.parent.mkdir(parents=True, exist_ok=True)
     for _ in range(2):
         try:

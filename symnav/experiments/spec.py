@@ -13,13 +13,15 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from symnav.config import load_config
+from symnav.config import load_config, to_dict
 from symnav.env import AgentConfig, EnvConfig
 from symnav.errors import SymnavError
 from symnav.policy import LEARNED, POLICIES
 from symnav.policy.teachers import TEACHERS
+from symnav.rl.algorithm import ALGORITHMS, Algorithm, make_algorithm
 from symnav.rl.imitation import ImitationConfig
 from symnav.rl.ppo import PPOConfig
+from symnav.task import task_field
 from symnav.world.specs import SPLITS
 
 
@@ -38,18 +40,34 @@ class TrainingRun:
         return self.scenes or f"{self.domain}/train"
 
 
-# The recipes a benchmark trains with (docs/training.md, "Imitation"), as the checkpoint layout names them, and how a
-# report names them.
-RECIPES = {"ppo": "PPO only", "imitation-ppo": "imitation + PPO"}
+# How a report names a recipe (the checkpoint layout's name for it); another recipe is named by its own name.
+RECIPE_TITLES = {"ppo": "PPO only", "imitation-ppo": "imitation + PPO"}
+
+# The flat form of a training section: each algorithm of ``recipe`` (its name split at ``-``) reads its budget and
+# settings from these keys of the section (the benchmark files' ``recipe: imitation-ppo`` form).
+FLAT_KEYS = {"ppo": ("steps", "ppo", ()), "imitation": ("imitation_steps", "imitation", ("teacher",))}
+
+
+@dataclass(frozen=True)
+class StageSpec:
+    """One stage of a recipe: ``algorithm`` (a name of :data:`symnav.rl.algorithm.ALGORITHMS`) for ``steps``
+    environment steps with ``settings`` (its config's fields; imitation's also ``teacher``), starting from the
+    export of the stage before it."""
+
+    algorithm: str
+    steps: int
+    settings: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
 class TrainingSpec:
-    """The recipe and the one budget of every run, and where runs train and where their weights are shipped.
+    """The recipe and the budgets of every run, and where runs train and where their weights are shipped.
 
-    ``recipe`` ``ppo``: PPO for ``steps`` with ``ppo``. ``imitation-ppo``: DAgger on ``teacher``'s labels for
-    ``imitation_steps`` with ``imitation``, then PPO from its export for ``steps`` with ``ppo`` (the fine-tuning
-    settings), as ``scripts/train_imitation_ppo.sh`` runs it."""
+    The recipe is a list of stages (:class:`StageSpec`): given as ``stages``, or in the flat form by its name,
+    ``recipe``, whose algorithms read their budgets and settings from the keys of :data:`FLAT_KEYS`: ``ppo``, PPO
+    for ``steps`` with ``ppo``; ``imitation-ppo``, DAgger on ``teacher``'s labels for ``imitation_steps`` with
+    ``imitation``, then PPO from its export for ``steps`` with ``ppo`` (the fine-tuning settings). With ``stages``
+    the recipe's name is its algorithms' names joined by ``-``."""
 
     recipe: str = "ppo"
     steps: int = 500_000  # PPO steps
@@ -62,32 +80,61 @@ class TrainingSpec:
     ppo: PPOConfig = field(default_factory=PPOConfig)
     imitation: ImitationConfig = field(default_factory=ImitationConfig)
     env: EnvConfig = field(default_factory=EnvConfig)  # its ``scenes`` is each run's train split
+    stages: tuple[StageSpec, ...] = ()
 
     @property
-    def stages(self) -> tuple[str, ...]:
-        """The algorithms of the recipe in order, each a sub-folder of a run's training folder."""
-        return ("imitation", "ppo") if self.recipe == "imitation-ppo" else ("ppo",)
+    def recipe_stages(self) -> tuple[StageSpec, ...]:
+        """The recipe's stages in order, each a sub-folder (its algorithm's name) of a run's training folder."""
+        if self.stages:
+            return self.stages
+        stages = []
+        for algorithm in self.recipe.split("-"):
+            budget, section, extra = FLAT_KEYS.get(algorithm, ("steps", None, ()))
+            settings = {} if section is None else to_dict(getattr(self, section))
+            stages.append(StageSpec(algorithm, getattr(self, budget),
+                                    {**settings, **{key: getattr(self, key) for key in extra}}))
+        return tuple(stages)
 
-    def stage_steps(self, stage: str) -> int:
-        return self.imitation_steps if stage == "imitation" else self.steps
+    @property
+    def recipe_name(self) -> str:
+        """The recipe's name: the checkpoint layout's folder, ``<checkpoints>/<recipe>/...``."""
+        return "-".join(stage.algorithm for stage in self.stages) if self.stages else self.recipe
+
+    def algorithms(self) -> list[Algorithm]:
+        """The stages' algorithms with their settings (SymnavError for an unknown one or a bad setting)."""
+        return [make_algorithm(stage.algorithm, stage.settings) for stage in self.recipe_stages]
 
     def check(self, benchmark: str) -> None:
         """SymnavError for a recipe that does not exist or a budget or teacher it cannot run with."""
         where = f"benchmark '{benchmark}'"
-        if self.recipe not in RECIPES:
-            raise SymnavError(f"{where} names training.recipe '{self.recipe}', which does not exist; use one of "
-                              f"{sorted(RECIPES)}.")
-        if self.steps < 1:
-            raise SymnavError(f"{where}: training.steps {self.steps} must be positive (PPO steps of every run).")
-        if self.recipe == "imitation-ppo" and self.imitation_steps < 1:
-            raise SymnavError(f"{where}: recipe imitation-ppo needs training.imitation_steps, the imitation budget "
-                              f"of every run (e.g. 400000).")
-        if self.recipe == "ppo" and self.imitation_steps:
-            raise SymnavError(f"{where}: training.imitation_steps {self.imitation_steps} is for recipe "
-                              f"imitation-ppo; set training.recipe: imitation-ppo or drop imitation_steps.")
+        stages = self.recipe_stages
+        for stage in stages:
+            if stage.algorithm not in ALGORITHMS:
+                raise SymnavError(f"{where} names training.recipe '{self.recipe_name}', whose algorithm "
+                                  f"'{stage.algorithm}' does not exist; use stages of {list(ALGORITHMS)}.")
+        used = {FLAT_KEYS[stage.algorithm][0] for stage in stages if stage.algorithm in FLAT_KEYS}
+        for algorithm, (budget, _, _) in FLAT_KEYS.items():
+            if self.stages or budget == "steps":
+                continue
+            if budget in used and getattr(self, budget) < 1:
+                raise SymnavError(f"{where}: recipe {self.recipe} needs training.{budget}, the {algorithm} budget "
+                                  f"of every run (e.g. 400000).")
+            if budget not in used and getattr(self, budget):
+                raise SymnavError(f"{where}: training.{budget} {getattr(self, budget)} is for a recipe with "
+                                  f"{algorithm}; add {algorithm} to training.recipe or drop {budget}.")
+        for stage in stages:
+            if stage.steps < 1:
+                raise SymnavError(f"{where}: training.steps {stage.steps} must be positive ({stage.algorithm} "
+                                  f"steps of every run).")
         if self.teacher not in TEACHERS:
             raise SymnavError(f"{where} names training.teacher '{self.teacher}', which does not exist; use one of "
                               f"{list(TEACHERS)}.")
+        self.algorithms()
+
+
+def recipe_title(training: TrainingSpec) -> str:
+    """How a report names the recipe of ``training`` (``imitation + PPO``), else by its name."""
+    return RECIPE_TITLES.get(training.recipe_name, training.recipe_name)
 
 
 @dataclass(frozen=True)
@@ -164,7 +211,7 @@ class BenchmarkSpec:
     """A whole ``symnav reproduce`` benchmark; ``steps`` (T), ``seeds`` (runs) and ``agent`` hold everywhere."""
 
     name: str = "paper"
-    steps: int = 1000
+    steps: int = task_field("episode_steps")  # T
     seeds: int = 5
     agent: AgentConfig = field(default_factory=AgentConfig)
     training: TrainingSpec = field(default_factory=TrainingSpec)

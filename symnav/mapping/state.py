@@ -14,17 +14,20 @@ import numpy as np
 from numba import njit
 
 from symnav.errors import SymnavError
+from symnav.task import task_value
 
-LOCAL_SIZE = 240
 
-
-def window_origin(agent_cell: tuple[int, int], G: int = LOCAL_SIZE) -> tuple[int, int]:
-    """The map cell (i0, j0) at window pixel (0, 0); the agent's cell is window pixel (G/2 - 1, G/2 - 1)."""
+def window_origin(agent_cell: tuple[int, int], G: int | None = None) -> tuple[int, int]:
+    """The map cell (i0, j0) at window pixel (0, 0); the agent's cell is window pixel (G/2 - 1, G/2 - 1). ``G``
+    defaults to the task's window (:data:`symnav.task.TASK`)."""
+    G = task_value("window", G)
     return int(agent_cell[0]) - (G // 2 - 1), int(agent_cell[1]) - (G // 2 - 1)
 
 
-def policy_state(maps: np.ndarray, agent_cell: tuple[int, int], G: int = LOCAL_SIZE) -> np.ndarray:
-    """The float32 (8, G, G) state of the global map ``maps`` (4, M, M) with the agent at ``agent_cell``."""
+def policy_state(maps: np.ndarray, agent_cell: tuple[int, int], G: int | None = None) -> np.ndarray:
+    """The float32 (8, G, G) state of the global map ``maps`` (4, M, M) with the agent at ``agent_cell`` (``G``:
+    the task's window by default)."""
+    G = task_value("window", G)
     if G < 2 or G % 2:
         raise SymnavError(f"local window size G must be even and >= 2 (the agent marker is centred), got {G}.")
     if maps.ndim != 3 or maps.shape[0] != 4 or maps.shape[1] != maps.shape[2] or maps.shape[1] < G:

@@ -2,9 +2,10 @@
 not re-solve the whole map every step).
 
 :func:`benchmark_planner` drives the noise-free simulator and the oracle-pose mapper through a procedural
-building with a new goal every 25 steps, a random cell of the agent's local 240 x 240 window (as the ``random``
-policy picks one of its 16 x 16 goal-grid cells), and times :meth:`Navigator.act` alone: the mean over all steps
-is the cost amortised over re-planning, reported with the means of the steps that re-planned and of the others.
+building with a new goal at every decision of the task (:mod:`symnav.task`: every 25 steps), a random cell of
+the agent's local 240 x 240 window (as the ``random`` policy picks one of its 16 x 16 goal-grid cells), and times
+:meth:`Navigator.act` alone: the mean over all steps is the cost amortised over re-planning, reported with the
+means of the steps that re-planned and of the others.
 """
 
 from __future__ import annotations
@@ -14,14 +15,13 @@ import time
 import numpy as np
 
 from symnav.mapping.global_map import Mapper, MapperConfig
-from symnav.mapping.state import LOCAL_SIZE, window_origin
+from symnav.mapping.state import window_origin
 from symnav.planning.config import PlannerConfig
 from symnav.planning.navigator import Navigator
 from symnav.sim import SimConfig, Simulator
 from symnav.sim.motion import relative
+from symnav.task import task_value
 from symnav.world.scene import Scene
-
-DECISION_PERIOD = 25
 
 
 def benchmark_planner(n: int = 1000, scene: Scene | None = None, seed: int = 0) -> dict[str, float]:
@@ -40,9 +40,10 @@ def benchmark_planner(n: int = 1000, scene: Scene | None = None, seed: int = 0) 
         mapper.reset(obs.depth)
         navigator.reset()
         seconds, replans, goal = [], [], (0, 0)
+        period, window = task_value("decision_period"), task_value("window")
         for step in range(n if timed else 50):
-            if step % DECISION_PERIOD == 0:
-                i, j = np.array(window_origin(mapper.agent_cell)) + rng.integers(LOCAL_SIZE, size=2)
+            if step % period == 0:
+                i, j = np.array(window_origin(mapper.agent_cell)) + rng.integers(window, size=2)
                 goal = (int(i), int(j))
             begin = time.perf_counter()
             action, status = navigator.act(mapper.maps[0], mapper.pose, goal, obs.odometry)

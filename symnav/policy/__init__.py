@@ -19,10 +19,12 @@ from types import MappingProxyType
 from symnav.errors import SymnavError, did_you_mean
 from symnav.policy.architectures import POLICY_NAMES
 from symnav.policy.base import GRID, DecisionContext, GlobalPolicy, goal_cell
+from symnav.policy.teachers import TEACHERS, teacher_policy_name
 
 LEARNED = POLICY_NAMES  # every network of the architecture table is a learned policy
-# they see the true floor: upper reference rows in every table, never baselines
-PRIVILEGED = frozenset({"oracle", "oracle-map", "frontier-gain-oracle"})
+# the policies whose ``privileged`` flag is set see the true floor: upper reference rows, never baselines (the
+# teachers' flags, and the gain explorer's true-gain twin, whose flag its gain source sets when it is made)
+PRIVILEGED = frozenset({*(name for name, teacher in TEACHERS.items() if teacher.privileged), "frontier-gain-oracle"})
 _NETWORK_ATTRIBUTES = ("build_global_policy", "net_config", "NetConfig")  # imported lazily (torch)
 
 POLICIES = MappingProxyType(
@@ -30,9 +32,7 @@ POLICIES = MappingProxyType(
         "fbe": ("symnav.policy.classical:FBEPolicy", ()),
         "frontier": ("symnav.policy.classical:NearestFrontierPolicy", ()),
         "random": ("symnav.policy.classical:RandomGoalPolicy", ()),
-        "oracle": ("symnav.policy.teachers:TeacherPolicy", ("oracle",)),  # privileged: sees the true floor
-        "oracle-map": ("symnav.policy.teachers:TeacherPolicy", ("oracle-map",)),  # privileged, the whole map
-        "frontier-labels": ("symnav.policy.teachers:TeacherPolicy", ("frontier",)),
+        **{teacher_policy_name(name): ("symnav.policy.teachers:TeacherPolicy", (name,)) for name in TEACHERS},
         "frontier-gain": ("symnav.policy.predictor:gain_explorer", ()),  # frontier + a learned gain predictor
         "frontier-gain-oracle": ("symnav.policy.gain:gain_oracle", ()),  # privileged: the true gain
         **{name: ("symnav.policy.learned:load_network_policy", (name,)) for name in LEARNED},

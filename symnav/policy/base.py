@@ -1,7 +1,8 @@
 """The global-policy interface every policy implements, and what it sees at a decision (paper Sec. 3.1-3.2;
 docs/architecture.md, "Global policies").
 
-A global policy picks a long-term goal (a map cell) every 25 low-level steps (:meth:`GlobalPolicy.decide`) and
+A global policy picks a long-term goal (a map cell) every ``decision_period`` low-level steps (the task's, 25:
+:mod:`symnav.task`) (:meth:`GlobalPolicy.decide`) and
 may replace it at the steps in between (:meth:`GlobalPolicy.retarget`, given the navigator's
 :class:`~symnav.planning.NavStatus`). The learned policies act on the 16 x 16 goal grid over the agent's local
 G x G window: action ``a = 16 row + col`` is window pixel ``(s row + s // 2, s col + s // 2)`` with the cell
@@ -20,29 +21,30 @@ import numpy as np
 
 from symnav.errors import SymnavError
 from symnav.mapping.frontier import frontier_mask
-from symnav.mapping.state import LOCAL_SIZE, policy_state, window_origin
+from symnav.mapping.state import policy_state, window_origin
 from symnav.planning import NavStatus
+from symnav.task import TASK, task_field, task_value
 
-GRID = 16  # the goal grid is GRID x GRID cells over the local window
+GRID = TASK.goal_grid  # the goal grid is GRID x GRID cells over the local window
 
 Cell = tuple[int, int]
 
 
 def grid_step(local_size: int) -> int:
-    """Window pixels per goal-grid cell, ``local_size // 16`` (15 for G = 240); a window the 16 x 16 grid does not
+    """Window pixels per goal-grid cell, ``local_size // GRID`` (15 for G = 240); a window the goal grid does not
     divide into whole cells is refused."""
     if local_size < GRID or local_size % GRID:
         raise SymnavError(f"the local window size local_size = {local_size} is not a multiple of the {GRID} x "
-                          f"{GRID} goal grid; use a multiple of {GRID} (the paper's is {LOCAL_SIZE}).")
+                          f"{GRID} goal grid; use a multiple of {GRID} (the paper's is 240).")
     return local_size // GRID
 
 
-def goal_cell(action: int, window_origin: Cell, map_size: int | None = None, local_size: int = LOCAL_SIZE) -> Cell:
+def goal_cell(action: int, window_origin: Cell, map_size: int | None = None, local_size: int | None = None) -> Cell:
     """The map cell of goal-grid ``action`` over the ``local_size`` window whose pixel (0, 0) is map cell
     ``window_origin``: ``(i0 + s row + s // 2, j0 + s col + s // 2)`` with ``row, col = divmod(action, 16)`` and
     ``s = grid_step(local_size)``; clamped onto an ``map_size`` x ``map_size`` map when ``map_size`` is given (a
-    window near the map's edge reaches past it)."""
-    step = grid_step(local_size)
+    window near the map's edge reaches past it); ``local_size`` defaults to the task's window."""
+    step = grid_step(task_value("window", local_size))
     row, col = divmod(int(action), GRID)
     i = window_origin[0] + step * row + step // 2
     j = window_origin[1] + step * col + step // 2
@@ -73,7 +75,7 @@ class DecisionContext:
     maps: np.ndarray  # float32 (4, M, M): obstacle, explored, current location, visited
     pose: np.ndarray  # map-frame (x, y, theta)
     agent_cell: Cell
-    local_size: int = LOCAL_SIZE  # G
+    local_size: int = task_field("window")  # G
     truth: GroundTruth | None = None  # given to privileged policies and teachers only
     explored_box: tuple[slice, slice] | None = None  # the mapper's box of the explored cells (None: not known)
 
@@ -138,7 +140,7 @@ class GlobalPolicy(ABC):
 
     @abstractmethod
     def decide(self, ctx: DecisionContext) -> Cell:
-        """The long-term goal (a map cell inside the map) at a global decision, every 25 steps."""
+        """The long-term goal (a map cell inside the map) at a global decision, every ``decision_period`` steps."""
 
     def retarget(self, ctx: DecisionContext, status: NavStatus) -> Cell | None:
         """A new goal between decisions, or None to keep the current one (the default)."""

@@ -23,7 +23,6 @@ from symnav.policy.checkpoint import load_policy
 from symnav.policy.networks import GlobalPolicyNet
 
 CHECKPOINTS = Path(__file__).resolve().parents[2] / "checkpoints"
-RECIPES = ("ppo", "imitation", "imitation-ppo")
 
 
 def checkpoint_folder(recipe: str, domain: str, name: str, seed: int = 0, root: str | Path = CHECKPOINTS) -> Path:

@@ -36,6 +36,7 @@ from symnav.errors import SymnavError
 from symnav.nn import ORIENTATIONS, BlurPool, GroupPool, P4ConvP4, P4ConvZ2, SemiGlobalPolarPool, exact_output_size
 from symnav.policy.architectures import ARCHITECTURES, POLICY_NAMES, Architecture
 from symnav.policy.base import GRID as GOAL_GRID
+from symnav.task import task_field
 
 PRESETS = ("default", "paper", "tiny")
 
@@ -54,7 +55,7 @@ class NetConfig:
     """
 
     preset: str = "default"
-    input_size: int = 240
+    input_size: int = task_field("window")  # G, the task's window by default (symnav.task)
     in_channels: int = 8
     leading_pool: int = 2
     widths: tuple[int, ...] = (32, 64, 128, 64, 32)
@@ -79,7 +80,7 @@ class NetConfig:
                               f"widths; give one true/false per conv layer.")
         if self.input_size % GOAL_GRID:
             raise SymnavError(f"network config: input_size {self.input_size} is not a multiple of {GOAL_GRID}, "
-                              f"the goal grid; use e.g. 240.")
+                              f"the goal grid; use the task's window (symnav.task).")
         if self.kernel_size % 2 == 0:
             raise SymnavError(f"network config: kernel_size {self.kernel_size} is even; use an odd kernel (3).")
         if self.padding_mode not in ("zeros", "circular"):

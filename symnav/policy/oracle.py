@@ -22,7 +22,7 @@ viewpoints beyond the window, over the whole agent map: the lattice of the goal 
 on which the window's goal-cell centres lie, keeping the points outside the window that the agent's field over
 the map reaches and whose carried-over place is navigable true floor. The best of them that beats every window
 cell (and scores above zero) is :attr:`OracleScores.beyond`: its label is the window cell where the planned path
-to it leaves the window (:func:`~symnav.policy.teachers.window_action`), and that cell's score becomes the far
+to it leaves the window (:func:`~symnav.policy.labels.window_action`), and that cell's score becomes the far
 viewpoint's, the other window cells keeping their own. The search is exact but bounded: a full turn sees only
 cells within the vision range, so the not-yet-seen cells of the true floor and its walls in the square of that
 half-width (an integral image) bound a viewpoint's area; points whose bound over the straight-line distance plus
@@ -43,6 +43,7 @@ from scipy import ndimage
 from symnav.errors import SymnavError
 from symnav.planning import DistanceField, PlannerConfig
 from symnav.policy.base import GRID, Cell, DecisionContext, GroundTruth, grid_step
+from symnav.policy.labels import agent_field, window_action
 from symnav.sim.seen import NO_MASK, full_turn_view
 
 Scope = Literal["window", "map"]  # the viewpoints scored: the 256 goal cells, or also a lattice over the whole map
@@ -94,8 +95,6 @@ class OracleScorer:
             raise SymnavError(f"unknown oracle scope '{self.scope}'; choose one of: {', '.join(get_args(Scope))}.")
 
     def score(self, ctx: DecisionContext) -> OracleScores:
-        from symnav.policy.teachers import agent_field
-
         truth = _truth(ctx)
         cells = [ctx.goal_cell(a) for a in range(GRID * GRID)]
         field_ = agent_field(ctx, [cells[0], cells[-1]], self.planner)
@@ -124,8 +123,6 @@ class OracleScorer:
 
     def _beyond(self, ctx: DecisionContext, truth: GroundTruth, best: float) -> Viewpoint | None:
         """The best lattice viewpoint outside the window if it scores above ``best`` (module docstring)."""
-        from symnav.policy.teachers import agent_field, window_action
-
         lattice = self._lattice(ctx)
         world = self._world(ctx, truth, lattice)
         i, j = np.floor(world[:, 1] / truth.res).astype(np.int64), np.floor(world[:, 0] / truth.res).astype(np.int64)

@@ -5,9 +5,7 @@ A teacher's :meth:`Teacher.label` of a decision is a :class:`Label`: the hard la
 of the teacher's target, and ``logits`` over all 256 goal cells (a soft label is ``softmax(logits)``), so that
 every output row of a student's actor gets a target from every sample.
 
-- A target inside the local window is labelled with the grid cell that holds it; a target outside it with the
-  window cell where the planned path to it (the planner's distance field from the agent over the agent's own map)
-  leaves the window, or, with no such path, where the straight line to it does (:func:`window_action`).
+- A target is labelled with a cell of the goal grid (:mod:`symnav.policy.labels`).
 - ``frontier``: the target of the classical nearest-frontier explorer from where the agent stands, a target it
   was sent to in vain being barred (:meth:`~symnav.policy.classical.NearestFrontierPolicy.teacher_target`); its
   logits fall off with the grid distance from the hard label, ``-d / FRONTIER_TEMPERATURE`` cells.
@@ -25,98 +23,21 @@ every output row of a student's actor gets a target from every sample.
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass, field
-from fractions import Fraction
-from typing import TYPE_CHECKING
+from types import MappingProxyType
 
 import numpy as np
 
 from symnav.errors import SymnavError
-from symnav.planning import DistanceField, NavStatus, PlannerConfig, Window, build_costmap, distance_field
-from symnav.planning.costmap import LETHAL
-from symnav.policy.base import GRID, Cell, DecisionContext, GlobalPolicy, grid_step
+from symnav.planning import NavStatus, PlannerConfig
+from symnav.policy.base import Cell, DecisionContext, GlobalPolicy
+from symnav.policy.classical import NearestFrontierPolicy
+from symnav.policy.labels import Label, grid_distance_logits, window_action
+from symnav.policy.oracle import OracleScorer, Scope
 
-if TYPE_CHECKING:
-    from symnav.policy.oracle import Scope
-
-TEACHERS = ("frontier", "oracle", "oracle-map")
-FRONTIER_TEMPERATURE = 1.0  # goal-grid cells
 ARRIVED_M = 0.75  # the agent is where a label sent it within one goal-grid cell (15 cells of 5 cm)
 ORACLE_TEMPERATURE = 0.1  # a fraction of the best score: a cell 10% below the best gets e^-1 of its weight
-
-
-@dataclass(frozen=True)
-class Label:
-    """A teacher's label of one decision: ``action`` (16 row + col) and ``logits`` (256,) float32."""
-
-    action: int
-    logits: np.ndarray
-
-
-def agent_field(
-    ctx: DecisionContext, cells: list[Cell], planner: PlannerConfig, limit_m: float = math.inf
-) -> DistanceField | None:
-    """The planner's distance field from the agent over its own map, on the window around the agent and
-    ``cells`` grown by the planner's crop margin, marched no farther than ``limit_m``; None where the agent's own
-    cell is walled in."""
-    margin = int(round(planner.crop_margin_m / planner.res))
-    window = Window.around([ctx.agent_cell, *cells], margin, ctx.maps.shape[1:])
-    position = (ctx.pose[1] / planner.res, ctx.pose[0] / planner.res)
-    costmap = build_costmap(ctx.maps[0], window, planner, clear_around=position)
-    if costmap.classes[window.local(ctx.agent_cell)] == LETHAL:
-        return None
-    return distance_field(costmap, ctx.agent_cell, limit_m / planner.res)
-
-
-def window_cell(ctx: DecisionContext, cell: Cell) -> int | None:
-    """The goal-grid action whose cell holds map cell ``cell``, or None outside the local window."""
-    i, j = cell[0] - ctx.window_origin[0], cell[1] - ctx.window_origin[1]
-    if not (0 <= i < ctx.local_size and 0 <= j < ctx.local_size):
-        return None
-    step = grid_step(ctx.local_size)
-    return GRID * min(i // step, GRID - 1) + min(j // step, GRID - 1)
-
-
-def window_action(
-    ctx: DecisionContext, target: Cell, planner: PlannerConfig, field_: DistanceField | None = None
-) -> int:
-    """The label of ``target`` (map cell): its own grid cell inside the window; outside, the cell where the
-    planned path to it (:func:`agent_field`, or ``field_`` where the caller has one holding the window and the
-    target) leaves the window, or where the straight line from the agent does."""
-    inside = window_cell(ctx, target)
-    if inside is not None:
-        return inside
-    (i0, j0), g = ctx.window_origin, ctx.local_size
-    if field_ is None:
-        field_ = agent_field(ctx, [target, (max(i0, 0), max(j0, 0)), (i0 + g - 1, j0 + g - 1)], planner)
-    path = np.zeros((0, 2), dtype=np.int64) if field_ is None else field_.path_from(target)[::-1]
-    for k in range(1, len(path)):
-        if window_cell(ctx, (int(path[k, 0]), int(path[k, 1]))) is None:
-            return window_cell(ctx, (int(path[k - 1, 0]), int(path[k - 1, 1])))
-    return window_cell(ctx, line_exit(ctx.agent_cell, target, ctx.window_origin, ctx.local_size))
-
-
-def line_exit(agent: Cell, target: Cell, origin: Cell, size: int) -> Cell:
-    """The cell where the straight line from ``agent`` to ``target`` leaves the ``size`` x ``size`` window whose
-    cell (0, 0) is map cell ``origin`` (the agent inside it), or ``target`` inside it: ``agent + s (target -
-    agent)`` floored, ``s`` the largest in [0, 1] that keeps it inside. In exact fractions: in floats ``s (target -
-    agent)`` can round past the window's edge (119 / 175 * 175 > 119, the soak run's crash of issue 19)."""
-    (ai, aj), (di, dj) = agent, (target[0] - agent[0], target[1] - agent[1])
-
-    def reach(a: int, d: int, low: int) -> Fraction:
-        return Fraction(low + size - 1 - a, d) if d > 0 else Fraction(low - a, d) if d < 0 else Fraction(1)
-
-    s = min(Fraction(1), reach(ai, di, origin[0]), reach(aj, dj, origin[1]))
-    return ai + math.floor(s * di), aj + math.floor(s * dj)
-
-
-def grid_distance_logits(action: int, temperature: float = FRONTIER_TEMPERATURE) -> np.ndarray:
-    """Logits falling off with the grid distance from ``action``: ``-d / temperature``."""
-    rows, cols = np.divmod(np.arange(GRID * GRID), GRID)
-    row, col = divmod(action, GRID)
-    return (-np.hypot(rows - row, cols - col) / temperature).astype(np.float32)
 
 
 class Teacher:
@@ -140,8 +61,6 @@ class FrontierTeacher(Teacher):
     planner: PlannerConfig = field(default_factory=PlannerConfig)
 
     def __post_init__(self) -> None:
-        from symnav.policy.classical import NearestFrontierPolicy
-
         self.explorer = NearestFrontierPolicy(planner=self.planner)
 
     def reset(self, rng: np.random.Generator) -> None:
@@ -166,8 +85,6 @@ class OracleTeacher(Teacher):
     scope: Scope = "window"
 
     def __post_init__(self) -> None:
-        from symnav.policy.oracle import OracleScorer
-
         self.scorer = OracleScorer(self.planner, scope=self.scope)
         self.name = "oracle" if self.scope == "window" else f"oracle-{self.scope}"
 
@@ -184,16 +101,32 @@ class OracleTeacher(Teacher):
         return Label(action, grid_distance_logits(action))
 
 
+@dataclass(eq=False)
+class OracleMapTeacher(OracleTeacher):
+    """The oracle that also scores viewpoints over the whole agent map (teacher ``oracle-map``)."""
+
+    scope: Scope = "map"
+
+
+# The teachers, by name: each is a policy too (TeacherPolicy), named after the teacher when the teacher is
+# privileged (an upper reference row) and ``<name>-labels`` otherwise (what a student can copy).
+TEACHERS = MappingProxyType({
+    "frontier": FrontierTeacher,
+    "oracle": OracleTeacher,
+    "oracle-map": OracleMapTeacher,
+})
+
+
+def teacher_policy_name(teacher: str) -> str:
+    """The policy name of teacher ``teacher``'s labels run as a policy (``oracle``, ``frontier-labels``)."""
+    return teacher if TEACHERS[teacher].privileged else f"{teacher}-labels"
+
+
 def make_teacher(name: str, planner: PlannerConfig | None = None) -> Teacher:
     """The teacher ``name`` (one of :data:`TEACHERS`)."""
-    kinds = {
-        "frontier": FrontierTeacher,
-        "oracle": OracleTeacher,
-        "oracle-map": functools.partial(OracleTeacher, scope="map"),
-    }
-    if name not in kinds:
+    if name not in TEACHERS:
         raise SymnavError(f"unknown teacher '{name}'; choose one of: {', '.join(TEACHERS)}.")
-    return kinds[name](planner or PlannerConfig())
+    return TEACHERS[name](planner or PlannerConfig())
 
 
 class TeacherPolicy(GlobalPolicy):
@@ -203,7 +136,7 @@ class TeacherPolicy(GlobalPolicy):
 
     def __init__(self, teacher: str, early: bool = False, planner: PlannerConfig | None = None):
         self.teacher = make_teacher(teacher, planner)
-        self.name = teacher if self.teacher.privileged else f"{teacher}-labels"
+        self.name = teacher_policy_name(teacher)
         self.privileged = self.teacher.privileged
         self.early = early
 

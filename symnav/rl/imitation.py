@@ -22,7 +22,7 @@ process on the union of their minibatches (as :func:`symnav.rl.ppo.ppo_update`).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import ClassVar
 
 import numpy as np
@@ -31,13 +31,15 @@ from safetensors import SafetensorError
 from safetensors.numpy import load_file, save_file
 from torch import nn
 
-from symnav.config import to_dict
+from symnav.config import from_dict, to_dict
 from symnav.errors import SymnavError
 from symnav.io import atomic_write
+from symnav.policy.base import GRID
 from symnav.policy.networks import GlobalPolicyNet, frontier_cells
+from symnav.policy.teachers import make_teacher
 from symnav.rl.algorithm import Algorithm
 from symnav.rl.distributed import Ranks
-from symnav.rl.ppo import Rollout, check_episode_end, compute_gae
+from symnav.rl.rollout import Rollout, check_episode_end, compute_gae
 
 DATASET = "dataset"
 STAT_NAMES = ("imitation_loss", "value_loss", "accuracy", "grad_norm")
@@ -92,12 +94,12 @@ class LabelledStates:
         self.n = 0
         self.arrays = {
             "states": np.zeros((capacity, self.state_bytes(channels, size, pool)), dtype=np.uint8),
-            "logits": np.zeros((capacity, 256), dtype=np.float16),
+            "logits": np.zeros((capacity, GRID * GRID), dtype=np.float16),
             "labels": np.zeros(capacity, dtype=np.int16),
             "returns": np.zeros(capacity, dtype=np.float32),
         }
         if masks_frontiers:
-            self.arrays["frontier"] = np.zeros((capacity, 32), dtype=np.uint8)
+            self.arrays["frontier"] = np.zeros((capacity, GRID * GRID // 8), dtype=np.uint8)
 
     @staticmethod
     def state_bytes(channels: int, size: int, pool: int) -> int:
@@ -106,7 +108,8 @@ class LabelledStates:
     @classmethod
     def sample_bytes(cls, channels: int, size: int, pool: int, masks_frontiers: bool) -> int:
         """The bytes one sample takes (the size bound is ``capacity`` times this)."""
-        return cls.state_bytes(channels, size, pool) + 256 * 2 + 2 + 4 + (32 if masks_frontiers else 0)
+        cells = GRID * GRID
+        return cls.state_bytes(channels, size, pool) + cells * 2 + 2 + 4 + (cells // 8 if masks_frontiers else 0)
 
     def add(self, states: torch.Tensor, logits: torch.Tensor, labels: torch.Tensor, returns: torch.Tensor,
             frontier: torch.Tensor | None) -> None:
@@ -145,8 +148,8 @@ class LabelledStates:
         if self.masks_frontiers:
             cells = np.unpackbits(self.arrays["frontier"][idx], axis=1).astype(bool)
             frontier = torch.zeros(b, self.size, self.size, dtype=torch.uint8)
-            step = self.size // 16
-            rows, cols = np.divmod(np.arange(256), 16)
+            step = self.size // GRID
+            rows, cols = np.divmod(np.arange(GRID * GRID), GRID)
             for i in range(b):  # one pixel in each frontier cell of the mask: the same mask again
                 frontier[i, rows[cells[i]] * step, cols[cells[i]] * step] = 1
         logits = torch.from_numpy(self.arrays["logits"][idx].astype(np.float32))
@@ -178,7 +181,7 @@ def augment(
     """Each sample carried by its symmetry of the square (:func:`dihedral`): the state and frontier map about the
     window's centre, the soft label and the label with the 16 x 16 goal grid (exact: goal cell ``r`` sits at
     window pixel ``15 r + 7`` and maps to ``239 - (15 r + 7) = 15 (15 - r) + 7``)."""
-    grid = torch.arange(256).reshape(16, 16)
+    grid = torch.arange(GRID * GRID).reshape(GRID, GRID)
     states, logits, labels = states.clone(), logits.clone(), labels.clone()
     frontier = None if frontier is None else frontier.clone()
     for g in range(1, 8):
@@ -246,6 +249,7 @@ class DAgger(Algorithm):
     """Imitation by DAgger in the one training loop (module docstring)."""
 
     name: ClassVar[str] = "imitation"
+    config: ClassVar[type] = ImitationConfig
 
     def __init__(self, teacher: str, cfg: ImitationConfig | None = None):
         self.teacher: str | None = teacher
@@ -253,9 +257,20 @@ class DAgger(Algorithm):
         self.lr, self.adam_eps = self.cfg.lr, self.cfg.adam_eps
         self.data: LabelledStates | None = None
 
+    @classmethod
+    def from_settings(cls, settings: dict, where: str = "imitation") -> DAgger:
+        """``settings``: the teacher (default ``oracle``) and the fields of :class:`ImitationConfig`."""
+        teacher = settings.pop("teacher", "oracle")
+        make_teacher(teacher)  # an unknown teacher is one sentence, before anything starts
+        return cls(teacher, from_dict(ImitationConfig, settings, where))
+
     def identity(self, budget_steps: int) -> dict:
         settings = {**to_dict(self.cfg), "beta_steps": self._beta_steps(budget_steps)}
         return {"teacher": self.teacher, "imitation": settings}
+
+    def recorded_as(self, run: dict, budget_steps: int) -> bool:
+        wanted = replace(self.cfg, beta_steps=self._beta_steps(budget_steps))
+        return run["teacher"] == self.teacher and from_dict(ImitationConfig, run["imitation"]) == wanted
 
     def _beta_steps(self, budget_steps: int) -> int:
         return self.cfg.beta_steps or budget_steps

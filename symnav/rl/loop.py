@@ -34,7 +34,7 @@ from symnav.config import to_dict
 from symnav.errors import SymnavError
 from symnav.policy.checkpoint import load_policy, save_policy, weights_digest
 from symnav.policy.networks import NetConfig, build_global_policy
-from symnav.rl.algorithm import Algorithm
+from symnav.rl.algorithm import LEGACY_ALGORITHM, Algorithm
 from symnav.rl.checkpoint import (
     Checkpoint,
     TrainingState,
@@ -197,11 +197,14 @@ class RoundLoop:
                          **{key: extra.get(key) for key in keep}}}
 
     def _recipe(self) -> str:
-        """The training recipe the export stands for: ``imitation``, ``ppo``, or ``<init's recipe>-ppo``."""
+        """The training recipe the export stands for: its stages' algorithm names joined by ``-``, the init's
+        recipe first (``imitation-ppo``); a stage that continues a run of its own algorithm alone (PPO from a PPO
+        export) is that algorithm's recipe still. An init recorded without a recipe was PPO's."""
         init = self.identity.get("init")
-        if self.algorithm.name != "ppo" or init is None or init.get("recipe") in (None, "ppo"):
+        if init is None:
             return self.algorithm.name
-        return f"{init['recipe']}-{self.algorithm.name}"
+        before = init.get("recipe") or LEGACY_ALGORITHM
+        return before if before == self.algorithm.name else f"{before}-{self.algorithm.name}"
 
     def _open_folder(self) -> Checkpoint | None:
         """Rank 0 checks ``out`` and reads its last checkpoint; every rank gets the outcome."""

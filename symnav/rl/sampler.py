@@ -20,7 +20,7 @@ import numpy as np
 import torch
 
 from symnav.policy.networks import GlobalPolicyNet
-from symnav.rl.ppo import Rollout
+from symnav.rl.rollout import Rollout
 
 
 class RolloutSampler:

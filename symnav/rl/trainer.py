@@ -4,7 +4,8 @@
     symnav imitate --policy s-ans --teacher oracle --scenes procedural-small/train --steps 200000 --out runs/im
     symnav train --policy s-ans --init runs/im/policy --steps 300000 --out runs/ft
 
-both run the one training loop (:mod:`symnav.rl.loop`) with their algorithm; the same line under ``torchrun``
+both are entries of :func:`train_stage`, which runs the one training loop (:mod:`symnav.rl.loop`) with any
+registered algorithm (:mod:`symnav.rl.algorithm`); the same line under ``torchrun``
 trains on several processes or machines (:mod:`symnav.rl.distributed`), and the same line again after a kill
 resumes the run from its last checkpoint.
 """
@@ -14,6 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+from symnav.config import to_dict
 from symnav.env import EnvConfig, make_vector_env
 from symnav.policy.networks import NetConfig
 from symnav.rl.algorithm import Algorithm
@@ -33,21 +35,34 @@ class TrainSettings:
     net: NetConfig = field(default_factory=NetConfig)
 
 
-def _run(
+def train_stage(
     algorithm: Algorithm,
     policy: str,
     scenes: str,
     steps: int,
-    envs: int,
-    seed: int,
-    out: str | Path,
-    net: NetConfig | None,
-    env: EnvConfig | None,
-    init: str | Path | None,
-    progress: bool,
-    threads: int,
-    device: str,
+    envs: int = 4,
+    seed: int = 0,
+    out: str | Path = "runs/train",
+    *,
+    net: NetConfig | None = None,
+    env: EnvConfig | None = None,
+    init: str | Path | None = None,
+    progress: bool = True,
+    threads: int = 1,
+    device: str = "auto",
 ) -> TrainResult:
+    """Train network ``policy`` with ``algorithm`` (any of the registry, :func:`symnav.rl.algorithm.make_algorithm`)
+    on the episodes of ``scenes`` for ``steps`` low-level steps (all ranks): one stage of a recipe.
+
+    ``envs`` subprocess environments per rank; ``net`` the network's sizes (default: its default preset, or
+    ``init``'s); ``env`` the task and agent settings (its ``scenes`` is replaced by ``scenes``, its teacher by the
+    algorithm's); ``init`` an exported policy folder of the same architecture to start from (fine-tuning after
+    imitation); ``threads`` torch threads per rank. ``steps`` is rounded up to whole episode rounds of ranks x
+    envs x episode steps. ``out`` receives ``run.json``, ``checkpoints/``, ``tb/`` (TensorBoard), what the
+    algorithm keeps (imitation: ``dataset/``), and at the end ``curve.csv`` and ``policy/`` (the weights-only
+    export for ``--checkpoint``). SymnavError for an unknown policy, bad settings, an ``init`` of another
+    architecture or unreadable, or an ``out`` that holds a different run.
+    """
     env_cfg = replace(env or EnvConfig(), scenes=scenes, teacher=algorithm.teacher)
     run = TrainRun(policy=policy, env=env_cfg, net=net, envs=envs, seed=seed, algorithm=algorithm,
                    init=None if init is None else str(init))
@@ -71,17 +86,9 @@ def train(
     threads: int = 1,
     device: str = "auto",
 ) -> TrainResult:
-    """Train network ``policy`` with PPO on the episodes of ``scenes`` for ``steps`` low-level steps (all ranks).
-
-    ``envs`` subprocess environments per rank; ``net`` the network's sizes (default: its default preset, or
-    ``init``'s); ``env`` the task and agent settings (its ``scenes`` is replaced by ``scenes``); ``init`` an
-    exported policy folder of the same architecture to start from (fine-tuning after imitation); ``threads``
-    torch threads per rank. ``steps`` is rounded up to whole episode rounds of ranks x envs x 1000 steps. ``out``
-    receives ``run.json``, ``checkpoints/``, ``tb/`` (TensorBoard), and at the end ``curve.csv`` and ``policy/``
-    (the weights-only export for ``--checkpoint``). SymnavError for an unknown policy, bad settings, an ``init``
-    of another architecture or unreadable, or an ``out`` that holds a different run.
-    """
-    return _run(PPO(ppo), policy, scenes, steps, envs, seed, out, net, env, init, progress, threads, device)
+    """``symnav train``: :func:`train_stage` with PPO (``ppo`` its settings)."""
+    return train_stage(PPO(ppo), policy, scenes, steps, envs, seed, out, net=net, env=env, init=init,
+                       progress=progress, threads=threads, device=device)
 
 
 def imitate(
@@ -100,10 +107,7 @@ def imitate(
     threads: int = 1,
     device: str = "auto",
 ) -> TrainResult:
-    """Train network ``policy`` by DAgger on ``teacher``'s labels (:mod:`symnav.rl.imitation`); the other
-    arguments and the run folder are those of :func:`train`, plus ``dataset/`` (the aggregated labelled states)."""
-    from symnav.policy.teachers import make_teacher
-
-    make_teacher(teacher)  # an unknown teacher is one sentence, before anything starts
-    algorithm = DAgger(teacher, imitation)
-    return _run(algorithm, policy, scenes, steps, envs, seed, out, net, env, None, progress, threads, device)
+    """``symnav imitate``: :func:`train_stage` with DAgger on ``teacher``'s labels (:mod:`symnav.rl.imitation`)."""
+    algorithm = DAgger.from_settings({"teacher": teacher, **({} if imitation is None else to_dict(imitation))})
+    return train_stage(algorithm, policy, scenes, steps, envs, seed, out, net=net, env=env, progress=progress,
+                       threads=threads, device=device)

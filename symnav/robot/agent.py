@@ -31,6 +31,7 @@ from symnav.policy.base import Cell
 from symnav.robot.recording import Recorder
 from symnav.sim import Action, CameraConfig, SimConfig
 from symnav.sim.motion import relative
+from symnav.task import task_field, task_value
 from symnav.world.rosmap import save_rosmap
 
 PUBLIC_POSE_MODES = ("scanmatch", "odometry")  # "oracle" needs the simulator's true motion
@@ -43,7 +44,7 @@ class AgentConfig:
     sim: SimConfig = field(default_factory=SimConfig)
     mapper: MapperConfig = field(default_factory=MapperConfig)
     planner: PlannerConfig = field(default_factory=PlannerConfig)
-    local_size: int = 240
+    local_size: int = task_field("window")  # G, the task's window by default (symnav.task)
 
 
 @dataclass(frozen=True)
@@ -73,9 +74,11 @@ class AgentMap:
 
 class GoalSchedule:
     """The global policy's timing (paper Sec. 3.2): it decides at every ``decision_period``-th step and may
-    re-target at the steps in between; ``goals`` lists (step, goal cell) at each change of goal."""
+    re-target at the steps in between (``decision_period``: the task's by default); ``goals`` lists (step, goal
+    cell) at each change of goal."""
 
-    def __init__(self, policy: GlobalPolicy, rng: np.random.Generator, decision_period: int = 25):
+    def __init__(self, policy: GlobalPolicy, rng: np.random.Generator, decision_period: int | None = None):
+        decision_period = task_value("decision_period", decision_period)
         if decision_period < 1:
             raise SymnavError(f"decision_period {decision_period} must be a positive number of steps (paper: 25).")
         self.policy = policy
@@ -125,7 +128,7 @@ class ExplorationAgent:
         pose_mode: str = "scanmatch",
         checkpoint: str | Path | None = None,
         seed: int = 0,
-        decision_period: int = 25,
+        decision_period: int | None = None,
     ):
         if pose_mode not in PUBLIC_POSE_MODES:
             raise SymnavError(
@@ -149,7 +152,7 @@ class ExplorationAgent:
 
     @classmethod
     def from_config(
-        cls, cfg: AgentConfig, policy: GlobalPolicy | None = None, seed: int = 0, decision_period: int = 25,
+        cls, cfg: AgentConfig, policy: GlobalPolicy | None = None, seed: int = 0, decision_period: int | None = None,
         recorder: Recorder | None = None,
     ) -> ExplorationAgent:
         """The agent of a typed :class:`AgentConfig` (any pose mode). Without a policy, :meth:`act` is refused
@@ -160,14 +163,14 @@ class ExplorationAgent:
         return agent
 
     def _build(
-        self, cfg: AgentConfig, policy: GlobalPolicy | None, seed: int, decision_period: int,
+        self, cfg: AgentConfig, policy: GlobalPolicy | None, seed: int, decision_period: int | None,
         recorder: Recorder | None = None,
     ) -> None:
         self.cfg = cfg
         self.recorder = recorder
         self.camera = cfg.sim.camera
         self.policy = policy
-        self.decision_period = decision_period
+        self.decision_period = task_value("decision_period", decision_period)
         self.mapper = Mapper(cfg.mapper, self.camera)
         self.navigator = Navigator(cfg.planner)
         self.schedule: GoalSchedule | None = None

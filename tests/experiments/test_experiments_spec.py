@@ -31,10 +31,12 @@ def test_the_committed_benchmark_is_the_papers_protocol():
 def test_the_imitation_benchmark_is_the_same_experiments_with_the_imitation_recipe():
     paper, spec = load_benchmark(PAPER), load_benchmark(IMITATION)
     t = spec.training
-    assert (t.recipe, t.teacher, t.imitation_steps, t.steps, t.stages) == (
-        "imitation-ppo", "oracle", 400_000, 100_000, ("imitation", "ppo"))
+    assert (t.recipe, t.teacher, t.imitation_steps, t.steps) == ("imitation-ppo", "oracle", 400_000, 100_000)
+    assert [(s.algorithm, s.steps, s.settings.get("teacher")) for s in t.recipe_stages] == [
+        ("imitation", 400_000, "oracle"), ("ppo", 100_000, None)]
+    assert t.recipe_stages[0].settings["augment"] and t.recipe_stages[1].settings["lr"] == 5e-05
     assert t.imitation.augment and (t.ppo.lr, t.ppo.critic_warmup) == (5e-05, 10)
-    assert paper.training.recipe == "ppo" and paper.training.stages == ("ppo",)
+    assert paper.training.recipe_name == "ppo" and [s.algorithm for s in paper.training.recipe_stages] == ["ppo"]
     assert "oracle" in spec.table2.policies and set(paper.table2.policies) <= set(spec.table2.policies)
     assert spec.table2.tests == ("procedural-small/test", "procedural-large/test", "mp3d/test", "s3dis/all")
     assert (spec.ablation, spec.appendix, spec.analysis, spec.paths) == (

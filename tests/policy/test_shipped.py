@@ -9,7 +9,8 @@ import torch
 
 from symnav.policy import LEARNED, make_policy, weights_sha256
 from symnav.policy.checkpoint import load_policy
-from symnav.policy.learned import CHECKPOINTS, RECIPES, default_checkpoints, shipped_checkpoint
+from symnav.policy.learned import CHECKPOINTS, default_checkpoints, shipped_checkpoint
+from symnav.rl.algorithm import ALGORITHMS
 
 SHIPPED_NAMES = list(default_checkpoints())
 FOLDERS = sorted(p.parent for p in CHECKPOINTS.glob("*/*/*/seed*/config.json"))
@@ -23,7 +24,7 @@ def test_the_main_job_policy_is_shipped_and_every_default_is_a_shipped_folder():
 def test_the_layout_is_recipe_domain_policy_seed_and_the_weights_stay_within_120_mb():
     for folder in FOLDERS:
         recipe, _, policy, seed = folder.relative_to(CHECKPOINTS).parts
-        assert recipe in RECIPES and policy in LEARNED and seed.startswith("seed")
+        assert set(recipe.split("-")) <= set(ALGORITHMS) and policy in LEARNED and seed.startswith("seed")
     assert sum(f.stat().st_size for f in CHECKPOINTS.rglob("*") if f.is_file()) <= 120 * 2**20
 
 

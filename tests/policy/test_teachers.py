@@ -11,16 +11,9 @@ from symnav.errors import SymnavError
 from symnav.planning import PlannerConfig
 from symnav.policy import GRID, DecisionContext, goal_cell, make_policy
 from symnav.policy.base import GroundTruth
+from symnav.policy.labels import agent_field, line_exit, window_action, window_cell
 from symnav.policy.oracle import OracleScorer
-from symnav.policy.teachers import (
-    ORACLE_TEMPERATURE,
-    OracleTeacher,
-    agent_field,
-    line_exit,
-    make_teacher,
-    window_action,
-    window_cell,
-)
+from symnav.policy.teachers import ORACLE_TEMPERATURE, OracleTeacher, make_teacher
 from symnav.sim.seen import NO_MASK, full_turn_view
 
 RES = 0.05

@@ -15,8 +15,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from symnav.policy.labels import grid_distance_logits
 from symnav.policy.networks import GlobalPolicyNet, build_global_policy, net_config
-from symnav.policy.teachers import grid_distance_logits
 from symnav.rl.imitation import DAgger, ImitationConfig
 from symnav.rl.loop import TrainRun
 from symnav.rl.ppo import PPO, PPOConfig

@@ -7,7 +7,8 @@ from rl_standins import CELL, G, tiny_net
 
 from symnav.errors import SymnavError
 from symnav.rl.distributed import Ranks
-from symnav.rl.ppo import Batch, PPOConfig, Rollout, compute_gae, minibatch_plan, normalise_advantages, ppo_update
+from symnav.rl.ppo import Batch, PPOConfig, minibatch_plan, normalise_advantages, ppo_update
+from symnav.rl.rollout import Rollout, compute_gae
 
 REWARDS = torch.tensor([[1.0], [2.0], [3.0]])
 VALUES = torch.tensor([[0.5], [1.0], [1.5]])

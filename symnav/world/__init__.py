@@ -4,13 +4,23 @@ from symnav.world.gibson import DataStatus, FloorStatus, data_status, fetch, lis
 from symnav.world.procedural import LARGE, PRESETS, SMALL, Layout, LayoutPreset, generate_layout, generate_scene
 from symnav.world.rosmap import load_rosmap
 from symnav.world.scene import AGENT_RADIUS_M, CELL_M, WALL_HEIGHT_M, Episode, Scene, navigable_mask
-from symnav.world.specs import SPLITS, episodes, load_scene, read_split, stable_seed
+from symnav.world.specs import (
+    SCENE_KINDS,
+    SPLITS,
+    SceneKind,
+    episodes,
+    load_scene,
+    read_split,
+    register_scene_kind,
+    stable_seed,
+)
 
 __all__ = [
     "AGENT_RADIUS_M",
     "CELL_M",
     "LARGE",
     "PRESETS",
+    "SCENE_KINDS",
     "SMALL",
     "SPLITS",
     "WALL_HEIGHT_M",
@@ -20,6 +30,7 @@ __all__ = [
     "Layout",
     "LayoutPreset",
     "Scene",
+    "SceneKind",
     "data_status",
     "episodes",
     "fetch",
@@ -30,5 +41,6 @@ __all__ = [
     "load_scene",
     "navigable_mask",
     "read_split",
+    "register_scene_kind",
     "stable_seed",
 ]

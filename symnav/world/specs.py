@@ -1,7 +1,8 @@
 """Scene specs and episode splits: the names by which every later stage asks for worlds (architecture.md, "World").
 
 A scene spec names one floor: ``procedural:small:SEED``, ``procedural:large:SEED``, ``mp3d:<floor>``,
-``s3dis:<floor>`` or ``rosmap:PATH.yaml``. A split names a committed episode list,
+``s3dis:<floor>`` or ``rosmap:PATH.yaml``, each prefix a kind of :data:`SCENE_KINDS` (:class:`SceneKind`). A
+split names a committed episode list,
 ``symnav/world/splits/<domain>/<split>.json`` (written by ``python -m symnav.world.make_splits``). A scene spec
 given where episodes are wanted is a split of one episode whose start is drawn with a seed derived from the spec
 (:func:`stable_seed`, the same in every process).
@@ -11,33 +12,78 @@ from __future__ import annotations
 
 import hashlib
 import json
+from collections.abc import Callable
+from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
+from types import MappingProxyType
 
 import numpy as np
 
 from symnav.errors import SymnavError, did_you_mean
-from symnav.world.gibson import DATASETS, load_floor
+from symnav.world.gibson import DATASETS, catalogue, load_floor
 from symnav.world.procedural import PRESETS, generate_scene
 from symnav.world.rosmap import load_rosmap
 from symnav.world.scene import Episode, Scene
 
-SPLITS = (
-    "procedural-small/train",
-    "procedural-small/val",
-    "procedural-small/test",
-    "procedural-large/val",
-    "procedural-large/test",
-    "mp3d/train",
-    "mp3d/val",
-    "mp3d/test",
-    "s3dis/all",
-)
-SCENE_KINDS = ("procedural", *DATASETS, "rosmap")
-_FORMS = (
-    f"procedural:<{'|'.join(PRESETS)}>:SEED, mp3d:<floor>, s3dis:<floor>, rosmap:PATH.yaml, or a split "
-    f"({', '.join(SPLITS)})"
-)
+
+@dataclass(frozen=True)
+class SceneKind:
+    """A kind of scene spec, ``<kind>:<rest>``, as :data:`SCENE_KINDS` holds it: ``form``, how its specs are
+    written (for messages); ``parse(rest)``, the arguments of ``load`` (SymnavError naming the form for a bad
+    ``rest``); ``load(*arguments)``, the scene; ``names()``, the specs it offers (its floors; none where any
+    argument goes); ``splits``, its committed episode splits (``symnav/world/splits/<split>.json``)."""
+
+    form: str
+    parse: Callable[[str], tuple]
+    load: Callable[..., Scene]
+    names: Callable[[], list[str]] = list
+    splits: tuple[str, ...] = ()
+
+
+def _procedural_arguments(rest: str) -> tuple:
+    preset, _, seed = rest.partition(":")
+    if preset not in PRESETS or not seed.isdigit():
+        raise SymnavError(
+            f"scene spec 'procedural:{rest}'{did_you_mean(preset, PRESETS)} is not "
+            f"procedural:<{'|'.join(PRESETS)}>:SEED with a whole-number SEED, e.g. procedural:small:0."
+        )
+    return PRESETS[preset], int(seed)
+
+
+def _floor_kind(dataset: str, splits: tuple[str, ...]) -> SceneKind:
+    def names() -> list[str]:
+        return [spec for spec in catalogue()["floors"] if spec.startswith(f"{dataset}:")]
+
+    return SceneKind(f"{dataset}:<floor>", lambda rest: (f"{dataset}:{rest}",), load_floor, names, splits)
+
+
+# The scene kinds, by the spec's prefix; a kind joins by one line here or, from outside the package, one call of
+# register_scene_kind.
+_KINDS: dict[str, SceneKind] = {
+    "procedural": SceneKind(f"procedural:<{'|'.join(PRESETS)}>:SEED", _procedural_arguments, generate_scene,
+                            splits=("procedural-small/train", "procedural-small/val", "procedural-small/test",
+                                    "procedural-large/val", "procedural-large/test")),
+    DATASETS[0]: _floor_kind(DATASETS[0], ("mp3d/train", "mp3d/val", "mp3d/test")),
+    DATASETS[1]: _floor_kind(DATASETS[1], ("s3dis/all",)),
+    "rosmap": SceneKind("rosmap:PATH.yaml", lambda rest: (rest,), load_rosmap),
+}
+SCENE_KINDS = MappingProxyType(_KINDS)
+SPLITS = tuple(split for kind in _KINDS.values() for split in kind.splits)
+
+
+def register_scene_kind(name: str, kind: SceneKind) -> None:
+    """Make specs ``<name>:<rest>`` load through ``kind`` (its splits must be the committed ones: none)."""
+    if not name.isidentifier() or name in _KINDS:
+        raise SymnavError(f"scene kind '{name}' is not a plain name or is taken; register another name.")
+    if kind.splits:
+        raise SymnavError(f"scene kind '{name}' declares splits {list(kind.splits)}; a registered kind's "
+                          "episodes are its scene specs (splits are the committed files of symnav/world/splits).")
+    _KINDS[name] = kind
+
+
+def _forms() -> str:
+    return ", ".join(kind.form for kind in _KINDS.values()) + f", or a split ({', '.join(SPLITS)})"
 
 
 def stable_seed(text: str) -> int:
@@ -49,22 +95,13 @@ def stable_seed(text: str) -> int:
 def load_scene(spec: str) -> Scene:
     """The scene a spec names (cached per process: later calls with the same spec return the same object)."""
     kind, _, rest = spec.partition(":")
-    if kind == "procedural":
-        preset, _, seed = rest.partition(":")
-        if preset not in PRESETS or not seed.isdigit():
-            raise SymnavError(
-                f"scene spec '{spec}'{did_you_mean(preset, PRESETS)} is not procedural:<{'|'.join(PRESETS)}>:SEED "
-                "with a whole-number SEED, e.g. procedural:small:0."
-            )
-        return generate_scene(PRESETS[preset], int(seed))
-    if kind in DATASETS and rest:
-        return load_floor(spec)
-    if kind == "rosmap" and rest:
-        return load_rosmap(rest)
+    if kind in _KINDS and rest:
+        source = _KINDS[kind]
+        return source.load(*source.parse(rest))
     if spec in SPLITS:
         raise SymnavError(f"'{spec}' is a split of many scenes, not one; read it with episodes('{spec}').")
     hint = did_you_mean(spec, SPLITS) if "/" in spec else did_you_mean(kind, SCENE_KINDS)
-    raise SymnavError(f"scene spec '{spec}' names nothing{hint}; use {_FORMS}.")
+    raise SymnavError(f"scene spec '{spec}' names nothing{hint}; use {_forms()}.")
 
 
 def read_split(name: str) -> dict:

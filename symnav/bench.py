@@ -159,7 +159,7 @@ def bench_eval_batch(steps: int = 1000, episodes: int = 8, episode: tuple[str, i
 
 def run(nets: bool = False, train: bool = False, steps: int = 1000, batch: bool = False) -> dict:
     """All requested figures as one JSON-ready dict."""
-    from symnav.robot.bench import bench_agent
+    from symnav.env.bench import bench_agent
 
     figures = {**bench_loop(steps), **bench_steady(), **bench_eval(steps)}
     figures["agent"] = bench_agent(steps)
@@ -194,7 +194,7 @@ def format_table(figures: dict) -> str:
                      f"s an episode alone, {figures['eval_batched_cpu_s']:.2f} stepped together: "
                      f"{figures['eval_batch_ratio']:.2f}x")
     if "agent" in figures:
-        from symnav.robot.bench import format_agent
+        from symnav.env.bench import format_agent
 
         lines.append(format_agent(figures["agent"]))
     if "nets" in figures:

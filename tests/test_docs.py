@@ -33,11 +33,25 @@ def test_the_code_cites_no_document_outside_the_repository():
     assert stale == []
 
 
-def test_architecture_lists_the_stages_in_import_order():
-    """No module imports, when it is imported, a stage that docs/architecture.md lists below its own (a function
-    may import a later stage when it runs, as robot/bench.py times the env's episode loop)."""
+def symnav_imports() -> dict[str, set[str]]:
+    """Every module's imports of symnav modules, at the top, inside functions or under ``TYPE_CHECKING``."""
     import ast
 
+    imports = {}
+    for path in (ROOT / "symnav").rglob("*.py"):
+        module = ".".join(path.relative_to(ROOT).with_suffix("").parts).removesuffix(".__init__")
+        names = set()
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.level == 0:
+                names.add(node.module or "")
+            elif isinstance(node, ast.Import):
+                names.update(a.name for a in node.names)
+        imports[module] = {name for name in names if name.split(".")[0] == "symnav"}
+    return imports
+
+
+def test_architecture_lists_the_stages_in_import_order():
+    """No module imports a stage that docs/architecture.md lists below its own, inside a function or not."""
     block = (ROOT / "docs" / "architecture.md").read_text().split("```")[1]
     order = [name.strip().removesuffix("/").removesuffix(".py") for line in block.splitlines()[1:]
              for name in line.split("  ")[0].split(",") if name.strip()]
@@ -45,13 +59,18 @@ def test_architecture_lists_the_stages_in_import_order():
     assert {"world", "sim", "mapping", "planning", "nn", "policy", "env", "rl", "eval", "experiments",
             "cli"} <= set(rank)
     upward = []
-    for path in (ROOT / "symnav").rglob("*.py"):
-        stage = path.relative_to(ROOT / "symnav").parts[0].removesuffix(".py")
-        for node in ast.parse(path.read_text()).body:
-            names = [node.module or ""] if isinstance(node, ast.ImportFrom) else \
-                [a.name for a in node.names] if isinstance(node, ast.Import) else []
-            for name in names:
-                parts = [*name.split("."), ""]
-                if parts[0] == "symnav" and stage in rank and rank.get(parts[1], -1) > rank[stage]:
-                    upward.append(f"{path.relative_to(ROOT)} imports {name}")
+    for module, names in symnav_imports().items():
+        stage = [*module.split("."), ""][1]
+        for name in names:
+            parts = [*name.split("."), ""]
+            if stage in rank and rank.get(parts[1], -1) > rank[stage]:
+                upward.append(f"{module} imports {name}")
     assert upward == []
+
+
+def test_no_modules_import_each_other_in_a_circle():
+    """Counting imports inside functions and under ``TYPE_CHECKING`` (a package's ``__init__`` is its name)."""
+    import networkx as nx
+
+    graph = nx.DiGraph([(module, name) for module, names in symnav_imports().items() for name in names])
+    assert sorted(sorted(cycle) for cycle in nx.simple_cycles(graph)) == []

@@ -1,7 +1,7 @@
 """The agent figure of ``symnav bench``: both paths timed on the same steps, and the figure in the table."""
 
 from symnav.bench import format_table
-from symnav.robot.bench import bench_agent, format_agent
+from symnav.env.bench import bench_agent, format_agent
 
 
 def test_agent_figure_times_both_paths_on_the_same_work():

@@ -15,18 +15,17 @@ import time
 
 import numpy as np
 
+from symnav.env.agent import Explorer
+from symnav.policy import make_policy
 from symnav.robot.agent import AgentConfig, ExplorationAgent, GoalSchedule
+from symnav.sim import Simulator
+from symnav.world import episodes, load_scene
 
 AGENT_SCENES = ("procedural:small:0", "procedural:small:1", "procedural:small:2")
 
 
 def _side_by_side(spec: str, seed: int, steps: int) -> tuple[float, float]:
     """Seconds per step of the episode loop without the simulator, and inside ``act``, on one episode."""
-    from symnav.env import Explorer
-    from symnav.policy import make_policy
-    from symnav.sim import Simulator
-    from symnav.world import episodes, load_scene
-
     cfg = AgentConfig()
     episode = episodes(spec)[0]
     scene = load_scene(episode.scene)

@@ -1,5 +1,5 @@
 """The fuzz campaign of issue 19 on hypothesis: generated floors, starts, policies, noise and pose modes through the
-whole agent stack (symnav.fuzz, profile ``campaign``), failures shrunk to a minimal case.
+whole agent stack (symnav.testing.fuzz, profile ``campaign``), failures shrunk to a minimal case.
 
     python scripts/fuzz.py --examples 500 --minutes 10 --out runs/fuzz
     python scripts/fuzz.py --replay runs/fuzz/failures/0/case.json
@@ -17,7 +17,7 @@ import sys
 import traceback
 from pathlib import Path
 
-from symnav.fuzz import FuzzCase, campaign, run_case
+from symnav.testing.fuzz import FuzzCase, campaign, run_case
 
 parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 parser.add_argument("--examples", type=int, default=500, help="at most this many examples (shrinking included)")

@@ -1,4 +1,4 @@
-"""The hypothesis fuzz harness (symnav.fuzz): its floors and starts are what they claim, a broken property or an
+"""The hypothesis fuzz harness (symnav.testing.fuzz): its floors and starts are what they claim, a broken property or an
 exception is a finding, a campaign writes its shrunk failures, and a fast slice covering every floor, policy,
 pose mode and both noise settings holds the properties of issue 19 (profile ``ci``: derandomized, reproducible)."""
 
@@ -10,9 +10,11 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy import ndimage
 
-from symnav import fuzz
 from symnav.errors import SymnavError
-from symnav.fuzz import (
+from symnav.policy import POLICIES
+from symnav.policy.base import DecisionContext
+from symnav.testing import fuzz
+from symnav.testing.fuzz import (
     AWKWARD,
     FLOORS,
     POLICY_CHOICES,
@@ -30,8 +32,6 @@ from symnav.fuzz import (
     run_case,
     starts,
 )
-from symnav.policy import POLICIES
-from symnav.policy.base import DecisionContext
 
 CI = settings.get_profile("ci")
 

@@ -51,7 +51,7 @@ if "train" in what:
     train = load("harness_train", os.path.join(harness, "symnav", "rl", "bench.py"))
     bench._one_core()
     for name in ("ans", "s-ans"):
-        out[f"train_{name}_steps_per_s"] = train.benchmark_training(name)["steps_per_s"]
+        out[f"train_{name}_steps_per_s"] = train.bench_training(name)["steps_per_s"]
 print("FIGURES " + json.dumps(out))
 """
 

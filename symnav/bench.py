@@ -170,9 +170,9 @@ def run(nets: bool = False, train: bool = False, steps: int = 1000, batch: bool 
 
         figures["nets"] = bench_nets()
     if train:
-        from symnav.rl.bench import benchmark_training
+        from symnav.rl.bench import bench_training
 
-        figures["training"] = {name: benchmark_training(name) for name in ("ans", "s-ans")}
+        figures["training"] = {name: bench_training(name) for name in ("ans", "s-ans")}
     return figures
 
 

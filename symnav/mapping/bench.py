@@ -1,6 +1,6 @@
 """Mapper timing on recorded frames, and the reactive driver that records them (docs/design.md, "Performance").
 
-:func:`benchmark_mapper` drives a noisy simulator with :class:`ReactiveDriver`, records the frames, then replays
+:func:`bench_mapper` drives a noisy simulator with :class:`ReactiveDriver`, records the frames, then replays
 them through a :class:`~symnav.mapping.Mapper` in each pose mode and prints the update time, so that the
 simulator's cost is not in the figures. The driver needs no map: forward until the view ahead is close or the
 last forward move fell short (a collision, inferred from the odometry as ANS does), then a run of turns to one side.
@@ -8,7 +8,7 @@ last forward move fell short (a collision, inferred from the odometry as ANS doe
 
 from __future__ import annotations
 
-import time
+import functools
 from collections.abc import Iterator
 from dataclasses import dataclass, field, replace
 
@@ -19,6 +19,7 @@ from symnav.mapping.pose import POSE_MODES
 from symnav.mapping.state import policy_state
 from symnav.sim import Action, SimConfig, Simulator
 from symnav.sim.motion import relative
+from symnav.timing import call_seconds
 from symnav.world.scene import Scene
 
 
@@ -65,7 +66,7 @@ def drive(sim: Simulator, start: np.ndarray, steps: int, seed: int) -> Iterator[
         yield obs.depth, obs.odometry, relative(before, sim.pose)
 
 
-def benchmark_mapper(n: int = 1000, scene: Scene | None = None, seed: int = 0, repeats: int = 3) -> dict[str, float]:
+def bench_mapper(n: int = 1000, scene: Scene | None = None, seed: int = 0, repeats: int = 3) -> dict[str, float]:
     """Print and return the mean ``Mapper.update`` time (ms) of each pose mode over ``n`` recorded noisy steps on
     ``scene`` (default: ``procedural:small:0``), and the time of one ``policy_state``; each figure is the best of
     ``repeats`` runs (the least disturbed by other processes)."""
@@ -79,19 +80,17 @@ def benchmark_mapper(n: int = 1000, scene: Scene | None = None, seed: int = 0, r
     timings: dict[str, float] = {}
     for mode in POSE_MODES:
         mapper = Mapper(replace(MapperConfig(), pose_mode=mode), sim_cfg.camera)
+
+        def replay(mapper: Mapper = mapper) -> None:
+            for depth, odometry, true_delta in frames[1:]:
+                mapper.update(depth, odometry, true_delta)
+
         best = np.inf
         for _ in range(repeats + 1):  # the first run compiles
             mapper.reset(frames[0][0])
-            begin = time.perf_counter()
-            for depth, odometry, true_delta in frames[1:]:
-                mapper.update(depth, odometry, true_delta)
-            best = min(best, time.perf_counter() - begin)
+            best = min(best, *call_seconds([replay]))
         timings[f"update_{mode}"] = best / n * 1e3
-    calls = []
-    for _ in range(10 * repeats + 1):
-        begin = time.perf_counter()
-        policy_state(mapper.maps, mapper.agent_cell)
-        calls.append(time.perf_counter() - begin)
+    calls = call_seconds([functools.partial(policy_state, mapper.maps, mapper.agent_cell)] * (10 * repeats + 1))
     timings["policy_state"] = min(calls[1:]) * 1e3
     for name, ms in timings.items():
         print(f"{name:>18}: {ms:.3f} ms")

@@ -1,7 +1,7 @@
 """Navigator timing on a 961 x 961 map as the agent stack sees it (docs/design.md, "Performance": the planner must
 not re-solve the whole map every step).
 
-:func:`benchmark_planner` drives the noise-free simulator and the oracle-pose mapper through a procedural
+:func:`bench_planner` drives the noise-free simulator and the oracle-pose mapper through a procedural
 building with a new goal at every decision of the task (:mod:`symnav.task`: every 25 steps), a random cell of
 the agent's local 240 x 240 window (as the ``random`` policy picks one of its 16 x 16 goal-grid cells), and times
 :meth:`Navigator.act` alone: the mean over all steps is the cost amortised over re-planning, reported with the
@@ -24,7 +24,7 @@ from symnav.task import task_value
 from symnav.world.scene import Scene
 
 
-def benchmark_planner(n: int = 1000, scene: Scene | None = None, seed: int = 0) -> dict[str, float]:
+def bench_planner(n: int = 1000, scene: Scene | None = None, seed: int = 0) -> dict[str, float]:
     """Print and return the ``Navigator.act`` time (ms) over ``n`` steps on ``scene`` (default:
     ``procedural:small:0``): per step, per re-planning step, per other step, and the share that re-planned."""
     if scene is None:

@@ -8,8 +8,7 @@ update does). A decision is one forward pass of one state, as an evaluation epis
 
 from __future__ import annotations
 
-import statistics
-import time
+import itertools
 from collections.abc import Callable, Iterable
 
 import torch
@@ -17,17 +16,13 @@ from torch import nn
 
 from symnav.nn import P4ConvP4, P4ConvZ2
 from symnav.policy.networks import POLICY_NAMES, PRESETS, build_global_policy, net_config, parameter_count
+from symnav.timing import median_seconds
 
 
-def median_seconds(run: Callable[[], object], repeats: int) -> float:
+def warm_median_seconds(run: Callable[[], object], repeats: int) -> float:
     """Median wall time of ``run()`` over ``repeats`` calls after one warm-up call."""
     run()
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        run()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+    return median_seconds(itertools.repeat(run, repeats))
 
 
 def _forward_ms(module: Callable, inputs: tuple, batch: int, repeats: int) -> float:
@@ -35,7 +30,7 @@ def _forward_ms(module: Callable, inputs: tuple, batch: int, repeats: int) -> fl
         with torch.no_grad():
             module(*inputs)
 
-    return 1000 * median_seconds(forward, repeats) / batch
+    return 1000 * warm_median_seconds(forward, repeats) / batch
 
 
 def _forward_and_backward_ms(module: Callable, inputs: tuple, loss: Callable, batch: int,
@@ -43,7 +38,7 @@ def _forward_and_backward_ms(module: Callable, inputs: tuple, loss: Callable, ba
     def forward_backward() -> None:
         loss(module(*inputs)).backward()
 
-    return _forward_ms(module, inputs, batch, repeats), 1000 * median_seconds(forward_backward, repeats) / batch
+    return _forward_ms(module, inputs, batch, repeats), 1000 * warm_median_seconds(forward_backward, repeats) / batch
 
 
 def bench_network(name: str, preset: str, batch: int = 8, repeats: int = 5) -> dict:

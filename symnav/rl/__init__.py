@@ -4,7 +4,7 @@ Modules, in the order a newcomer reads them:
 ``ppo`` (PPOConfig, GAE, the update), ``sampler`` (rollouts from the vector env), ``distributed`` (ranks,
 all-reduce, launching on a cluster), ``checkpoint`` (the output folder), ``loop`` (episode rounds, logs,
 resume), ``trainer`` (``train``, behind ``symnav train``; imports the env and the networks) and ``bench``
-(``benchmark_training``, behind ``symnav bench --train``).
+(``bench_training``, behind ``symnav bench --train``).
 """
 
 from symnav.rl.loop import TrainResult, TrainRun, run_training

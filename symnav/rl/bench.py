@@ -7,7 +7,7 @@ import tempfile
 from symnav.rl.trainer import train
 
 
-def benchmark_training(
+def bench_training(
     policy: str, envs: int = 2, steps: int = 2000, scenes: str = "procedural-small/train", threads: int = 1
 ) -> dict:
     """Run a real, short training (rollouts, PPO updates, checkpoints) into a temporary folder and time it.

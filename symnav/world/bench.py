@@ -6,22 +6,18 @@ over seeds, and per real floor loaded from the cache when the data is fetched.
 
 from __future__ import annotations
 
+import functools
 import json
-import statistics
-import time
 
+from symnav.timing import median_seconds
 from symnav.world import gibson
 from symnav.world.procedural import PRESETS, generate_layout
 from symnav.world.scene import Scene
 
 
 def _median_ms(fn, args) -> float:
-    times = []
-    for a in args:
-        t0 = time.perf_counter()
-        fn(a)
-        times.append((time.perf_counter() - t0) * 1e3)
-    return statistics.median(times)
+    """The median milliseconds of ``fn(a)`` over ``args``."""
+    return 1e3 * median_seconds(functools.partial(fn, a) for a in args)
 
 
 def bench_world(seeds: int = 40) -> dict:

@@ -9,7 +9,7 @@ from scipy import ndimage
 
 from symnav.errors import SymnavError
 from symnav.mapping import Mapper, MapperConfig
-from symnav.mapping.bench import benchmark_mapper, drive
+from symnav.mapping.bench import bench_mapper, drive
 from symnav.sim import Simulator
 
 
@@ -101,6 +101,6 @@ def test_config_errors_are_clear():
 
 
 def test_benchmark_reports_every_mode(capsys):
-    timings = benchmark_mapper(20, room_scene(0))
+    timings = bench_mapper(20, room_scene(0))
     assert set(timings) == {"update_oracle", "update_odometry", "update_scanmatch", "policy_state"}
     assert "update_scanmatch" in capsys.readouterr().out

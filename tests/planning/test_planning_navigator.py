@@ -168,9 +168,9 @@ def test_it_reaches_almost_every_goal_through_the_real_stack():
 
 
 def test_benchmark_reports_its_figures(capsys):
-    from symnav.planning.bench import benchmark_planner
+    from symnav.planning.bench import bench_planner
 
-    result = benchmark_planner(60)
+    result = bench_planner(60)
     assert set(result) == {"act_ms", "replan_ms", "follow_ms", "replan_share"}
     assert 0 < result["replan_share"] < 1 and result["act_ms"] > 0
     assert "ms per step" in capsys.readouterr().out

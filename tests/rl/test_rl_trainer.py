@@ -1,4 +1,4 @@
-"""``train`` and ``benchmark_training`` on the real env and networks (one short episode each)."""
+"""``train`` and ``bench_training`` on the real env and networks (one short episode each)."""
 
 import csv
 
@@ -6,7 +6,7 @@ import pytest
 
 from symnav.errors import SymnavError
 from symnav.policy.checkpoint import load_policy
-from symnav.rl.bench import benchmark_training
+from symnav.rl.bench import bench_training
 from symnav.rl.trainer import train
 
 
@@ -25,8 +25,8 @@ def test_train_refuses_an_unknown_policy(tmp_path):
         train("sans", "procedural:small:0", 1000, out=tmp_path)
 
 
-def test_benchmark_training_reports_steps_per_second_and_where_the_time_goes():
-    figures = benchmark_training("ans", envs=1, steps=1000)
+def test_bench_training_reports_steps_per_second_and_where_the_time_goes():
+    figures = bench_training("ans", envs=1, steps=1000)
     assert figures["steps"] == 1000 and figures["steps_per_s"] > 0
     shares = [figures[f"{name}_share"] for name in ("collect", "update", "checkpoint")]
     assert sum(shares) == pytest.approx(1.0) and min(shares) > 0

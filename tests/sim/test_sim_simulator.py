@@ -6,7 +6,7 @@ from sim_helpers import RES, brute_force_view, cluttered_room, disk_clearance, w
 
 from symnav.errors import SymnavError
 from symnav.sim import Action, CameraConfig, SimConfig, Simulator
-from symnav.sim.benchmark import benchmark_sim
+from symnav.sim.bench import bench_sim
 from symnav.sim.motion import relative
 from symnav.world.scene import Scene
 
@@ -152,6 +152,6 @@ def test_procedural_scene_if_available():
 
 
 def test_benchmark_reports_figures(capsys):
-    result = benchmark_sim(50)
+    result = bench_sim(50)
     assert result["steps"] == 50 and result["steps_per_s"] > 0 and result["area_seen_m2"] > 0
     assert "steps/s" in capsys.readouterr().out

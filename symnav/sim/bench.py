@@ -25,7 +25,7 @@ def cluttered_room(seed: int = 0, size_m: tuple[float, float] = (8.0, 10.0), blo
     return Scene(f"cluttered-room-{seed}", "benchmark", obstacle)
 
 
-def benchmark_sim(n_steps: int = 2000, cfg: SimConfig | None = None, scene: Scene | None = None, seed: int = 0):
+def bench_sim(n_steps: int = 2000, cfg: SimConfig | None = None, scene: Scene | None = None, seed: int = 0):
     """Run ``n_steps`` steps of a bump-and-turn walk (forward until a collision, then a few turns) and print and
     return the figures: steps per second, microseconds per step, first-call time (reset and one step: the numba
     cache load, or the compile on a cold cache)."""

@@ -21,20 +21,22 @@ from typing import ClassVar
 
 import numpy as np
 
-from symnav.config import from_dict
+from symnav.config import from_dict, to_dict
 from symnav.errors import SymnavError, did_you_mean
 
 
 class Algorithm:
     """A training algorithm of the loop; ``name`` is recorded as the run's recipe stage, ``config`` is the typed
-    dataclass of its settings."""
+    dataclass of its settings ``cfg`` (with Adam's ``lr`` and ``adam_eps``), recorded in ``run.json`` under the
+    algorithm's name."""
 
     name: ClassVar[str]
     config: ClassVar[type]
     teacher: str | None = None  # the environments label every decision with this teacher
 
-    lr: float  # Adam's learning rate and epsilon
-    adam_eps: float
+    def __init__(self, cfg=None):
+        self.cfg = self.config() if cfg is None else cfg
+        self.lr, self.adam_eps = self.cfg.lr, self.cfg.adam_eps
 
     @classmethod
     def from_settings(cls, settings: dict, where: str = "") -> Algorithm:
@@ -43,11 +45,11 @@ class Algorithm:
 
     def identity(self, budget_steps: int) -> dict:
         """The algorithm's settings for ``run.json`` (a run resumes only with the same)."""
-        raise NotImplementedError
+        return {self.name: to_dict(self.cfg)}
 
     def recorded_as(self, run: dict, budget_steps: int) -> bool:
         """Whether a run's recorded ``run.json`` identity ``run`` was trained with these settings."""
-        raise NotImplementedError
+        return from_dict(self.config, run[self.name]) == self.cfg
 
     def validate(self, decisions: int, envs: int) -> None:
         """Refuse settings that do not fit episodes of ``decisions`` decisions in ``envs`` environments."""

@@ -252,9 +252,8 @@ class DAgger(Algorithm):
     config: ClassVar[type] = ImitationConfig
 
     def __init__(self, teacher: str, cfg: ImitationConfig | None = None):
+        super().__init__(cfg)
         self.teacher: str | None = teacher
-        self.cfg = cfg or ImitationConfig()
-        self.lr, self.adam_eps = self.cfg.lr, self.cfg.adam_eps
         self.data: LabelledStates | None = None
 
     @classmethod

@@ -19,7 +19,6 @@ import numpy as np
 import torch
 from torch import nn
 
-from symnav.config import from_dict, to_dict
 from symnav.errors import SymnavError
 from symnav.policy.networks import GlobalPolicyNet
 from symnav.rl.algorithm import Algorithm
@@ -171,16 +170,7 @@ class PPO(Algorithm):
 
     name = "ppo"
     config = PPOConfig
-
-    def __init__(self, cfg: PPOConfig | None = None):
-        self.cfg = cfg or PPOConfig()
-        self.lr, self.adam_eps = self.cfg.lr, self.cfg.adam_eps
-
-    def identity(self, budget_steps: int) -> dict:
-        return {"ppo": to_dict(self.cfg)}
-
-    def recorded_as(self, run: dict, budget_steps: int) -> bool:
-        return from_dict(PPOConfig, run["ppo"]) == self.cfg
+    cfg: PPOConfig
 
     def validate(self, decisions: int, envs: int) -> None:
         cfg = self.cfg

@@ -70,44 +70,16 @@ def train_stage(
                         threads=threads, device=device)
 
 
-def train(
-    policy: str,
-    scenes: str,
-    steps: int,
-    envs: int = 4,
-    seed: int = 0,
-    out: str | Path = "runs/train",
-    *,
-    net: NetConfig | None = None,
-    ppo: PPOConfig | None = None,
-    env: EnvConfig | None = None,
-    init: str | Path | None = None,
-    progress: bool = True,
-    threads: int = 1,
-    device: str = "auto",
-) -> TrainResult:
-    """``symnav train``: :func:`train_stage` with PPO (``ppo`` its settings)."""
-    return train_stage(PPO(ppo), policy, scenes, steps, envs, seed, out, net=net, env=env, init=init,
-                       progress=progress, threads=threads, device=device)
+def train(policy: str, scenes: str, steps: int, *, ppo: PPOConfig | None = None, out: str | Path = "runs/train",
+          **options) -> TrainResult:
+    """``symnav train``: :func:`train_stage` with PPO (``ppo`` its settings); ``options`` are
+    :func:`train_stage`'s (``envs``, ``seed``, ``net``, ``env``, ``init``, ``progress``, ``threads``, ``device``)."""
+    return train_stage(PPO(ppo), policy, scenes, steps, out=out, **options)
 
 
-def imitate(
-    policy: str,
-    teacher: str,
-    scenes: str,
-    steps: int,
-    envs: int = 4,
-    seed: int = 0,
-    out: str | Path = "runs/imitate",
-    *,
-    net: NetConfig | None = None,
-    imitation: ImitationConfig | None = None,
-    env: EnvConfig | None = None,
-    progress: bool = True,
-    threads: int = 1,
-    device: str = "auto",
-) -> TrainResult:
-    """``symnav imitate``: :func:`train_stage` with DAgger on ``teacher``'s labels (:mod:`symnav.rl.imitation`)."""
+def imitate(policy: str, teacher: str, scenes: str, steps: int, *, imitation: ImitationConfig | None = None,
+            out: str | Path = "runs/imitate", **options) -> TrainResult:
+    """``symnav imitate``: :func:`train_stage` with DAgger on ``teacher``'s labels (:mod:`symnav.rl.imitation`),
+    from no ``init``; ``options`` as :func:`train`'s."""
     algorithm = DAgger.from_settings({"teacher": teacher, **({} if imitation is None else to_dict(imitation))})
-    return train_stage(algorithm, policy, scenes, steps, envs, seed, out, net=net, env=env, progress=progress,
-                       threads=threads, device=device)
+    return train_stage(algorithm, policy, scenes, steps, out=out, **options)

@@ -3,18 +3,19 @@ digests were computed with that code: commit 4a3c8f4).
 
 Bits are only comparable on the CPU the digests were recorded on: numba compiles for the host CPU and numpy picks
 its SIMD kernels (AVX-512 or not) at run time, and either may round the last bit differently elsewhere. On another
-CPU the test is skipped; `scripts/compare_speed.py` runs both revisions on one machine.
+CPU the test is skipped; `scripts/compare_trajectories.py` runs an old checkout and this tree side by side on one
+machine.
 """
 
-import hashlib
+import runpy
+from pathlib import Path
 
 import llvmlite.binding
 import numpy as np
 import pytest
 
-from symnav.env import AgentConfig, Explorer, run_episode
-from symnav.policy import make_policy
-from symnav.world import episodes, load_scene
+ROOT = Path(__file__).resolve().parents[2]
+COMPARE = runpy.run_path(str(ROOT / "scripts" / "compare_trajectories.py"))  # its digest of one episode
 
 GOLDEN = {
     ("fbe", "procedural:small:0", 0): "d0f672237d9ff4212dc79ad9c96217f85cac851d4731adda9f0c65a6f662fb60",
@@ -28,19 +29,7 @@ def this_cpu() -> dict:
     return {"cpu": llvmlite.binding.get_host_cpu_name(), "avx512": bool(features.get("AVX512F"))}
 
 
-def trajectory_digest(policy: str, spec: str, index: int, steps: int = 300) -> str:
-    """sha256 of an episode's true and estimated paths, area curve and goals (noise on, scan matching)."""
-    episode = episodes(spec)[index]
-    explorer = Explorer(load_scene(episode.scene), episode, AgentConfig(), index)
-    record = run_episode(explorer, make_policy(policy), np.random.default_rng(index), steps)
-    digest = hashlib.sha256()
-    for part in (record.true_path, record.estimated_path, np.array(record.area_seen_m2)):
-        digest.update(np.ascontiguousarray(part, dtype=np.float64).tobytes())
-    digest.update(repr(record.goals).encode())
-    return digest.hexdigest()
-
-
 @pytest.mark.skipif(this_cpu() != RECORDED_ON, reason=f"digests recorded on {RECORDED_ON}, not {this_cpu()}")
 @pytest.mark.parametrize("case", sorted(GOLDEN))
 def test_trajectory_is_bit_identical_to_the_code_before_the_speed_ups(case):
-    assert trajectory_digest(*case) == GOLDEN[case]
+    assert COMPARE["digest"](ROOT, case, 300)[0] == GOLDEN[case]

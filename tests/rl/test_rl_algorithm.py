@@ -8,7 +8,6 @@ import pytest
 import torch
 from rl_standins import make_standin_envs, standin_run
 
-from symnav.config import from_dict, to_dict
 from symnav.errors import SymnavError
 from symnav.experiments.spec import StageSpec, TrainingSpec
 from symnav.rl.algorithm import ALGORITHMS, Algorithm, make_algorithm, register_algorithm
@@ -33,16 +32,6 @@ class Reinforce(Algorithm):
 
     name = "reinforce"
     config = ReinforceConfig
-
-    def __init__(self, cfg: ReinforceConfig | None = None):
-        self.cfg = cfg or ReinforceConfig()
-        self.lr, self.adam_eps = self.cfg.lr, self.cfg.adam_eps
-
-    def identity(self, budget_steps: int) -> dict:
-        return {"reinforce": to_dict(self.cfg)}
-
-    def recorded_as(self, run: dict, budget_steps: int) -> bool:
-        return from_dict(ReinforceConfig, run["reinforce"]) == self.cfg
 
     def horizon(self, decisions: int) -> int:
         return decisions

@@ -23,20 +23,24 @@ from symnav.nn.group import ORIENTATIONS
 
 
 class _P4Conv(nn.Module):
-    """What both p4 convolutions share: padding, stride, the exactness check, one bias per field."""
+    """What both p4 convolutions share: padding, stride, the exactness check, one bias per field. ``inputs`` are
+    the input's planar channels (``P4ConvZ2``) or p4 fields (``P4ConvP4``); ``in_size``, when given, is checked
+    for exactness at once."""
 
     def __init__(
         self,
-        weight_shape: tuple[int, ...],
-        kernel_size: int,
-        stride: int,
-        padding: int | None,
-        padding_mode: str,
-        bias: bool,
-        in_size: int | None,
+        inputs: int,
+        out_fields: int,
+        kernel_size: int = 3,
+        stride: int = 1,
+        padding: int | None = None,
+        padding_mode: str = "zeros",
+        bias: bool = True,
+        in_size: int | None = None,
     ):
         super().__init__()
         name = type(self).__name__
+        weight_shape = self.base_shape(inputs, out_fields, kernel_size)
         if min(weight_shape) < 1 or stride < 1:
             raise SymnavError(f"{name}: channels, fields, kernel size and stride must be positive, got "
                               f"weight {weight_shape} and stride {stride}.")
@@ -62,6 +66,11 @@ class _P4Conv(nn.Module):
         """Output size for a ``size x size`` input; SymnavError if the layer cannot be exact there."""
         return exact_output_size(size, self.kernel_size, self.stride, self.padding, self.circular,
                                  type(self).__name__)
+
+    @staticmethod
+    def base_shape(inputs: int, out_fields: int, kernel_size: int) -> tuple[int, ...]:
+        """The shape of the base filter."""
+        raise NotImplementedError
 
     def filter_bank(self) -> torch.Tensor:
         """The ``(4 out_fields, in_channels, k, k)`` filters of the four output orientations."""
@@ -99,24 +108,14 @@ class _P4Conv(nn.Module):
 
 
 class P4ConvZ2(_P4Conv):
-    """Lifting convolution: planar ``(B, in_channels, H, W)`` -> p4 ``(B, 4 out_fields, H', W')``.
+    """Lifting convolution: planar ``(B, inputs, H, W)`` -> p4 ``(B, 4 out_fields, H', W')``.
 
     Output orientation ``r`` is the correlation with the base filter rotated by ``r`` x 90 degrees.
     """
 
-    def __init__(
-        self,
-        in_channels: int,
-        out_fields: int,
-        kernel_size: int = 3,
-        stride: int = 1,
-        padding: int | None = None,
-        padding_mode: str = "zeros",
-        bias: bool = True,
-        in_size: int | None = None,
-    ):
-        super().__init__((out_fields, in_channels, kernel_size, kernel_size), kernel_size, stride, padding,
-                         padding_mode, bias, in_size)
+    @staticmethod
+    def base_shape(inputs: int, out_fields: int, kernel_size: int) -> tuple[int, ...]:
+        return out_fields, inputs, kernel_size, kernel_size
 
     def filter_bank(self) -> torch.Tensor:
         bank = torch.stack([torch.rot90(self.weight, r, dims=(-2, -1)) for r in range(ORIENTATIONS)], dim=1)
@@ -124,25 +123,15 @@ class P4ConvZ2(_P4Conv):
 
 
 class P4ConvP4(_P4Conv):
-    """p4 to p4 convolution: ``(B, 4 in_fields, H, W)`` -> ``(B, 4 out_fields, H', W')``.
+    """p4 to p4 convolution: ``(B, 4 inputs, H, W)`` (``inputs`` fields) -> ``(B, 4 out_fields, H', W')``.
 
     The filter of output orientation ``r`` is the base filter rotated by ``r`` x 90 degrees with its input
     orientation axis rolled by ``r``: ``W_r[o, i, s] = rot^r W[o, i, s - r]``.
     """
 
-    def __init__(
-        self,
-        in_fields: int,
-        out_fields: int,
-        kernel_size: int = 3,
-        stride: int = 1,
-        padding: int | None = None,
-        padding_mode: str = "zeros",
-        bias: bool = True,
-        in_size: int | None = None,
-    ):
-        super().__init__((out_fields, in_fields, ORIENTATIONS, kernel_size, kernel_size), kernel_size, stride,
-                         padding, padding_mode, bias, in_size)
+    @staticmethod
+    def base_shape(inputs: int, out_fields: int, kernel_size: int) -> tuple[int, ...]:
+        return out_fields, inputs, ORIENTATIONS, kernel_size, kernel_size
 
     def filter_bank(self) -> torch.Tensor:
         bank = torch.stack(

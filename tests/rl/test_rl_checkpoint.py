@@ -6,14 +6,7 @@ from rl_standins import G, tiny_net
 
 from symnav.errors import SymnavError
 from symnav.policy.checkpoint import load_policy
-from symnav.rl.checkpoint import (
-    Checkpoint,
-    TrainingState,
-    check_run_folder,
-    latest_checkpoint,
-    load_checkpoint,
-    save_checkpoint,
-)
+from symnav.rl import checkpoint as ck
 
 
 def adam_step(model, opt, seed):
@@ -34,14 +27,14 @@ def trained(seed=0):
 
 
 def checkpoint(model, opt, episode=3):
-    state = TrainingState(episode=episode, updates=6, steps=600, wall_s=1.5, curve=[[200, 1.0, 0.5]])
-    return Checkpoint(model.state_dict(), opt.state_dict(), state, [{"torch": 1, "numpy": 2, "envs": [3]}])
+    state = ck.TrainingState(episode=episode, updates=6, steps=600, wall_s=1.5, curve=[[200, 1.0, 0.5]])
+    return ck.Checkpoint(model.state_dict(), opt.state_dict(), state, [{"torch": 1, "numpy": 2, "envs": [3]}])
 
 
 def test_a_loaded_checkpoint_continues_exactly_as_the_original(tmp_path):
     model, opt = trained()
-    path = save_checkpoint(tmp_path, model, checkpoint(model, opt))
-    ckpt = load_checkpoint(path, "ans")
+    path = ck.save_checkpoint(tmp_path, model, checkpoint(model, opt))
+    ckpt = ck.load_checkpoint(path, "ans")
     assert ckpt.state == checkpoint(model, opt).state and ckpt.seeds == [{"torch": 1, "numpy": 2, "envs": [3]}]
     copy = tiny_net()
     copy_opt = torch.optim.Adam(copy.parameters(), lr=0.5)
@@ -57,32 +50,32 @@ def test_a_loaded_checkpoint_continues_exactly_as_the_original(tmp_path):
 
 def test_a_new_checkpoint_replaces_the_old_one_and_leftovers_of_a_killed_save_are_ignored(tmp_path):
     model, opt = trained()
-    save_checkpoint(tmp_path, model, checkpoint(model, opt, episode=1))
+    ck.save_checkpoint(tmp_path, model, checkpoint(model, opt, episode=1))
     leftover = tmp_path / "checkpoints" / ".tmp-killed"
     leftover.mkdir()
     (leftover / "model.safetensors").write_bytes(b"half")
-    assert latest_checkpoint(tmp_path).name == "episode-000001"
-    save_checkpoint(tmp_path, model, checkpoint(model, opt, episode=2))
+    assert ck.latest_checkpoint(tmp_path).name == "episode-000001"
+    ck.save_checkpoint(tmp_path, model, checkpoint(model, opt, episode=2))
     assert [p.name for p in (tmp_path / "checkpoints").iterdir()] == ["episode-000002"]
-    assert latest_checkpoint(tmp_path / "elsewhere") is None
+    assert ck.latest_checkpoint(tmp_path / "elsewhere") is None
 
 
 def test_a_damaged_checkpoint_is_one_sentence(tmp_path):
     model, opt = trained()
-    path = save_checkpoint(tmp_path, model, checkpoint(model, opt))
+    path = ck.save_checkpoint(tmp_path, model, checkpoint(model, opt))
     (path / "optimizer.safetensors").write_bytes(b"\x00" * 9)
     with pytest.raises(SymnavError, match="cannot be read .*; delete that folder"):
-        load_checkpoint(path, "ans")
+        ck.load_checkpoint(path, "ans")
     with pytest.raises(SymnavError, match="holds a 'ans' policy, not 's-ans'"):
-        load_checkpoint(path, "s-ans")
+        ck.load_checkpoint(path, "s-ans")
 
 
 def test_the_run_folder_accepts_its_own_run_only(tmp_path):
     identity = {"policy": "tiny", "ppo": {"lr": 2.5e-4, "betas": (0.9, 0.99)}, "envs": 2}
-    check_run_folder(tmp_path / "out", identity)
-    check_run_folder(tmp_path / "out", identity)  # the same run: resume
+    ck.check_run_folder(tmp_path / "out", identity)
+    ck.check_run_folder(tmp_path / "out", identity)  # the same run: resume
     other = {**identity, "ppo": {"lr": 2.5e-4, "betas": (0.9, 0.9)}}
     with pytest.raises(SymnavError, match=r"'.*out' holds a different run \(ppo.betas: \[0.9, 0.99\] there"):
-        check_run_folder(tmp_path / "out", other)
+        ck.check_run_folder(tmp_path / "out", other)
     with pytest.raises(SymnavError, match=r"\(policy: 'tiny' there, 'ans' here\)"):
-        check_run_folder(tmp_path / "out", {**identity, "policy": "ans"})
+        ck.check_run_folder(tmp_path / "out", {**identity, "policy": "ans"})

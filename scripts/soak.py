@@ -11,8 +11,9 @@ mp3d and s3dis floors included), every registered policy (12: the learned ones w
 two oracles among them) and T = 1000, 2000 or 3000 steps, on that split's episode (k * 7919) % size, noise on,
 scan-matching poses, seed k: any slice of consecutive episodes mixes them all, and 5000 episodes run each of the
 288 combinations 17 or 18 times. Each finished episode is one line of OUT/episodes.jsonl (its step rate in
-250-step bins, its five slowest steps, or its crash with the traceback), so a killed run loses only the episode
-in flight and the same command resumes after the last one done; ``--rerun`` runs finished episodes again first
+250-step bins, its five slowest steps, or its crash with the traceback; the log and the worker pool are
+``symnav evaluate``'s, symnav.eval.jobs), so a killed run loses only the episode in flight and the same command
+resumes after the last one done; ``--rerun`` runs finished episodes again first
 and replaces their records. OUT/summary.json and the printed summary give the crashes, the ten slowest steps and
 the steps/s of each 250-step bin over all episodes, and per policy, and issue 19's steady-speed ratio: steps/s of
 steps 1000-3000 over steps 0-1000 of the T=3000 episodes (``frontier`` on procedural-small/val, and each policy on
@@ -26,7 +27,6 @@ import json
 import time
 import traceback
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from pathlib import Path
 
 import numpy as np
@@ -35,7 +35,8 @@ import torch
 from symnav.bench import step_rates
 from symnav.env import AgentConfig, Explorer, run_episode
 from symnav.eval.evaluate import episode_seed
-from symnav.io import atomic_write, atomic_write_json, ensure_writable_dir
+from symnav.eval.jobs import append_record, read_log, rewrite_log, run_jobs
+from symnav.io import atomic_write_json, ensure_writable_dir
 from symnav.policy import POLICIES, make_policy
 from symnav.world import SPLITS, episodes, load_scene
 
@@ -79,37 +80,17 @@ def _one_thread() -> None:
     torch.set_num_threads(1)  # as the evaluation runs episodes: a decision is one small forward pass
 
 
+def soak_job(spec: dict) -> dict:
+    """:func:`run_job` in a worker process, on one torch thread."""
+    _one_thread()
+    return run_job(spec)
+
+
 def in_order(ks: Sequence[int], work: Callable[[dict], dict], workers: int, deadline: float) -> Iterator[dict]:
     """``work(job(k))`` for each k of ``ks``, on ``workers`` processes, yielded in the order of ``ks``; no episode
-    starts after ``deadline`` (a ``time.perf_counter`` time), so a slice ends with whole episodes."""
-    if workers == 1:
-        yield from (work(job(k)) for k in ks if time.perf_counter() < deadline)
-        return
-    with ProcessPoolExecutor(workers, initializer=_one_thread) as pool:
-        running: dict[Future, int] = {}  # an episode in flight -> its place in ks
-        finished: dict[int, dict] = {}
-        todo, first = iter(enumerate(ks)), 0
-        while True:
-            while len(running) < workers and time.perf_counter() < deadline and (item := next(todo, None)):
-                running[pool.submit(work, job(item[1]))] = item[0]
-            if not running:
-                return
-            for future in wait(running, return_when=FIRST_COMPLETED).done:
-                finished[running.pop(future)] = future.result()
-            while first in finished:
-                yield finished.pop(first)
-                first += 1
-
-
-def read_log(path: Path) -> list[dict]:
-    """The finished episodes of an earlier (possibly killed) run; a torn last line is cut off the log."""
-    if not path.exists():
-        return []
-    text = path.read_text()
-    complete = text[: text.rfind("\n") + 1]
-    if complete != text:
-        atomic_write(path, lambda p: p.write_text(complete))
-    return [json.loads(line) for line in complete.splitlines()]
+    starts after ``deadline`` (a ``time.perf_counter`` time), so a slice ends with whole episodes (the worker pool
+    of ``symnav evaluate``, symnav.eval.jobs)."""
+    return run_jobs(work, (job(k) for k in ks), workers, ordered=True, deadline=deadline)
 
 
 def _bin_totals(records: list[dict]) -> tuple[dict[int, float], dict[int, int]]:
@@ -180,9 +161,9 @@ def rerun(done: list[dict], ks: list[int], log_path: Path, workers: int, parser:
     if outside := [k for k in ks if not 0 <= k < len(done)]:
         parser.error(f"--rerun {outside[0]} is not a finished episode of {log_path}; give numbers from 0 to "
                      f"{len(done) - 1}.")
-    for record in in_order(ks, run_job, workers, float("inf")):
+    for record in in_order(ks, soak_job, workers, float("inf")):
         done[record["k"]] = record
-        atomic_write(log_path, lambda p: p.write_text("".join(json.dumps(r) + "\n" for r in done)))
+        rewrite_log(log_path, done)
         report(record)
 
 
@@ -205,9 +186,8 @@ def main() -> None:
         rerun(done, sorted(set(args.rerun)), log_path, args.workers, parser)
     deadline = time.perf_counter() + 60.0 * args.minutes
     with log_path.open("a") as log:
-        for record in in_order(range(len(done), args.episodes), run_job, args.workers, deadline):
-            log.write(json.dumps(record) + "\n")
-            log.flush()
+        for record in in_order(range(len(done), args.episodes), soak_job, args.workers, deadline):
+            append_record(log, record)
             done.append(record)
             report(record)
     summary = summarise(done)

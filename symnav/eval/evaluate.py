@@ -2,10 +2,11 @@
 "Evaluation").
 
 A run is one pass over the split's fixed episode list with one seed; the paper's "five runs" are seeds 0..4. Each
-finished episode is appended to ``DIR/episodes.jsonl`` at once, so a killed evaluation loses only the episodes in
-flight and the same command finishes the rest. An episode that raises is appended to ``DIR/failed.jsonl`` instead
-(its scene, start, seed, index, error and traceback) and the others go on; the same command retries it, because
-only ``episodes.jsonl`` counts as done (``failed.jsonl`` keeps every failed attempt).
+finished episode is appended to ``DIR/episodes.jsonl`` at once (:mod:`symnav.eval.jobs`, the log and worker pool
+that the soak run shares), so a killed evaluation loses only the episodes in flight and the same command finishes
+the rest. An episode that raises is appended to ``DIR/failed.jsonl`` instead (its scene, start, seed, index, error
+and traceback) and the others go on; the same command retries it, because only ``episodes.jsonl`` counts as done
+(``failed.jsonl`` keeps every failed attempt).
 
 ``DIR/results.json`` is written when every episode has run once: ``{"config", "complete", "episodes": [{"scene",
 "start", "seed", "area_seen_m2", "final_area_m2", "seeable_m2", "final_coverage"}], "failed": [{"scene", "start",
@@ -20,10 +21,9 @@ has a ``per_seed_mean`` of null) and says how many failed.
 from __future__ import annotations
 
 import json
-import multiprocessing as mp
 import os
 import traceback
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -37,7 +37,8 @@ from symnav.config import from_dict, to_dict
 from symnav.env import AgentConfig, EpisodeRecord, EpisodeRun, Explorer
 from symnav.errors import SymnavError
 from symnav.eval.coverage import coverage_fields, with_coverage
-from symnav.io import atomic_write, atomic_write_json, ensure_writable_dir
+from symnav.eval.jobs import append_record, read_log, run_jobs
+from symnav.io import atomic_write_json, ensure_writable_dir
 from symnav.policy import GlobalPolicy, make_policy, weights_sha256
 from symnav.policy.learned import NetworkPolicy, decide_together
 from symnav.task import task_field
@@ -294,7 +295,7 @@ def evaluate(
             raise SymnavError(f"output folder '{out}' holds {what}; choose another output folder or delete that one.")
     else:
         atomic_write_json(config_path, identity)
-    done = _read_log(log_path)
+    done = {(r["seed"], r["index"]): r for r in read_log(log_path)}
     failed: dict[tuple[int, int], dict] = {}
     groups = shard_groups(cfg.seeds, len(split), shard, cfg.batch)
     keys = [key for group in groups for key in group]
@@ -303,16 +304,16 @@ def evaluate(
     workers = max(1, min(workers or os.cpu_count() or 1, len(jobs) or 1))
     bar = tqdm(total=len(keys), initial=len(done), disable=not progress, unit="ep",
                desc=f"{cfg.policy} on {cfg.scenes}")
-    with log_path.open("a") as log, mapped(_run_job, jobs, workers) as finished, bar:
+    with log_path.open("a") as log, bar:
+        finished = run_jobs(_run_job, jobs, workers)
         for record in (r for group in finished for r in group if (r["seed"], r["index"]) not in done):
             key = (record["seed"], record["index"])
             if record.get("failed"):
                 with (out / "failed.jsonl").open("a") as failures:
-                    failures.write(json.dumps(record) + "\n")
+                    append_record(failures, record)
                 failed[key] = record
             else:
-                log.write(json.dumps(record) + "\n")
-                log.flush()
+                append_record(log, record)
                 done[key] = record
             bar.update()
             if done:
@@ -366,29 +367,3 @@ def merge(out: str | Path, folders: list[str | Path]) -> dict:
     out = ensure_writable_dir(out)
     atomic_write_json(out / "config.json", base)
     return _write_results(out, base, records, [], seeds)
-
-
-@contextmanager
-def mapped(run: Callable[[Any], Any], jobs: list, workers: int) -> Iterator[Iterator]:
-    """``run`` of each job as they finish, in this process or in ``workers`` spawned ones (``run`` must be a
-    module-level function, which spawned workers import); the pool ends with the block."""
-    if workers == 1:
-        yield map(run, jobs)
-        return
-    with mp.get_context("spawn").Pool(workers) as pool:
-        yield pool.imap_unordered(run, jobs, chunksize=1)
-
-
-def _read_log(path: Path) -> dict[tuple[int, int], dict]:
-    """Finished episodes of a previous (possibly killed) run; a torn last line is cut off the log."""
-    done: dict[tuple[int, int], dict] = {}
-    if not path.exists():
-        return done
-    text = path.read_text()
-    complete = text[: text.rfind("\n") + 1]
-    for line in complete.splitlines():
-        record = json.loads(line)
-        done[(record["seed"], record["index"])] = record
-    if complete != text:
-        atomic_write(path, lambda p: p.write_text(complete))
-    return done

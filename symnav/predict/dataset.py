@@ -24,7 +24,8 @@ from tqdm import tqdm
 
 from symnav.config import from_dict, to_dict
 from symnav.errors import SymnavError
-from symnav.eval.evaluate import EvalConfig, mapped, replay
+from symnav.eval.evaluate import EvalConfig, replay
+from symnav.eval.jobs import run_jobs
 from symnav.io import atomic_write, atomic_write_bytes, atomic_write_json, ensure_writable_dir
 from symnav.planning import NavStatus, Window
 from symnav.policy import GlobalPolicy, make_policy
@@ -110,8 +111,8 @@ def build(cfg: DatasetConfig, out: str | Path, workers: int = 1, shard: tuple[in
     jobs = [job for job in cfg.jobs()[k::n] if job not in done]
     bar = tqdm(total=len(done) + len(jobs), initial=len(done), disable=not progress, unit="ep", desc="dataset")
     pending: list[tuple[tuple, np.ndarray]] = []
-    with mapped(visit, [(to_dict(cfg), job) for job in jobs], workers) as finished, bar:
-        for job, states in finished:
+    with bar:
+        for job, states in run_jobs(visit, [(to_dict(cfg), job) for job in jobs], workers):
             pending.append((job, states))
             bar.update()
             if len(pending) >= shard_episodes:

@@ -26,8 +26,8 @@ test: setup
 	[ -x /usr/bin/chromium ] && [ -x /usr/bin/chromedriver ] || { apt-get update -q && \
 	  DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends chromium chromium-driver; }
 	$(VENV)/bin/symnav data fetch
-	$(VENV)/bin/ruff check symnav tests
+	$(VENV)/bin/ruff check symnav tests scripts examples
 	SYMNAV_REQUIRE_BROWSER=1 $(VENV)/bin/pytest -q -n 2
 
 lint: setup
-	$(VENV)/bin/ruff check symnav tests
+	$(VENV)/bin/ruff check symnav tests scripts examples

@@ -275,9 +275,29 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     from symnav.experiments.reproduce import reproduce
     from symnav.experiments.spec import load_benchmark
 
-    out = Path(args.out) if args.out else Path("results") / load_benchmark(args.benchmark, args.set).name
+    spec = load_benchmark(args.benchmark, args.set)
+    out = Path(args.out) if args.out else Path("results") / spec.name
+    if args.lane or args.ready_only:
+        from symnav.experiments.lanes import evaluate_ready, train_lane
+
+        if args.lane:
+            train_lane(spec)
+        else:
+            evaluate_ready(spec, out, workers=args.workers or 1)
+        return 0
     report = reproduce(args.benchmark, out, args.set, workers=args.workers, train_missing=args.train_missing)
     print(f"wrote {report}, {out / 'results.json'} and {out / 'figures'}/")
+    return 0
+
+
+def cmd_validate(args: argparse.Namespace) -> int:
+    from symnav.experiments.lanes import summary_table, validate
+    from symnav.experiments.spec import load_benchmark
+
+    spec = None if args.benchmark is None else load_benchmark(args.benchmark)
+    validate(args.scenes, args.out, args.policies, seeds=args.seeds, steps=args.steps, spec=spec,
+             modes=tuple(args.modes), workers=args.workers)
+    print(summary_table(args.out, args.against))
     return 0
 
 
@@ -455,7 +475,31 @@ def _reproduce_parser(sub) -> None:
     p.add_argument("--train-missing", action="store_true",
                    help="train the runs whose weights are not shipped in the checkpoint layout (without it they are "
                         "named, with their estimated training time, after the shipped runs are evaluated)")
+    mode = p.add_mutually_exclusive_group()
+    mode.add_argument("--lane", action="store_true",
+                      help="only train: one lane that trains and ships the missing runs, each claimed first (start "
+                           "one lane per core; nothing is evaluated)")
+    mode.add_argument("--ready-only", action="store_true",
+                      help="only evaluate, beside training lanes: classical policies and shipped runs, looking "
+                           "again every 5 minutes for runs shipped since (--workers, default 1; no report)")
     _set_option(p)
+
+
+def _validate_parser(sub) -> None:
+    p = _command(sub, "validate", "evaluate policies and a benchmark's shipped stages on validation splits; a table",
+                 cmd_validate)
+    p.add_argument("--scenes", nargs="+", required=True, help="splits, e.g. procedural-small/val")
+    p.add_argument("--policies", nargs="*", default=[], help="classical (or shipped learned) policies to evaluate")
+    p.add_argument("--benchmark", help="also ship and evaluate every stage of this benchmark file's seed-0 runs "
+                   "on its Table 2 domain, under each stage's recipe")
+    p.add_argument("--modes", nargs="+", default=["sample"], choices=["sample", "argmax"],
+                   help="the networks' goals: sampled (the paper's rule) and/or the most likely (argmax)")
+    p.add_argument("--seeds", type=_count(1), default=3, help="runs over each split")
+    p.add_argument("--steps", type=_count(1), default=task_value("episode_steps"), help="low-level steps (T)")
+    p.add_argument("--workers", type=_count(1), help="parallel worker processes (default: one per core)")
+    p.add_argument("--against", help="say per split whether each policy beats this one, e.g. random")
+    p.add_argument("--out", required=True, metavar="DIR", help="folder of the evaluations (resumable); one "
+                   "sub-folder a split when there are several")
 
 
 def _data_parser(sub) -> None:
@@ -512,7 +556,8 @@ def _bench_parser(sub) -> None:
 
 # one parser function per subcommand, in --help order
 SUBCOMMANDS = (_explore_parser, _replay_parser, _train_parser, _imitate_parser, _evaluate_parser, _states_parser,
-               _invariance_parser, _reproduce_parser, _data_parser, _predictor_parser, _bench_parser)
+               _invariance_parser, _reproduce_parser, _validate_parser, _data_parser, _predictor_parser,
+               _bench_parser)
 
 
 def _subcommands(parser: _Parser, dest: str):

@@ -113,3 +113,17 @@ def test_the_summary_table_of_committed_results_and_a_failed_evaluation_named(tm
 def test_lane_and_ready_only_are_one_or_the_other(capsys):
     assert main(["reproduce", "benchmarks/paper.yaml", "--lane", "--ready-only"]) == 2
     assert "argument --ready-only: not allowed with argument --lane" in capsys.readouterr().err
+
+
+def test_ready_evaluations_run_first_and_the_others_once_their_runs_are_shipped(spec, tmp_path, monkeypatch):
+    done = []
+    monkeypatch.setattr(lanes, "evaluate", lambda cfg, folder, workers, progress: done.append((cfg.policy, workers)))
+
+    def ship_all(seconds):  # while the lane waits, every run is shipped
+        for run in ("ans", 0), ("ans", 1), ("s-ans", 0):
+            export(Contender(run[0], "procedural-small", run[1]).shipped(spec), b"w")
+
+    monkeypatch.setattr(lanes.time, "sleep", ship_all)
+    lanes.evaluate_ready(spec, tmp_path / "out", workers=1, wait_s=0)
+    assert done[:2] == [("fbe", 1), ("random", 1)]  # one worker beside the training
+    assert done[2:] == [("ans", os.cpu_count())] * 2 + [("s-ans", os.cpu_count())]  # every core once all shipped

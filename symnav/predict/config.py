@@ -8,12 +8,12 @@ from dataclasses import dataclass, field
 
 from symnav.env import AgentConfig
 from symnav.errors import SymnavError
+from symnav.task import task_field, task_value
 from symnav.world import episodes
 
 FORMAT = "symnav-gain-dataset/1"
 PLANES = ("obstacle", "explored", "visible", "free")  # the agent's map, then the label of each target
 TRAIN_SPLITS = ("procedural-small/train", "mp3d/train")
-DECISION_PERIOD = 25  # steps between global decisions (the episode loop's)
 
 
 @dataclass
@@ -24,7 +24,7 @@ class DatasetConfig:
     visits: tuple[str, ...] = ("frontier", "frontier-gain-oracle")  # explorers, taken in turn over the episodes
     every: int = 4  # keep every ``every``-th global decision of an episode, from the first
     crop: int = 384  # map cells of the square cut around the agent (19.2 m at 5 cm)
-    steps: int = 1000
+    steps: int = task_field("episode_steps")
     episodes: int | None = None  # only the first EPISODES episodes of each split (None: all)
     seed: int = 0
     max_gb: float = 2.0  # bound of the packed planes; a build that would pass it is refused before it starts
@@ -50,5 +50,5 @@ class DatasetConfig:
 
     def bound_bytes(self) -> int:
         """The most bytes the packed states can take: every kept decision of every episode."""
-        decisions = -(-self.steps // DECISION_PERIOD)
+        decisions = -(-self.steps // task_value("decision_period"))  # the episode loop's
         return len(self.jobs()) * -(-decisions // self.every) * self.state_bytes

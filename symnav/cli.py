@@ -15,6 +15,7 @@ from pathlib import Path
 
 from symnav.errors import SymnavError, did_you_mean
 from symnav.policy import LEARNED, POLICIES
+from symnav.task import task_value
 
 DEFAULT_OUT = Path("runs/explore")
 
@@ -285,9 +286,29 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     from symnav.experiments.reproduce import reproduce
     from symnav.experiments.spec import load_benchmark
 
-    out = Path(args.out) if args.out else Path("results") / load_benchmark(args.benchmark, args.set).name
+    spec = load_benchmark(args.benchmark, args.set)
+    out = Path(args.out) if args.out else Path("results") / spec.name
+    if args.lane or args.ready_only:
+        from symnav.experiments.lanes import evaluate_ready, train_lane
+
+        if args.lane:
+            train_lane(spec)
+        else:
+            evaluate_ready(spec, out, workers=args.workers or 1)
+        return 0
     report = reproduce(args.benchmark, out, args.set, workers=args.workers, train_missing=args.train_missing)
     print(f"wrote {report}, {out / 'results.json'} and {out / 'figures'}/")
+    return 0
+
+
+def cmd_validate(args: argparse.Namespace) -> int:
+    from symnav.experiments.lanes import summary_table, validate
+    from symnav.experiments.spec import load_benchmark
+
+    spec = None if args.benchmark is None else load_benchmark(args.benchmark)
+    validate(args.scenes, args.out, args.policies, seeds=args.seeds, steps=args.steps, spec=spec,
+             modes=tuple(args.modes), workers=args.workers)
+    print(summary_table(args.out, args.against))
     return 0
 
 
@@ -371,7 +392,8 @@ def _explore_parser(sub) -> None:
     p = _command(sub, "explore", "run one episode and write metrics.json and map.png", cmd_explore)
     p.add_argument("--scene", default="procedural:small:0", help="scene or split spec (see `symnav data list`)")
     _policy_options(p, default="fbe")
-    p.add_argument("--steps", type=_count(0), default=1000, help="low-level steps of the episode")
+    p.add_argument("--steps", type=_count(0), default=task_value("episode_steps"),
+                   help="low-level steps of the episode")
     p.add_argument("--seed", type=_count(0), default=0, help="seed of the noise and of the policy")
     p.add_argument("--episode", type=_count(0), default=0, help="index of the episode when --scene is a split")
     p.add_argument("--start", type=_start, metavar="X,Y,THETA",
@@ -411,7 +433,8 @@ def _evaluate_parser(sub) -> None:
     _policy_options(p, required=False)
     p.add_argument("--scenes", help="split or scene spec, e.g. mp3d/test (required but with --merge)")
     p.add_argument("--seeds", type=_count(1), default=5, help="runs over the split (seeds 0 .. SEEDS-1)")
-    p.add_argument("--steps", type=_count(1), default=1000, help="low-level steps per episode (T)")
+    p.add_argument("--steps", type=_count(1), default=task_value("episode_steps"),
+                   help="low-level steps per episode (T)")
     p.add_argument("--deterministic", action="store_true", help="take the most likely goal instead of sampling")
     p.add_argument("--early-decisions", action="store_true",
                    help="decide again as soon as the goal is reached, blocked or unreachable (oracle, oracle-map, "
@@ -436,7 +459,7 @@ def _states_parser(sub) -> None:
     p.add_argument("--scenes", required=True, help="split or scene spec whose episodes are replayed")
     p.add_argument("--episodes", type=_count(1), default=8, help="replay the first EPISODES episodes (run 0)")
     p.add_argument("--count", type=_count(1), default=64, help="states kept, evenly spaced over the decisions")
-    p.add_argument("--steps", type=_count(1), default=1000, help="low-level steps per episode")
+    p.add_argument("--steps", type=_count(1), default=task_value("episode_steps"), help="low-level steps per episode")
     _agent_options(p)
     p.add_argument("--out", required=True, metavar="FILE.safetensors",
                    help="states file: 'states' (N, 8, G, G) float32 and 'frontiers' (N, G, G) uint8")
@@ -463,7 +486,31 @@ def _reproduce_parser(sub) -> None:
     p.add_argument("--train-missing", action="store_true",
                    help="train the runs whose weights are not shipped in the checkpoint layout (without it they are "
                         "named, with their estimated training time, after the shipped runs are evaluated)")
+    mode = p.add_mutually_exclusive_group()
+    mode.add_argument("--lane", action="store_true",
+                      help="only train: one lane that trains and ships the missing runs, each claimed first (start "
+                           "one lane per core; nothing is evaluated)")
+    mode.add_argument("--ready-only", action="store_true",
+                      help="only evaluate, beside training lanes: classical policies and shipped runs, looking "
+                           "again every 5 minutes for runs shipped since (--workers, default 1; no report)")
     _set_option(p)
+
+
+def _validate_parser(sub) -> None:
+    p = _command(sub, "validate", "evaluate policies and a benchmark's shipped stages on validation splits; a table",
+                 cmd_validate)
+    p.add_argument("--scenes", nargs="+", required=True, help="splits, e.g. procedural-small/val")
+    p.add_argument("--policies", nargs="*", default=[], help="classical (or shipped learned) policies to evaluate")
+    p.add_argument("--benchmark", help="also ship and evaluate every stage of this benchmark file's seed-0 runs "
+                   "on its Table 2 domain, under each stage's recipe")
+    p.add_argument("--modes", nargs="+", default=["sample"], choices=["sample", "argmax"],
+                   help="the networks' goals: sampled (the paper's rule) and/or the most likely (argmax)")
+    p.add_argument("--seeds", type=_count(1), default=3, help="runs over each split")
+    p.add_argument("--steps", type=_count(1), default=task_value("episode_steps"), help="low-level steps (T)")
+    p.add_argument("--workers", type=_count(1), help="parallel worker processes (default: one per core)")
+    p.add_argument("--against", help="say per split whether each policy beats this one, e.g. random")
+    p.add_argument("--out", required=True, metavar="DIR", help="folder of the evaluations (resumable); one "
+                   "sub-folder a split when there are several")
 
 
 def _data_parser(sub) -> None:
@@ -525,7 +572,8 @@ def _bench_parser(sub) -> None:
 
 # one parser function per subcommand, in --help order
 SUBCOMMANDS = (_explore_parser, _replay_parser, _train_parser, _imitate_parser, _evaluate_parser, _states_parser,
-               _invariance_parser, _reproduce_parser, _data_parser, _predictor_parser, _bench_parser)
+               _invariance_parser, _reproduce_parser, _validate_parser, _data_parser, _predictor_parser,
+               _bench_parser)
 
 
 def _subcommands(parser: _Parser, dest: str):

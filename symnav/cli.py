@@ -86,17 +86,24 @@ def cmd_explore(args: argparse.Namespace) -> int:
         )
     )
     print(f"{metrics['final_area_m2']:.2f} m2 seen by {args.policy} on {metrics['scene']} in {args.steps} steps "
-          f"(wrote {out}/metrics.json, map.png{', episode.gif' if args.video else ''}"
-          f"{f'; {args.record}/recording.npz' if args.record else ''})")
+          f"(wrote {out}/metrics.json, map.png, run.mcap{', episode.gif' if args.video else ''}"
+          f"{f'; the bag {args.record}' if args.record else ''})")
     return 0
 
 
 def cmd_replay(args: argparse.Namespace) -> int:
     from symnav.eval.replay import replay
+    from symnav.robot.bagstream import BagOptions
 
-    result = replay(args.recording, args.out, pose_mode=args.pose_mode)
-    print(f"{result['explored_m2']:.2f} m2 explored over {result['frames']} frames ({result['pose_mode']}; wrote "
-          f"{args.out}/map.png, map.yaml, map.pgm, poses.csv, replay.json)")
+    bag = BagOptions(depth_topic=args.depth_topic, info_topic=args.info_topic, odom_topic=args.odom_topic,
+                     base_frame=args.base_frame, camera_height_m=args.camera_height, max_depth_m=args.max_depth,
+                     sync_tolerance_s=args.sync_tolerance_ms / 1000.0)
+    result = replay(args.recording, args.out, pose_mode=args.pose_mode, bag=bag)
+    if "recovered" in result:
+        print(f"{args.recording}: {result['recovered']}")
+    skipped = "".join(f", {n} skipped ({why})" for why, n in result["frames_skipped"].items())
+    print(f"{result['explored_m2']:.2f} m2 explored over {result['frames']} frames{skipped} ({result['pose_mode']}; "
+          f"wrote {args.out}/map.png, map.yaml, map.pgm, poses.csv, run.mcap, replay.json)")
     return 0
 
 
@@ -378,15 +385,25 @@ def _explore_parser(sub) -> None:
                    help="start pose in the scene frame, metres and radians (default: the episode's start)")
     _agent_options(p)
     p.add_argument("--video", action="store_true", help="also write episode.gif")
-    p.add_argument("--record", metavar="DIR", help="also write what the agent sensed to DIR/recording.npz")
+    p.add_argument("--record", metavar="DIR", help="also stream what the agent sensed into the ROS 2 bag (MCAP) DIR")
     p.add_argument("--out", metavar="DIR",
                    help=f"output folder (default: a new folder {DEFAULT_OUT}, {DEFAULT_OUT}-2, ..., never an "
                         "earlier run's)")
 
 
 def _replay_parser(sub) -> None:
-    p = _command(sub, "replay", "map a recording (symnav explore --record) without the simulator", cmd_replay)
-    p.add_argument("recording", help="folder with recording.npz (format in docs/robot.md)")
+    p = _command(sub, "replay", "map a ROS 2 bag or a recording (symnav explore --record) without the simulator",
+                 cmd_replay)
+    p.add_argument("recording", help="ROS 2 bag (folder or .mcap file) or folder with recording.npz (docs/robot.md)")
+    for kind in ("depth", "info", "odom"):
+        p.add_argument(f"--{kind}-topic", metavar="TOPIC", help=f"the bag's {kind} topic (default: found by type)")
+    p.add_argument("--base-frame", default="base_link", help="the robot's frame, on the floor, in /tf_static")
+    p.add_argument("--camera-height", type=float, metavar="M",
+                   help="camera height above the floor, for a bag without /tf_static (default: from /tf_static)")
+    p.add_argument("--max-depth", type=float, metavar="M",
+                   help="depth camera's range (default: the recording's own, else 10 m)")
+    p.add_argument("--sync-tolerance-ms", type=float, default=20.0,
+                   help="largest gap between a depth frame and its odometry")
     p.add_argument("--pose-mode", choices=["odometry", "scanmatch"],
                    help="pose estimate of the mapper (default: the recording's)")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")

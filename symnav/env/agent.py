@@ -16,7 +16,7 @@ import numpy as np
 
 from symnav.planning import NavStatus
 from symnav.policy.base import DecisionContext, GroundTruth
-from symnav.robot import AgentConfig, ExplorationAgent, Recorder
+from symnav.robot import AgentConfig, BagRecorder, ExplorationAgent
 from symnav.sim import Simulator
 from symnav.sim.motion import compose, relative
 from symnav.world.scene import Episode, Scene
@@ -27,7 +27,8 @@ __all__ = ["AgentConfig", "Explorer"]
 class Explorer:
     """Simulator + exploration agent for one episode of one scene; a ``recorder`` keeps what the agent sensed."""
 
-    def __init__(self, scene: Scene, episode: Episode, cfg: AgentConfig, seed: int, recorder: Recorder | None = None):
+    def __init__(self, scene: Scene, episode: Episode, cfg: AgentConfig, seed: int,
+                 recorder: BagRecorder | None = None):
         self.scene = scene
         self.episode = episode
         self.cfg = cfg

@@ -1,5 +1,6 @@
 """``symnav explore``: one episode of one policy on one scene, with its metrics, map picture and video, and
-optionally the recording of what the agent sensed (docs/robot.md).
+optionally the recording of what the agent sensed as a ROS 2 bag (docs/robot.md), and the run as MCAP
+(``run.mcap``: the map over time, the path, the goals and the poses as TF, :mod:`symnav.robot.resultbag`).
 
 ``map.png`` and every frame of ``episode.gif`` show the ground truth beside the agent's map in the ground truth's
 frame (:class:`~symnav.eval.figures.EpisodeFigure`). A progress bar (steps, area seen, steps/s) is drawn on the
@@ -8,6 +9,7 @@ stream the caller passes (the command line passes its terminal, and nothing when
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TextIO
@@ -16,12 +18,14 @@ import numpy as np
 from tqdm import tqdm
 
 from symnav.config import to_dict
-from symnav.env import AgentConfig, Explorer, run_episode
+from symnav.env import AgentConfig, EpisodeRun, Explorer
 from symnav.errors import SymnavError
 from symnav.eval.figures import Box, EpisodeFigure, Panel, crop_box, map_grid_in_scene, map_to_scene, save_gif
 from symnav.io import atomic_write_json, ensure_writable_dir
 from symnav.policy import make_policy
-from symnav.robot import Recorder
+from symnav.robot import BagRecorder
+from symnav.robot.resultbag import ResultBag
+from symnav.sim.motion import compose
 from symnav.world import episodes, load_scene
 from symnav.world.scene import Episode
 
@@ -44,7 +48,7 @@ class ExploreRequest:
     video_every: int = 4
     video_dpi: int = 72
     progress: TextIO | None = None  # where to draw a progress bar (None: no bar)
-    record: Path | None = None  # folder for recording.npz
+    record: Path | None = None  # folder of the ROS 2 bag of what the agent sensed
 
 
 RECORD_EVERY = 25  # steps between two points of the area curve (and of the progress bar's area)
@@ -63,8 +67,8 @@ def episode_panels(explorer: Explorer, box: Box) -> list[Panel]:
 
 
 def explore(req: ExploreRequest) -> dict:
-    """Run the episode, then write ``metrics.json``, ``map.png`` (and ``episode.gif``) into ``req.out`` and, with
-    ``req.record``, ``recording.npz`` into that folder."""
+    """Run the episode, then write ``metrics.json``, ``map.png``, ``run.mcap`` (and ``episode.gif``) into
+    ``req.out``; with ``req.record``, stream the bag of what the agent sensed into that folder as it runs."""
     if req.steps < 0:
         raise SymnavError(f"the step count {req.steps} is negative; give a number of steps >= 0 (the paper uses "
                           "1000).")
@@ -77,11 +81,15 @@ def explore(req: ExploreRequest) -> dict:
     if req.start is not None:
         episode = Episode(scene=episode.scene, start=req.start)
     scene = load_scene(episode.scene)
-    recorder = None if req.record is None else Recorder()
+    source = {"scene": episode.scene, "start": list(episode.start), "policy": req.policy, "seed": req.seed,
+              "steps": req.steps, "camera": to_dict(req.agent.sim.camera)}
+    recorder = None if req.record is None else BagRecorder(
+        req.record, req.agent.sim.camera, meta={"mapper": to_dict(req.agent.mapper), "source": source})
     explorer = Explorer(scene, episode, req.agent, req.seed, recorder)
     out = ensure_writable_dir(req.out)
-    if req.record is not None:
-        ensure_writable_dir(req.record)
+    result_bag = ResultBag((0.0, 0.0, req.agent.sim.camera.height_m), tmp_dir=out)
+    clock = _Clock(recorder)
+    odom = np.zeros(3)
 
     box = crop_box(~scene.obstacle, margin=20)
     video = EpisodeFigure(MAP_NAMES, box, scene.res, dpi=req.video_dpi) if req.video else None
@@ -89,7 +97,16 @@ def explore(req: ExploreRequest) -> dict:
     bar = tqdm(total=req.steps, unit="step", desc=f"{req.policy} on {episode.scene}", file=req.progress,
                disable=req.progress is None, dynamic_ncols=True)
 
+    def on_frame(ex: Explorer) -> None:
+        nonlocal odom
+        odom = compose(odom, ex.agent.odometry)
+        goals = run.schedule.goals
+        if goals and goals[-1][0] == ex.steps - 1:  # a new goal, decided at the previous frame
+            result_bag.goal(clock.previous, ex.agent.goal_m(goals[-1][1]))
+        result_bag.frame(clock.now(), ex.agent.pose, odom, ex.agent.map if result_bag.wants_map() else None)
+
     def on_step(ex: Explorer) -> None:
+        on_frame(ex)
         if video is not None and (ex.steps % req.video_every == 0 or ex.steps == req.steps):
             video.show(episode_panels(ex, box), f"{req.policy} on {episode.scene}, step {ex.steps}: "
                                                 f"{ex.area_seen_m2():.1f} m2 seen")
@@ -98,9 +115,15 @@ def explore(req: ExploreRequest) -> dict:
         if ex.steps % RECORD_EVERY == 0:
             bar.set_postfix_str(f"{ex.area_seen_m2():.1f} m2 seen", refresh=False)
 
-    with bar:
-        record = run_episode(explorer, policy, np.random.default_rng(req.seed), steps=req.steps,
+    try:
+        with bar:
+            run = EpisodeRun(explorer, policy, np.random.default_rng(req.seed), steps=req.steps,
                              record_every=RECORD_EVERY, on_step=on_step)
+            on_frame(explorer)
+            record = run.finish()
+    except BaseException:
+        result_bag.discard()
+        raise
     metrics = {
         "scene": episode.scene,
         "start": list(episode.start),
@@ -124,9 +147,21 @@ def explore(req: ExploreRequest) -> dict:
     still.save_png(out / "map.png")
     if req.video:
         save_gif(out / "episode.gif", frames)
+    result_bag.save(out / "run.mcap", clock.previous, explorer.agent.map)
     if recorder is not None:
-        source = {key: metrics[key] for key in ("scene", "start", "policy", "seed", "steps", "map_explored_m2")}
-        meta = {"mapper": to_dict(req.agent.mapper), "source": {**source, "camera": to_dict(req.agent.sim.camera)}}
-        recorder.recording(req.agent.sim.camera, meta).save(req.record)
+        recorder.close({"source": {**source, "map_explored_m2": metrics["map_explored_m2"]}})
     atomic_write_json(out / "metrics.json", metrics)
     return metrics
+
+
+class _Clock:
+    """The stamp of each frame in nanoseconds: the recorder's (the bag's), else the wall clock's, increasing."""
+
+    def __init__(self, recorder: BagRecorder | None):
+        self.recorder = recorder
+        self.previous = 0
+
+    def now(self) -> int:
+        ns = self.recorder.stamp_ns if self.recorder is not None else max(time.time_ns(), self.previous + 1)
+        self.previous = ns
+        return ns

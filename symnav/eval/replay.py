@@ -1,15 +1,21 @@
-"""``symnav replay``: map a recorded sensor stream with the mapper and the pose estimate, without the simulator
-and without a policy (docs/robot.md).
+"""``symnav replay``: map a recorded sensor stream, a ROS 2 bag or a ``recording.npz``, with the mapper and the
+pose estimate, without the simulator and without a policy (docs/robot.md).
 
-The recording (:mod:`symnav.robot.recording`) is checked whole first; then every frame goes through the same
-:meth:`~symnav.robot.ExplorationAgent.observe` as on the robot, with the mapper settings it was recorded with
-(``pose_mode`` replaceable). Only then are ``map.png``, the ROS map (``map.yaml`` + ``map.pgm``), ``poses.csv``
-(the estimated pose of every frame, start-pose frame) and ``replay.json`` written.
+The stream is checked whole first (:func:`symnav.robot.bagstream.open_bag_stream`, or
+:func:`symnav.robot.load_recording` for a folder holding ``recording.npz``); then every frame goes through the
+same :meth:`~symnav.robot.ExplorationAgent.observe` as on the robot, with the mapper settings it was recorded with
+(``pose_mode`` replaceable). The agent maps from the camera's pose, so the results are carried back to
+``base_link`` by the camera's mounting offset. Only at the end are ``map.png``, the ROS map (``map.yaml`` +
+``map.pgm``), ``poses.csv`` (the estimated pose of ``base_link`` at every frame used, start-pose frame),
+``run.mcap`` (:mod:`symnav.robot.resultbag`) and ``replay.json`` (with the frames used and skipped, and why)
+written.
 """
 
 from __future__ import annotations
 
 import io
+from collections.abc import Iterator
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -21,52 +27,100 @@ from symnav.io import atomic_write_bytes, atomic_write_json, ensure_writable_dir
 from symnav.mapping import MapperConfig
 from symnav.robot import AgentConfig, ExplorationAgent, load_recording
 from symnav.robot.agent import PUBLIC_POSE_MODES
-from symnav.sim import SimConfig
+from symnav.robot.bagstream import BagOptions, open_bag_stream
+from symnav.robot.recording import FILE_NAME
+from symnav.robot.resultbag import ResultBag
+from symnav.sim import CameraConfig, SimConfig
+from symnav.sim.motion import compose
+from symnav.world.rosmap import save_rosmap
 
 
-def replay(recording_dir: str | Path, out: str | Path, pose_mode: str | None = None) -> dict:
-    """Map the recording in ``recording_dir`` and write the results into ``out``; returns ``replay.json``."""
-    rec = load_recording(recording_dir)
-    mapper = from_dict(MapperConfig, rec.meta.get("mapper", {}), "meta.mapper")
+@dataclass
+class Stream:
+    """What replay maps: the camera, its mounting on ``base_link``, the recording's settings and its frames."""
+
+    camera: CameraConfig
+    mount: np.ndarray  # (forward, left, 0) of the camera from base_link
+    meta: dict
+    frames: Iterator[tuple]  # (index, stamp ns, depth m, camera motion, odometry's pose of base_link)
+    summary: dict
+
+
+def open_stream(source: str | Path, bag: BagOptions | None = None) -> Stream:
+    """The stream of a folder with ``recording.npz`` or of a ROS 2 bag, checked whole."""
+    source = Path(source)
+    if (source / FILE_NAME).is_file():
+        rec = load_recording(source)
+        frames = _npz_frames(rec)
+        summary = {"format": "recording.npz", "frames_read": rec.frames, "frames_used": rec.frames,
+                   "frames_skipped": {}}
+        return Stream(rec.camera, np.zeros(3), rec.meta, frames, summary)
+    stream = open_bag_stream(source, bag)
+    return Stream(stream.camera, stream.mount, stream.meta, stream.frames(), {"format": "ros2 bag", **stream.summary})
+
+
+def _npz_frames(rec) -> Iterator[tuple]:
+    odom = np.zeros(3)
+    for k in range(rec.frames):
+        odom = compose(odom, rec.odometry[k]) if k else odom
+        yield k, round(float(rec.timestamps_s[k]) * 1e9), rec.depth_m[k], rec.odometry[k], odom
+
+
+def replay(recording: str | Path, out: str | Path, pose_mode: str | None = None,
+           bag: BagOptions | None = None) -> dict:
+    """Map the recording (a folder with ``recording.npz``, or a ROS 2 bag) and write the results into ``out``;
+    returns ``replay.json``."""
+    stream = open_stream(recording, bag)
+    mapper = from_dict(MapperConfig, stream.meta.get("mapper", {}), "meta.mapper")
     mapper.pose_mode = pose_mode or mapper.pose_mode
     if mapper.pose_mode not in PUBLIC_POSE_MODES:
         raise SymnavError(
-            f"recording '{recording_dir}' was made with pose_mode '{mapper.pose_mode}', which needs the simulator's "
+            f"recording '{recording}' was made with pose_mode '{mapper.pose_mode}', which needs the simulator's "
             "true motion; replay it with pose_mode scanmatch or odometry."
         )
-    agent = ExplorationAgent.from_config(AgentConfig(sim=SimConfig(camera=rec.camera), mapper=mapper))
+    agent = ExplorationAgent.from_config(AgentConfig(sim=SimConfig(camera=stream.camera), mapper=mapper))
     agent.reset()
-    map_path, poses = [], []
-    for k in range(rec.frames):
-        try:
-            agent.observe(rec.depth_m[k], rec.odometry[k])
-        except SymnavError as err:
-            raise SymnavError(f"recording '{recording_dir}' at frame {k}: {err}") from None
-        map_path.append(agent.mapper.pose)
-        poses.append(agent.pose)
-    out = ensure_writable_dir(out)
+    mount, back = stream.mount, -stream.mount
+    result_bag = ResultBag(tuple(mount + [0.0, 0.0, stream.camera.height_m]))
+    map_path, rows = [], []
+    try:
+        for k, ns, depth, motion, odom in stream.frames:
+            try:
+                agent.observe(depth, motion)
+            except SymnavError as err:
+                raise SymnavError(f"recording '{recording}' at frame {k}: {err}") from None
+            base = compose(compose(mount, agent.pose), back)  # the estimate of base_link, start-pose frame
+            result_bag.frame(ns, base, odom, agent.map if result_bag.wants_map() else None)
+            map_path.append(agent.mapper.pose)
+            rows.append([k, ns * 1e-9, *base])
+        out = ensure_writable_dir(out)
+        result_bag.save(out / "run.mcap", ns, agent.map)
+    except BaseException:
+        result_bag.discard()
+        raise
     m = agent.map
     box = crop_box(m.explored, margin=20)
     name = "replayed map, in the agent's map frame (the start pose, heading 0)"
     figure = EpisodeFigure([name], box, m.resolution_m)
     figure.show([Panel(name, m.obstacle[box], m.explored[box], np.array(map_path)[:, :2])],
-                f"replay of {recording_dir}: {rec.frames} frames, {m.explored_m2:.1f} m2 explored ({mapper.pose_mode})")
+                f"replay of {recording}: {len(rows)} frames, {m.explored_m2:.1f} m2 explored ({mapper.pose_mode})")
     figure.save_png(out / "map.png")
-    agent.save_map(out / "map.yaml")
-    table = np.column_stack([np.arange(rec.frames), rec.timestamps_s, np.array(poses)])
+    origin = (m.origin_m[0] + float(mount[0]), m.origin_m[1] + float(mount[1]))
+    save_rosmap(out, m.explored & ~m.obstacle, m.obstacle, m.resolution_m, origin, "map")
     text = io.StringIO()
-    np.savetxt(text, table, fmt=["%d", "%.6f", "%.6f", "%.6f", "%.6f"], delimiter=",",
+    np.savetxt(text, np.array(rows), fmt=["%d", "%.6f", "%.6f", "%.6f", "%.6f"], delimiter=",",
                header="frame,timestamp_s,x_m,y_m,theta_rad", comments="")
     atomic_write_bytes(out / "poses.csv", text.getvalue().encode())
-    recorded = rec.meta.get("source", {}).get("map_explored_m2")
+    recorded = stream.meta.get("source", {}).get("map_explored_m2")
     result = {
-        "recording": str(recording_dir),
-        "frames": rec.frames,
+        "recording": str(recording),
+        **stream.summary,
+        "frames": len(rows),
         "pose_mode": mapper.pose_mode,
         "explored_m2": m.explored_m2,
         "recorded_map_explored_m2": recorded,
         "explored_difference": None if not recorded else abs(m.explored_m2 - recorded) / recorded,
-        "final_pose": poses[-1].tolist(),
+        "final_pose": rows[-1][2:],
     }
     atomic_write_json(out / "replay.json", result)
     return result

@@ -28,7 +28,7 @@ from symnav.mapping import Mapper, MapperConfig
 from symnav.planning import Navigator, NavStatus, PlannerConfig
 from symnav.policy import DecisionContext, GlobalPolicy, make_policy
 from symnav.policy.base import Cell
-from symnav.robot.recording import Recorder
+from symnav.robot.bagwriter import BagRecorder
 from symnav.sim import Action, CameraConfig, SimConfig
 from symnav.sim.motion import relative
 from symnav.world.rosmap import save_rosmap
@@ -126,6 +126,7 @@ class ExplorationAgent:
         checkpoint: str | Path | None = None,
         seed: int = 0,
         decision_period: int = 25,
+        recorder: BagRecorder | None = None,
     ):
         if pose_mode not in PUBLIC_POSE_MODES:
             raise SymnavError(
@@ -145,23 +146,24 @@ class ExplorationAgent:
         )
         if isinstance(policy, str):
             policy = make_policy(policy, checkpoint=None if checkpoint is None else str(checkpoint))
-        self._build(cfg, policy, seed, decision_period)
+        self._build(cfg, policy, seed, decision_period, recorder)
 
     @classmethod
     def from_config(
         cls, cfg: AgentConfig, policy: GlobalPolicy | None = None, seed: int = 0, decision_period: int = 25,
-        recorder: Recorder | None = None,
+        recorder: BagRecorder | None = None,
     ) -> ExplorationAgent:
         """The agent of a typed :class:`AgentConfig` (any pose mode). Without a policy, :meth:`act` is refused
         and the caller picks each goal (:meth:`navigate`), as the gymnasium environment's policy does. A
-        ``recorder`` keeps every frame, odometry and action of the episode (``symnav explore --record``)."""
+        ``recorder`` streams every frame, odometry and action of the episode into a ROS 2 bag (``symnav explore
+        --record``)."""
         agent = cls.__new__(cls)
         agent._build(cfg, policy, seed, decision_period, recorder)
         return agent
 
     def _build(
         self, cfg: AgentConfig, policy: GlobalPolicy | None, seed: int, decision_period: int,
-        recorder: Recorder | None = None,
+        recorder: BagRecorder | None = None,
     ) -> None:
         self.cfg = cfg
         self.recorder = recorder
@@ -251,6 +253,11 @@ class ExplorationAgent:
     def pose(self) -> np.ndarray:
         """The pose estimate (x, y, theta) in the start-pose frame: metres, radians counter-clockwise."""
         return relative(self._start, self.mapper.pose)
+
+    @property
+    def odometry(self) -> np.ndarray:
+        """The body-frame motion (forward, left, counter-clockwise turn) of the last frame (zeros at the first)."""
+        return self._odometry.copy()
 
     @property
     def goals(self) -> list[tuple[int, Cell]]:

@@ -1,4 +1,5 @@
-"""Recorded sensor streams: what an agent sensed, frame by frame, in one ``recording.npz`` (docs/robot.md).
+"""symnav's own older recording format: what an agent sensed, frame by frame, in one ``recording.npz``
+(docs/robot.md, "Recordings"), read by ``symnav replay`` beside ROS 2 bags (:mod:`symnav.robot.bagreader`).
 
 A recording holds N frames: ``depth_m`` float32 (N, H, W) metres (0, NaN or >= ``max_depth_m``: no reading),
 ``odometry`` float64 (N, 3) body-frame motion (forward, left, counter-clockwise turn) since the previous frame
@@ -12,7 +13,6 @@ all of it before anything is mapped, so a bad recording is refused whole.
 from __future__ import annotations
 
 import json
-import time
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -64,42 +64,6 @@ class Recording:
                 np.savez_compressed(f, **arrays)
 
         return atomic_write(path, write)
-
-
-class Recorder:
-    """Collects the frames, odometry and actions an agent receives (:class:`~symnav.robot.ExplorationAgent`
-    calls :meth:`add_frame` and :meth:`add_action`); timestamps are seconds since the episode's first frame."""
-
-    def __init__(self) -> None:
-        self.reset()
-
-    def reset(self) -> None:
-        self._depth: list[np.ndarray] = []
-        self._odometry: list[np.ndarray] = []
-        self._times: list[float] = []
-        self._actions: list[int] = []
-        self._t0 = 0.0
-
-    def add_frame(self, depth_m: np.ndarray, odometry: np.ndarray) -> None:
-        now = time.perf_counter()
-        if not self._times:
-            self._t0 = now
-        self._depth.append(np.array(depth_m, dtype=np.float32))
-        self._odometry.append(np.array(odometry, dtype=np.float64))
-        self._times.append(now - self._t0)
-        self._actions.append(-1)
-
-    def add_action(self, action: int) -> None:
-        """The action taken after the last frame."""
-        self._actions[-1] = int(action)
-
-    def recording(self, camera: CameraConfig, meta: dict | None = None) -> Recording:
-        if not self._depth:
-            raise SymnavError("the recorder holds no frame; run at least the episode's first frame before saving.")
-        return Recording(
-            np.stack(self._depth), np.stack(self._odometry), np.array(self._times), camera,
-            np.array(self._actions, dtype=np.int8), dict(meta or {}),
-        )
 
 
 def load_recording(directory: str | Path) -> Recording:

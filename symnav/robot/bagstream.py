@@ -172,7 +172,8 @@ def open_bag_stream(path: str | Path, options: BagOptions | None = None) -> BagS
         raise SymnavError(f"bag '{path}' has no depth topic (no sensor_msgs/msg/Image message); record the depth "
                           f"camera's topic, e.g. {rosmsg.DEPTH_TOPIC}.")
     depth_like = [t for t in images if depth[t][0][1] in rosmsg.DEPTH_ENCODINGS]
-    topic = _pick("depth", "--depth-topic", options.depth_topic, depth_like or images, path)
+    topic = _pick("depth", "--depth-topic", options.depth_topic,
+                  images if options.depth_topic else depth_like or images, path)
     frames = depth[topic]
     encodings = Counter(f[1] for f in frames)
     bad = [e for e in encodings if e not in rosmsg.DEPTH_ENCODINGS]

@@ -2,12 +2,12 @@
 live run's map exactly, 16UC1 within its millimetre bound, sqlite3 as MCAP; the camera's mounting comes from
 /tf_static; every bad bag is one sentence with nothing written."""
 
-import json
 
 import numpy as np
 import pytest
 from conftest import PERIOD_NS, write_rosbags_bag
-from rosbags.rosbag2 import StoragePlugin
+from rosbags.rosbag2 import Reader, StoragePlugin, Writer
+from scipy.spatial.transform import Rotation
 
 from symnav.cli import main
 from symnav.errors import SymnavError
@@ -60,7 +60,8 @@ def test_a_sqlite3_bag_replays_as_the_mcap_one(live, tmp_path):
 def test_a_camera_ahead_of_the_base_is_carried_by_its_offset(live, tmp_path):
     bag = write_rosbags_bag(tmp_path / "robot", live, mount=(0.2, -0.05, 0.0))
     result = replay(bag, tmp_path / "out", bag=RANGE)
-    assert result["mounting"]["forward_m"] == pytest.approx(0.2) and result["mounting"]["left_m"] == pytest.approx(-0.05)
+    mounting = result["mounting"]
+    assert mounting["forward_m"] == pytest.approx(0.2) and mounting["left_m"] == pytest.approx(-0.05)
     assert abs(result["explored_m2"] - live.explored_m2) <= 0.01 * live.explored_m2  # the camera's path is the same
     poses = np.loadtxt(tmp_path / "out" / "poses.csv", delimiter=",", skiprows=1)
     assert np.allclose(poses[0, 2:], 0.0, atol=1e-9)  # base_link's start pose is the origin
@@ -82,12 +83,18 @@ def test_a_bag_without_tf_static_takes_the_camera_height_option(live, tmp_path):
     assert result["explored_m2"] == live.explored_m2 and result["mounting"]["from"] == "--camera-height"
 
 
-def tilted(degrees: float):
-    half = np.radians(degrees) / 2  # a pitch down about base_link's y, before the optical rotation
-    from scipy.spatial.transform import Rotation
-
+def tilted(degrees: float) -> tuple:
+    """The optical frame's rotation on a camera pitched down by ``degrees`` (about base_link's y)."""
+    half = np.radians(degrees) / 2
     r = Rotation.from_quat([0, np.sin(half), 0, np.cos(half)]) * Rotation.from_quat(rosmsg.OPTICAL_ROTATION)
     return tuple(r.as_quat())
+
+
+def test_a_pitched_camera_is_refused_beyond_the_tolerance(live, tmp_path):
+    assert replay(write_rosbags_bag(tmp_path / "a", live, mount_quaternion=tilted(1.0)), tmp_path / "a-out",
+                  bag=RANGE)["frames"] == len(live.depth)
+    with pytest.raises(SymnavError, match="with a pitch of 5.0 degrees on 'base_link'"):
+        open_bag_stream(write_rosbags_bag(tmp_path / "b", live, mount_quaternion=tilted(5.0)), RANGE)
 
 
 def _color(ns, depth):
@@ -101,43 +108,27 @@ def _second_depth(ns, depth):
     return rosmsg.depth_image(ns, depth, frame_id="camera_depth_optical_frame")
 
 
-def _backwards(live):
-    live = type(live)(**vars(live))
-    live.depth = list(live.depth)
-    live.depth[5], live.depth[6] = live.depth[6], live.depth[5]
-    return live
-
-
 def spoil(case: str, live, path):
     """A bad bag of the live run's frames."""
     if case == "no depth topic":
-        bag = write_rosbags_bag(path, live)
-        import shutil
-
-        from rosbags.rosbag2 import Writer
-        shutil.rmtree(bag)
-        with Writer(bag, version=9, storage_plugin=StoragePlugin.MCAP) as w:
+        with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as w:
             c = w.add_connection("/odom", rosmsg.ODOMETRY, typestore=rosmsg.TYPESTORE)
             w.write(c, 1, rosmsg.serialize(rosmsg.odometry(1, (0, 0, 0)), rosmsg.ODOMETRY))
-        return bag, []
+        return path, []
     if case == "two depth topics":
         return write_rosbags_bag(path, live, extra={("/camera2/depth", rosmsg.IMAGE): _second_depth}), []
     if case == "rgb8 on the depth topic":
         return write_rosbags_bag(path, live, extra={("/camera/color/image_raw", rosmsg.IMAGE): _color}), \
             ["--depth-topic", "/camera/color/image_raw"]
     if case == "no CameraInfo":
-        bag = path
-        from rosbags.rosbag2 import Writer
-        with Writer(bag, version=9, storage_plugin=StoragePlugin.MCAP) as w:
+        with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as w:
             c = w.add_connection("/camera/depth/image_rect_raw", rosmsg.IMAGE, typestore=rosmsg.TYPESTORE)
             w.write(c, 1, rosmsg.serialize(rosmsg.depth_image(1, live.depth[0]), rosmsg.IMAGE))
-        return bag, []
+        return path, []
     if case == "odometry never overlaps":
         return write_rosbags_bag(path, live, odom_shift_ns=1000 * PERIOD_NS), []
-    if case == "timestamps going backwards":
+    if case == "timestamps going backwards":  # the bag rewritten with the depth stamps of frames 5 and 6 swapped
         bag = write_rosbags_bag(path, live)
-        from rosbags.rosbag2 import Reader, Writer
-        # rewrite with the depth stamps of frames 5 and 6 swapped
         out = path.parent / "backwards"
         with Reader(bag) as r, Writer(out, version=9, storage_plugin=StoragePlugin.MCAP) as w:
             conns = {c.id: w.add_connection(c.topic, c.msgtype, typestore=rosmsg.TYPESTORE) for c in r.connections}

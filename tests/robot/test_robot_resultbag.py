@@ -1,0 +1,49 @@
+"""The run as MCAP (run.mcap), read back with ``mcap`` + ``mcap-ros2-support``: the map over time, the path, the
+poses as TF lining up with the robot's own frames."""
+
+import numpy as np
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+
+from symnav.eval.replay import replay
+from symnav.sim.motion import compose
+
+
+def read(path) -> dict:
+    topics: dict[str, list] = {}
+    with open(path, "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        for _, channel, message, msg in reader.iter_decoded_messages(log_time_order=True):
+            topics.setdefault(channel.topic, []).append((message.log_time, msg))
+    return topics
+
+
+def test_replay_writes_the_map_over_time_the_path_and_tf(live, tmp_path):
+    result = replay(live.bag, tmp_path / "out")
+    topics = read(tmp_path / "out" / "run.mcap")
+    frames = result["frames"]
+    grids = topics["/map"]
+    assert len(grids) == -(-frames // 25) + 1  # every 25 frames and at the end
+    (_, last) = grids[-1]
+    cells = np.asarray(last.data, dtype=np.int8).reshape(last.info.height, last.info.width)
+    assert last.header.frame_id == "map" and abs(last.info.resolution - 0.05) < 1e-7  # float32
+    assert np.count_nonzero(cells >= 0) * 0.05**2 >= result["explored_m2"] - 1e-9  # explored: free or obstacle
+    assert np.count_nonzero(cells == 0) > 0 and np.count_nonzero(cells == 100) > 0
+    areas = [np.count_nonzero(np.asarray(g.data) >= 0) for _, g in grids]
+    assert areas == sorted(areas) and areas[0] < areas[-1]  # the map grows over time
+    (_, path), = topics["/symnav/path"]
+    assert len(path.poses) == frames and path.header.frame_id == "map"
+    end = path.poses[-1].pose.position
+    assert np.allclose([end.x, end.y], result["final_pose"][:2])
+    tf = topics["/tf"]
+    assert len(tf) == frames
+    t = {x.child_frame_id: x for x in tf[-1][1].transforms}
+    assert t["odom"].header.frame_id == "map" and t["base_link"].header.frame_id == "odom"
+    correction = (t["odom"].transform.translation.x, t["odom"].transform.translation.y,
+                  2 * np.arctan2(t["odom"].transform.rotation.z, t["odom"].transform.rotation.w))
+    odom = (t["base_link"].transform.translation.x, t["base_link"].transform.translation.y,
+            2 * np.arctan2(t["base_link"].transform.rotation.z, t["base_link"].transform.rotation.w))
+    assert np.allclose(compose(np.array(correction), np.array(odom)), result["final_pose"], atol=1e-9)
+    (_, static), = topics["/tf_static"]
+    assert static.transforms[0].child_frame_id == "camera_depth_optical_frame"
+    assert [ns for ns, _ in tf] == sorted(ns for ns, _ in tf)  # the depth frames' own stamps

@@ -157,12 +157,15 @@ def bench_eval_batch(steps: int = 1000, episodes: int = 8, episode: tuple[str, i
             "eval_batched_cpu_s": together, "eval_batch_ratio": alone / together}
 
 
-def run(nets: bool = False, train: bool = False, steps: int = 1000, batch: bool = False) -> dict:
+def run(nets: bool = False, train: bool = False, steps: int = 1000, batch: bool = False,
+        record: bool = False) -> dict:
     """All requested figures as one JSON-ready dict."""
-    from symnav.robot.bench import bench_agent
+    from symnav.robot.bench import bench_agent, bench_recording
 
     figures = {**bench_loop(steps), **bench_steady(), **bench_eval(steps)}
     figures["agent"] = bench_agent(steps)
+    if record:
+        figures["recording"] = bench_recording()
     if batch:
         figures.update(bench_eval_batch(steps))
     if nets:
@@ -197,6 +200,10 @@ def format_table(figures: dict) -> str:
         from symnav.robot.bench import format_agent
 
         lines.append(format_agent(figures["agent"]))
+    if "recording" in figures:
+        from symnav.robot.bench import format_recording
+
+        lines.append(format_recording(figures["recording"]))
     if "nets" in figures:
         from symnav.policy.bench import format_nets
 

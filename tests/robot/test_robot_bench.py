@@ -1,7 +1,8 @@
-"""The agent figure of ``symnav bench``: both paths timed on the same steps, and the figure in the table."""
+"""The robot figures of ``symnav bench``: both paths timed on the same steps, the recorded runs' peak memory, and
+the figures in the table."""
 
 from symnav.bench import format_table
-from symnav.robot.bench import bench_agent, format_agent
+from symnav.robot.bench import bench_agent, bench_recording, format_agent, format_recording
 
 
 def test_agent_figure_times_both_paths_on_the_same_work():
@@ -14,3 +15,15 @@ def test_agent_figure_times_both_paths_on_the_same_work():
     table = format_table({"loop_steps_per_s": 300.0, "loop_steps_per_s_runs": [300.0], "loop_steps_per_cpu_s": 310.0,
                           "loop_share": {"plan": 0.5}, "agent": figures})
     assert line in table.splitlines()
+
+
+def test_recording_figure_reads_the_peak_memory_of_each_recorded_run():
+    figures = bench_recording(steps=(20, 60))
+    assert figures["steps"] == [20, 60] and all(p > 50 for p in figures["peak_mib"])  # python + numpy at least
+    assert figures["bag_mib"][1] > figures["bag_mib"][0] > 0
+    assert figures["peak_ratio"] == figures["peak_mib"][1] / figures["peak_mib"][0]
+    line = format_recording(figures)
+    assert line.startswith("recording peak memory: 20 steps: ") and "ratio" in line
+    assert line in format_table({"loop_steps_per_s": 300.0, "loop_steps_per_s_runs": [300.0],
+                                 "loop_steps_per_cpu_s": 310.0, "loop_share": {"plan": 0.5},
+                                 "recording": figures}).splitlines()

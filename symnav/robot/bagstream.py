@@ -89,7 +89,7 @@ def _pick(kind: str, option: str, named: str | None, candidates: list[str], path
     if named is not None:
         if named not in candidates:
             raise SymnavError(f"bag '{path}' has no {kind} topic '{named}'; its {kind} topics are "
-                              f"{', '.join(candidates) or 'none'}: fix {option}.")
+                              f"{', '.join(candidates) or 'none'}: fix the {option} option.")
         return named
     if len(candidates) == 1:
         return candidates[0]
@@ -97,7 +97,7 @@ def _pick(kind: str, option: str, named: str | None, candidates: list[str], path
     if len(near) == 1:
         return near[0]
     raise SymnavError(f"bag '{path}' has {len(candidates)} {kind} topics ({', '.join(candidates)}); name the one "
-                      f"to use with {option}.")
+                      f"to use with the {option} option.")
 
 
 def _matrix(t) -> np.ndarray:
@@ -122,9 +122,9 @@ def _mounting(static: dict[str, tuple[str, np.ndarray]], base: str, frame: str, 
         if height_option is None:
             raise SymnavError(
                 f"bag '{path}' has no /tf_static chain from '{base}' to the depth frame '{frame}'; give the camera's "
-                "height above the floor with --camera-height (metres), or record /tf_static."
+                "height above the floor with the camera_height_m option (metres), or record /tf_static."
             )
-        return height_option, np.zeros(3), "--camera-height"
+        return height_option, np.zeros(3), "the camera_height_m option"
     level = Rotation.from_quat(rosmsg.OPTICAL_ROTATION).as_matrix()
     yaw, pitch, roll = Rotation.from_matrix(m[:3, :3] @ level.T).as_euler("ZYX", degrees=True)
     worst = max(("pitch", pitch), ("roll", roll), ("yaw", yaw), key=lambda a: abs(a[1]))
@@ -172,15 +172,15 @@ def open_bag_stream(path: str | Path, options: BagOptions | None = None) -> BagS
         raise SymnavError(f"bag '{path}' has no depth topic (no sensor_msgs/msg/Image message); record the depth "
                           f"camera's topic, e.g. {rosmsg.DEPTH_TOPIC}.")
     depth_like = [t for t in images if depth[t][0][1] in rosmsg.DEPTH_ENCODINGS]
-    topic = _pick("depth", "--depth-topic", options.depth_topic,
+    topic = _pick("depth", "depth_topic", options.depth_topic,
                   images if options.depth_topic else depth_like or images, path)
     frames = depth[topic]
     encodings = Counter(f[1] for f in frames)
-    bad = [e for e in encodings if e not in rosmsg.DEPTH_ENCODINGS]
-    if bad:
-        raise SymnavError(f"depth topic '{topic}' of bag '{path}' has encoding '{bad[0]}', which is not depth; "
-                          f"symnav reads 32FC1 (metres) or 16UC1 (millimetres): name the depth topic with "
-                          "--depth-topic.")
+    if len(encodings) > 1 or frames[0][1] not in rosmsg.DEPTH_ENCODINGS:
+        bad = next(e for e in encodings if e not in rosmsg.DEPTH_ENCODINGS or len(encodings) > 1)
+        raise SymnavError(f"depth topic '{topic}' of bag '{path}' has encoding '{bad}', which is not depth or not "
+                          f"its only one; symnav reads one of 32FC1 (metres) or 16UC1 (millimetres): name the depth "
+                          "topic with the depth_topic option.")
     stamps = np.array([f[0] for f in frames], dtype=np.int64)
     back = np.flatnonzero(np.diff(stamps) <= 0)
     if back.size:
@@ -193,7 +193,7 @@ def open_bag_stream(path: str | Path, options: BagOptions | None = None) -> BagS
     if not info_topics:
         raise SymnavError(f"bag '{path}' has no sensor_msgs/msg/CameraInfo topic, so the depth camera's intrinsics "
                           "are unknown; record the camera_info topic beside the depth image.")
-    info_topic = _pick("CameraInfo", "--info-topic", options.info_topic, info_topics, path, prefer=topic)
+    info_topic = _pick("CameraInfo", "info_topic", options.info_topic, info_topics, path, prefer=topic)
     width, height, fx, fy, cx, cy = rosmsg.info_intrinsics(infos[info_topic])
     sizes = {(f[3], f[2]) for f in frames}
     if sizes != {(width, height)}:
@@ -205,7 +205,7 @@ def open_bag_stream(path: str | Path, options: BagOptions | None = None) -> BagS
     if not odom_topics:
         raise SymnavError(f"bag '{path}' has no nav_msgs/msg/Odometry topic; record the robot's odometry (e.g. "
                           f"{rosmsg.ODOM_TOPIC}).")
-    odom_topic = _pick("odometry", "--odom-topic", options.odom_topic, odom_topics, path)
+    odom_topic = _pick("odometry", "odom_topic", options.odom_topic, odom_topics, path)
     poses = np.array(odom[odom_topic], dtype=np.float64).reshape(-1, 4)
     odom_stamps = np.array([o[0] for o in odom[odom_topic]], dtype=np.int64)
     back = np.flatnonzero(np.diff(odom_stamps) < 0)

@@ -111,10 +111,10 @@ def depth_image(ns: int, depth_m: np.ndarray, encoding: str = "32FC1", frame_id:
 def image_depth_m(msg, topic: str) -> np.ndarray:
     """The (H, W) float32 metres of a depth ``sensor_msgs/Image`` (NaN and 0: no reading)."""
     encoding = str(msg.encoding)
-    if encoding not in ("32FC1", "16UC1", "mono16"):
+    if encoding not in DEPTH_ENCODINGS:
         raise SymnavError(
             f"depth topic '{topic}' has encoding '{encoding}', which is not depth; symnav reads 32FC1 (metres) or "
-            "16UC1 (millimetres): name the depth topic with --depth-topic."
+            "16UC1 (millimetres): name the depth topic with the depth_topic option."
         )
     dtype = np.dtype(np.float32 if encoding == "32FC1" else np.uint16).newbyteorder(">" if msg.is_bigendian else "<")
     h, w, step = int(msg.height), int(msg.width), int(msg.step)

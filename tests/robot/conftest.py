@@ -8,8 +8,7 @@ import numpy as np
 import pytest
 from rosbags.rosbag2 import StoragePlugin, Writer
 
-from symnav.policy import make_policy
-from symnav.robot import AgentConfig, BagRecorder, ExplorationAgent, rosmsg
+from symnav.robot import BagRecorder, ExplorationAgent, rosmsg
 from symnav.sim import CameraConfig, SimConfig, Simulator
 from symnav.sim.motion import compose
 from symnav.world import episodes, load_scene
@@ -29,16 +28,11 @@ class LiveRun:
     final_pose: np.ndarray
 
 
-def live_agent(recorder=None) -> ExplorationAgent:
-    cfg = AgentConfig(sim=SimConfig(camera=CAMERA))
-    return ExplorationAgent.from_config(cfg, make_policy("frontier"), seed=4, recorder=recorder)
-
-
 @pytest.fixture(scope="session")
 def live(tmp_path_factory) -> LiveRun:
     bag = tmp_path_factory.mktemp("live") / "bag"
-    recorder = BagRecorder(bag, CAMERA, meta={"mapper": {}})
-    agent = live_agent(recorder)
+    recorder = BagRecorder(bag, CAMERA)
+    agent = ExplorationAgent(policy="frontier", camera=CAMERA, seed=4, recorder=recorder)  # a robot's loop
     episode = episodes("procedural:small:4")[0]
     sim = Simulator(load_scene(episode.scene), SimConfig(camera=CAMERA), 4)
     obs = sim.reset(np.asarray(episode.start, dtype=np.float64))

@@ -77,10 +77,10 @@ def test_odometry_is_matched_by_the_nearest_stamp_within_the_tolerance(live, tmp
 
 def test_a_bag_without_tf_static_takes_the_camera_height_option(live, tmp_path):
     bag = write_rosbags_bag(tmp_path / "robot", live, tf_static=False)
-    with pytest.raises(SymnavError, match="--camera-height"):
+    with pytest.raises(SymnavError, match="camera_height_m option"):
         open_bag_stream(bag, RANGE)
     result = replay(bag, tmp_path / "out", bag=BagOptions(max_depth_m=6.0, camera_height_m=0.8))
-    assert result["explored_m2"] == live.explored_m2 and result["mounting"]["from"] == "--camera-height"
+    assert result["explored_m2"] == live.explored_m2 and result["mounting"]["from"] == "the camera_height_m option"
 
 
 def tilted(degrees: float) -> tuple:
@@ -162,7 +162,7 @@ def spoil(case: str, live, path):
     [
         ("no depth topic", "has no depth topic"),
         ("two depth topics", "has 2 depth topics (/camera/depth/image_rect_raw, /camera2/depth); name the one to use "
-                             "with --depth-topic"),
+                             "with the depth_topic option"),
         ("rgb8 on the depth topic", "has encoding 'rgb8', which is not depth"),
         ("no CameraInfo", "has no sensor_msgs/msg/CameraInfo topic"),
         ("odometry never overlaps", "never overlaps the depth stream in time"),

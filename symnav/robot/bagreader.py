@@ -73,7 +73,7 @@ class Bag:
             return mcaps, "mcap"
         if list(self.path.glob("*.db3")):
             raise SymnavError(f"bag '{self.path}' is sqlite3 without metadata.yaml; run `ros2 bag reindex "
-                              f"{self.path} -s sqlite3` to write it, then replay.")
+                              f"{self.path}` to write it, then replay.")
         raise SymnavError(f"folder '{self.path}' holds no bag (no metadata.yaml, no .mcap file) and no "
                           "recording.npz; pass a ROS 2 bag or a symnav recording.")
 

@@ -167,6 +167,9 @@ def open_bag_stream(path: str | Path, options: BagOptions | None = None) -> BagS
             meta = json.loads(rosmsg.deserialize(raw.data, raw.msgtype).data)
     meta = {**meta, **json.loads(bag.custom_data.get(META_KEY, "{}"))}
 
+    if not types and not bag.finished:
+        raise SymnavError(f"bag '{path}' ends before its first complete chunk (its recorder stopped at once), so "
+                          "it holds no frame to recover; record it again.")
     images = [t for t, ty in types.items() if ty == rosmsg.IMAGE]
     if not images:
         raise SymnavError(f"bag '{path}' has no depth topic (no sensor_msgs/msg/Image message); record the depth "

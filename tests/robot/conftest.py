@@ -1,12 +1,15 @@
-"""A live run of the agent on the simulator's frames, recorded as a ROS 2 bag by symnav, and the same frames
-written as bags by ``rosbags`` and by ``mcap`` + ``mcap-ros2-support`` themselves: the fixtures of the bag tests."""
+"""A live run of the agent on the simulator's frames, recorded as a ROS 2 bag by symnav, the same frames written
+as a robot's bag by ``rosbags`` itself, and the ROS 2 message definitions to check bags against: the fixtures
+and helpers of the bag tests."""
 
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pytest
+from mcap.reader import make_reader
 from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import get_types_from_msg
 
 from symnav.robot import BagRecorder, ExplorationAgent, rosmsg
 from symnav.sim import CameraConfig, SimConfig, Simulator
@@ -17,6 +20,62 @@ CAMERA = CameraConfig(width=96, height=72, hfov_deg=70, height_m=0.8, max_depth_
 STEPS = 160
 T0_NS = 1_700_000_000_000_000_000
 PERIOD_NS = 100_000_000  # 10 Hz
+
+
+#: The ROS 2 definitions (common_interfaces, rcl_interfaces), comments left out: the standard to match.
+ROS2_MSGS = {
+    "sensor_msgs/msg/Image": "std_msgs/Header header\nuint32 height\nuint32 width\nstring encoding\n"
+                             "uint8 is_bigendian\nuint32 step\nuint8[] data",
+    "sensor_msgs/msg/CameraInfo": "std_msgs/Header header\nuint32 height\nuint32 width\nstring distortion_model\n"
+                                  "float64[] d\nfloat64[9] k\nfloat64[9] r\nfloat64[12] p\nuint32 binning_x\n"
+                                  "uint32 binning_y\nRegionOfInterest roi",
+    "sensor_msgs/msg/RegionOfInterest": "uint32 x_offset\nuint32 y_offset\nuint32 height\nuint32 width\n"
+                                        "bool do_rectify",
+    "nav_msgs/msg/Odometry": "std_msgs/Header header\nstring child_frame_id\ngeometry_msgs/PoseWithCovariance pose\n"
+                             "geometry_msgs/TwistWithCovariance twist",
+    "geometry_msgs/msg/PoseWithCovariance": "Pose pose\nfloat64[36] covariance",
+    "geometry_msgs/msg/TwistWithCovariance": "Twist twist\nfloat64[36] covariance",
+    "geometry_msgs/msg/Pose": "Point position\nQuaternion orientation",
+    "geometry_msgs/msg/Twist": "Vector3 linear\nVector3 angular",
+    "geometry_msgs/msg/Point": "float64 x\nfloat64 y\nfloat64 z",
+    "geometry_msgs/msg/Vector3": "float64 x\nfloat64 y\nfloat64 z",
+    "geometry_msgs/msg/Quaternion": "float64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1",
+    "tf2_msgs/msg/TFMessage": "geometry_msgs/TransformStamped[] transforms",
+    "geometry_msgs/msg/TransformStamped": "std_msgs/Header header\nstring child_frame_id\nTransform transform",
+    "geometry_msgs/msg/Transform": "Vector3 translation\nQuaternion rotation",
+    "std_msgs/msg/Header": "builtin_interfaces/Time stamp\nstring frame_id",
+    "builtin_interfaces/msg/Time": "int32 sec\nuint32 nanosec",
+    "std_msgs/msg/UInt8": "uint8 data",
+    "std_msgs/msg/String": "string data",
+    "nav_msgs/msg/OccupancyGrid": "std_msgs/Header header\nMapMetaData info\nint8[] data",
+    "nav_msgs/msg/MapMetaData": "builtin_interfaces/Time map_load_time\nfloat32 resolution\nuint32 width\n"
+                                "uint32 height\ngeometry_msgs/Pose origin",
+    "nav_msgs/msg/Path": "std_msgs/Header header\ngeometry_msgs/PoseStamped[] poses",
+    "geometry_msgs/msg/PoseStamped": "std_msgs/Header header\nPose pose",
+}
+
+
+def fields(definitions: dict) -> dict:
+    """type -> [(field name, field type)] with type names normalised, from .msg texts."""
+    out = {}
+    for name, text in definitions.items():
+        for typename, (_, fieldlist) in get_types_from_msg(text, name).items():
+            out[typename] = [(f, repr(t)) for f, t in fieldlist]
+    return out
+
+
+def schemas_of(path) -> dict:
+    """The message definitions the bag's MCAP schemas carry, each split into its types."""
+    texts = {}
+    with open(path, "rb") as f:
+        for schema in make_reader(f).get_summary().schemas.values():
+            for block in schema.data.decode().split("=" * 80 + "\n"):
+                head, _, body = block.partition("\n")
+                if head.startswith("MSG: "):
+                    texts[head[5:].replace("/", "/msg/", 1)] = body.strip()
+                else:
+                    texts[schema.name] = block.strip()
+    return texts
 
 
 @dataclass

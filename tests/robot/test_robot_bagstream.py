@@ -147,6 +147,12 @@ def spoil(case: str, live, path):
         mcap = next(bag.glob("*.mcap"))
         mcap.write_bytes(mcap.read_bytes()[: mcap.stat().st_size // 2])
         return bag, []
+    if case == "a recording cut before its first chunk":
+        bag = write_rosbags_bag(path, live)
+        mcap = next(bag.glob("*.mcap"))
+        mcap.write_bytes(mcap.read_bytes()[:300])
+        (bag / "metadata.yaml").unlink()
+        return bag, []
     if case == "a corrupt file":
         bag = write_rosbags_bag(path, live)
         mcap = next(bag.glob("*.mcap"))
@@ -168,6 +174,7 @@ def spoil(case: str, live, path):
         ("odometry never overlaps", "never overlaps the depth stream in time"),
         ("timestamps going backwards", "goes back in time at frame 6"),
         ("a truncated file", "is truncated"),
+        ("a recording cut before its first chunk", "ends before its first complete chunk"),
         ("a corrupt file", "is corrupt"),
     ],
 )

@@ -11,13 +11,12 @@ import time
 
 import numpy as np
 import pytest
-from conftest import CAMERA, PERIOD_NS, T0_NS, poses
+from conftest import CAMERA, PERIOD_NS, ROS2_MSGS, T0_NS, fields, poses, schemas_of
 from mcap.reader import make_reader
 from mcap.records import Chunk, Message
 from mcap.stream_reader import StreamReader, breakup_chunk
 from mcap_ros2.decoder import DecoderFactory
 from mcap_ros2.writer import Writer as Ros2Writer
-from rosbags.typesys import get_types_from_msg
 
 from symnav.cli import main
 from symnav.errors import SymnavError
@@ -25,61 +24,14 @@ from symnav.eval.replay import replay
 from symnav.robot import BagRecorder, rosmsg
 from symnav.robot.bagstream import BagOptions
 
-#: The ROS 2 definitions (common_interfaces, rcl_interfaces), comments left out: the standard to match.
-ROS2_MSGS = {
-    "sensor_msgs/msg/Image": "std_msgs/Header header\nuint32 height\nuint32 width\nstring encoding\n"
-                             "uint8 is_bigendian\nuint32 step\nuint8[] data",
-    "sensor_msgs/msg/CameraInfo": "std_msgs/Header header\nuint32 height\nuint32 width\nstring distortion_model\n"
-                                  "float64[] d\nfloat64[9] k\nfloat64[9] r\nfloat64[12] p\nuint32 binning_x\n"
-                                  "uint32 binning_y\nRegionOfInterest roi",
-    "sensor_msgs/msg/RegionOfInterest": "uint32 x_offset\nuint32 y_offset\nuint32 height\nuint32 width\n"
-                                        "bool do_rectify",
-    "nav_msgs/msg/Odometry": "std_msgs/Header header\nstring child_frame_id\ngeometry_msgs/PoseWithCovariance pose\n"
-                             "geometry_msgs/TwistWithCovariance twist",
-    "geometry_msgs/msg/PoseWithCovariance": "Pose pose\nfloat64[36] covariance",
-    "geometry_msgs/msg/TwistWithCovariance": "Twist twist\nfloat64[36] covariance",
-    "geometry_msgs/msg/Pose": "Point position\nQuaternion orientation",
-    "geometry_msgs/msg/Twist": "Vector3 linear\nVector3 angular",
-    "geometry_msgs/msg/Point": "float64 x\nfloat64 y\nfloat64 z",
-    "geometry_msgs/msg/Vector3": "float64 x\nfloat64 y\nfloat64 z",
-    "geometry_msgs/msg/Quaternion": "float64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1",
-    "tf2_msgs/msg/TFMessage": "geometry_msgs/TransformStamped[] transforms",
-    "geometry_msgs/msg/TransformStamped": "std_msgs/Header header\nstring child_frame_id\nTransform transform",
-    "geometry_msgs/msg/Transform": "Vector3 translation\nQuaternion rotation",
-    "std_msgs/msg/Header": "builtin_interfaces/Time stamp\nstring frame_id",
-    "builtin_interfaces/msg/Time": "int32 sec\nuint32 nanosec",
-    "std_msgs/msg/UInt8": "uint8 data",
-}
-
-
-def fields(definitions: dict) -> dict:
-    """type -> [(field name, field type)] with type names normalised, from .msg texts."""
-    out = {}
-    for name, text in definitions.items():
-        for typename, (_, fieldlist) in get_types_from_msg(text, name).items():
-            out[typename] = [(f, repr(t)) for f, t in fieldlist]
-    return out
-
-
-def schemas_of(path) -> dict:
-    """The message definitions the bag's MCAP schemas carry, each split into its types."""
-    texts = {}
-    with open(path, "rb") as f:
-        for schema in make_reader(f).get_summary().schemas.values():
-            for block in schema.data.decode().split("=" * 80 + "\n"):
-                head, _, body = block.partition("\n")
-                if head.startswith("MSG: "):
-                    texts[head[5:].replace("/", "/msg/", 1)] = body.strip()
-                else:
-                    texts[schema.name] = block.strip()
-    return texts
-
 
 def test_the_bags_message_definitions_are_ros2s_field_for_field(live):
     written = fields(schemas_of(next(live.bag.glob("*.mcap"))))
     standard = fields(ROS2_MSGS)
-    for typename in standard:
+    for typename in written:
         assert written[typename] == standard[typename], typename
+    assert {"sensor_msgs/msg/Image", "sensor_msgs/msg/CameraInfo", "nav_msgs/msg/Odometry",
+            "tf2_msgs/msg/TFMessage", "std_msgs/msg/UInt8"} <= set(written)
 
 
 def test_mcap_ros2_reads_every_message_symnav_recorded(live):

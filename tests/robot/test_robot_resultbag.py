@@ -2,6 +2,7 @@
 poses as TF lining up with the robot's own frames."""
 
 import numpy as np
+from conftest import ROS2_MSGS, fields, schemas_of
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
@@ -47,3 +48,12 @@ def test_replay_writes_the_map_over_time_the_path_and_tf(live, tmp_path):
     (_, static), = topics["/tf_static"]
     assert static.transforms[0].child_frame_id == "camera_depth_optical_frame"
     assert [ns for ns, _ in tf] == sorted(ns for ns, _ in tf)  # the depth frames' own stamps
+
+
+def test_the_results_message_definitions_are_ros2s_field_for_field(live, tmp_path):
+    replay(live.bag, tmp_path / "out")
+    written = fields(schemas_of(tmp_path / "out" / "run.mcap"))
+    standard = fields(ROS2_MSGS)
+    assert {"nav_msgs/msg/OccupancyGrid", "nav_msgs/msg/Path", "geometry_msgs/msg/PoseStamped"} <= set(written)
+    for typename in written:
+        assert written[typename] == standard[typename], typename

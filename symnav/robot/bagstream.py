@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections import Counter, defaultdict
+from collections import defaultdict
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -178,12 +178,15 @@ def open_bag_stream(path: str | Path, options: BagOptions | None = None) -> BagS
     topic = _pick("depth", "depth_topic", options.depth_topic,
                   images if options.depth_topic else depth_like or images, path)
     frames = depth[topic]
-    encodings = Counter(f[1] for f in frames)
-    if len(encodings) > 1 or frames[0][1] not in rosmsg.DEPTH_ENCODINGS:
-        bad = next(e for e in encodings if e not in rosmsg.DEPTH_ENCODINGS or len(encodings) > 1)
-        raise SymnavError(f"depth topic '{topic}' of bag '{path}' has encoding '{bad}', which is not depth or not "
-                          f"its only one; symnav reads one of 32FC1 (metres) or 16UC1 (millimetres): name the depth "
-                          "topic with the depth_topic option.")
+    encodings = sorted({f[1] for f in frames})
+    bad = [e for e in encodings if e not in rosmsg.DEPTH_ENCODINGS]
+    if bad:
+        raise SymnavError(f"depth topic '{topic}' of bag '{path}' has encoding '{bad[0]}', which is not depth; "
+                          "symnav reads 32FC1 (metres) or 16UC1 (millimetres): name the depth topic with the "
+                          "depth_topic option.")
+    if len(encodings) > 1:
+        raise SymnavError(f"depth topic '{topic}' of bag '{path}' mixes the encodings {' and '.join(encodings)}; "
+                          "record the depth camera in one encoding.")
     stamps = np.array([f[0] for f in frames], dtype=np.int64)
     back = np.flatnonzero(np.diff(stamps) <= 0)
     if back.size:

@@ -6,7 +6,8 @@ each message's time stamps (never an image): the depth, CameraInfo and odometry 
 the camera's intrinsics (CameraInfo) and mounting (``/tf_static``, the chain from ``base_link`` to the depth
 image's frame), and the odometry matched to each depth frame by header stamp: the nearest odometry message within
 ``sync_tolerance_s``, no interpolation. :meth:`BagStream.frames` then reads the bag a second time and yields each
-matched frame in metres with the body-frame motion of the camera since the previous matched frame: the
+matched frame in metres (readings at or beyond the range made no reading, so that a frame that sees nothing within
+it is mapped as such) with the body-frame motion of the camera since the previous matched frame: the
 odometry's ``base_link`` poses carried to the camera by its mounting offset (a camera ahead of or beside the
 base's centre moves on a different path when the robot turns).
 """
@@ -81,6 +82,7 @@ class BagStream:
             delta = np.zeros(3) if previous is None else relative(previous, camera_pose)
             previous = camera_pose
             depth = rosmsg.image_depth_m(rosmsg.deserialize(raw.data, raw.msgtype), self.depth_topic)
+            depth[depth >= self.camera.max_depth_m] = 0.0  # beyond the range: no reading, as the mapper takes it
             yield k, int(self.stamps_ns[k]), depth, delta, self.odom[j]
 
 

@@ -51,6 +51,12 @@ def test_a_16uc1_bag_replays_within_the_millimetre_bound(live, tmp_path):
     assert np.abs(first - live.depth[0])[valid].max() <= 0.0005 + 1e-6
 
 
+def test_frames_that_see_nothing_within_the_range_are_mapped_as_no_reading(live, tmp_path):
+    bag = write_rosbags_bag(tmp_path / "robot", live)
+    near = replay(bag, tmp_path / "near", bag=BagOptions(max_depth_m=1.0))  # most frames: walls beyond 1 m
+    assert near["frames"] == len(live.depth) and 0 < near["explored_m2"] < live.explored_m2
+
+
 def test_a_sqlite3_bag_replays_as_the_mcap_one(live, tmp_path):
     bag = write_rosbags_bag(tmp_path / "robot", live, storage=StoragePlugin.SQLITE3)
     result = replay(bag, tmp_path / "out", bag=RANGE)

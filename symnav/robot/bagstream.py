@@ -143,6 +143,9 @@ def _mounting(static: dict[str, tuple[str, np.ndarray]], base: str, frame: str, 
 def open_bag_stream(path: str | Path, options: BagOptions | None = None) -> BagStream:
     """Read and check the bag at ``path`` (module docstring); a bad bag is refused in one sentence."""
     options = options or BagOptions()
+    if not options.sync_tolerance_s >= 0:
+        raise SymnavError(f"sync tolerance {options.sync_tolerance_s:g} s is negative; give the largest gap between "
+                          "a depth frame and its odometry, e.g. 0.02 s.")
     bag = Bag(path)
     path = bag.path
     types: dict[str, str] = {}

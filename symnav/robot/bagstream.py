@@ -169,8 +169,8 @@ def open_bag_stream(path: str | Path, options: BagOptions | None = None) -> BagS
             for t in rosmsg.deserialize(raw.data, raw.msgtype).transforms:
                 static[str(t.child_frame_id)] = (str(t.header.frame_id), _matrix(t))
         elif raw.topic == rosmsg.META_TOPIC and raw.msgtype == rosmsg.STRING and not meta:
-            meta = json.loads(rosmsg.deserialize(raw.data, raw.msgtype).data)
-    meta = {**meta, **json.loads(bag.custom_data.get(META_KEY, "{}"))}
+            meta = _json(rosmsg.deserialize(raw.data, raw.msgtype).data, f"{rosmsg.META_TOPIC} of bag '{path}'")
+    meta = {**meta, **_json(bag.custom_data.get(META_KEY, "{}"), f"metadata.yaml's custom_data of bag '{path}'")}
 
     if not types and not bag.finished:
         raise SymnavError(f"bag '{path}' ends before its first complete chunk (its recorder stopped at once), so "
@@ -263,6 +263,19 @@ def open_bag_stream(path: str | Path, options: BagOptions | None = None) -> BagS
         summary["recovered"] = (f"the bag ends before its footer (a recording that was cut short): recovered "
                                 f"{len(frames)} depth frames, every one up to its last complete chunk")
     return BagStream(bag, topic, camera, mount, meta, stamps, index, poses[:, 1:], summary)
+
+
+def _json(text: str, where: str) -> dict:
+    """symnav's description of a recording (JSON object), refused in one sentence when it is not one."""
+    try:
+        value = json.loads(text)
+    except ValueError as exc:
+        raise SymnavError(f"{where} is not JSON ({exc}); it is symnav's description of the run: fix or drop "
+                          "it.") from None
+    if not isinstance(value, dict):
+        raise SymnavError(f"{where} is {text[:40]!r}, not a JSON object; it is symnav's description of the run: "
+                          "fix or drop it.")
+    return value
 
 
 def _match(stamps: np.ndarray, odom_stamps: np.ndarray, tolerance_s: float) -> np.ndarray:

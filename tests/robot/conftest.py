@@ -119,7 +119,7 @@ def poses(odometry: list, mount=(0.0, 0.0, 0.0)) -> list[np.ndarray]:
 
 def write_rosbags_bag(path: Path, run: LiveRun, *, storage=StoragePlugin.MCAP, encoding="32FC1",
                       mount=(0.0, 0.0, 0.0), mount_quaternion=rosmsg.OPTICAL_ROTATION, tf_static=True,
-                      odom_shift_ns=0, extra=None, camera=CAMERA) -> Path:
+                      odom_shift_ns=0, odom_from=0, extra=None, camera=CAMERA) -> Path:
     """The live run's frames as a robot's bag written by rosbags: depth at 10 Hz, CameraInfo, odometry,
     /tf_static base_link -> camera_link -> camera_depth_optical_frame (robot_state_publisher's chain)."""
     ts = rosmsg.TYPESTORE
@@ -141,7 +141,8 @@ def write_rosbags_bag(path: Path, run: LiveRun, *, storage=StoragePlugin.MCAP, e
             ns = T0_NS + k * PERIOD_NS
             put("/camera/depth/image_rect_raw", rosmsg.depth_image(ns, depth, encoding), ns)
             put("/camera/depth/camera_info", rosmsg.camera_info(ns, camera), ns)
-            put("/odom", rosmsg.odometry(ns + odom_shift_ns, pose), ns + odom_shift_ns)
+            if k >= odom_from:
+                put("/odom", rosmsg.odometry(ns + odom_shift_ns, pose), ns + odom_shift_ns)
             for (topic, _), make in (extra or {}).items():
                 put(topic, make(ns, depth), ns)
     return path

@@ -2,6 +2,7 @@
 live run's map exactly, 16UC1 within its millimetre bound, sqlite3 as MCAP; the camera's mounting comes from
 /tf_static; every bad bag is one sentence with nothing written."""
 
+import json
 
 import numpy as np
 import pytest
@@ -79,6 +80,17 @@ def test_odometry_is_matched_by_the_nearest_stamp_within_the_tolerance(live, tmp
     tight = BagOptions(max_depth_m=6.0, sync_tolerance_s=0.01)
     with pytest.raises(SymnavError, match="never overlaps the depth stream"):
         replay(bag, tmp_path / "b", bag=tight)
+
+
+def test_frames_without_odometry_are_skipped_and_counted(live, tmp_path, capsys):
+    bag = write_rosbags_bag(tmp_path / "robot", live, odom_from=10)  # the odometry starts at the 11th frame
+    assert main(["replay", str(bag), "--out", str(tmp_path / "out"), "--max-depth", "6"]) == 0
+    assert f"over {len(live.depth) - 10} frames, 10 skipped (no odometry within 20 ms)" in capsys.readouterr().out
+    result = json.loads((tmp_path / "out" / "replay.json").read_text())
+    assert result["frames_read"] == len(live.depth) and result["frames_used"] == len(live.depth) - 10
+    assert result["frames_skipped"] == {"no odometry within 20 ms": 10}
+    poses = np.loadtxt(tmp_path / "out" / "poses.csv", delimiter=",", skiprows=1)
+    assert poses[0, 0] == 10 and np.allclose(poses[0, 2:], 0.0)  # the first frame used is the start pose
 
 
 def test_a_bag_without_tf_static_takes_the_camera_height_option(live, tmp_path):

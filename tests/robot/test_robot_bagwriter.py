@@ -17,6 +17,7 @@ from mcap.records import Chunk, Message
 from mcap.stream_reader import StreamReader, breakup_chunk
 from mcap_ros2.decoder import DecoderFactory
 from mcap_ros2.writer import Writer as Ros2Writer
+from rosbags.rosbag2 import Reader as RosbagsReader
 
 from symnav.cli import main
 from symnav.errors import SymnavError
@@ -64,7 +65,8 @@ def test_mcap_ros2_reads_every_message_symnav_recorded(live):
 
 
 def test_a_bag_written_by_mcap_ros2_replays_in_symnav(live, tmp_path):
-    """The other library's encoder, fed plain dicts and the ROS 2 definitions: symnav decodes with rosbags."""
+    """The other library's encoder, fed plain dicts and the ROS 2 definitions: rosbags reads it back, and so does
+    symnav (mcap's stream reader, rosbags' decoder)."""
     path = tmp_path / "robot.mcap"
 
     def msgdef(name):  # the type's own definition, then every other one of ROS2_MSGS (what it uses among them)
@@ -98,6 +100,10 @@ def test_a_bag_written_by_mcap_ros2_replays_in_symnav(live, tmp_path):
                 "pose": {"pose": {"position": {"x": pose[0], "y": pose[1], "z": 0.0},
                                   "orientation": {"x": 0.0, "y": 0.0, "z": q.z, "w": q.w}}}}, log_time=ns)
         w.finish()
+    with RosbagsReader(path) as reader:  # rosbags' own reader, message by message
+        images = [rosmsg.deserialize(data, c.msgtype) for c, _, data in reader.messages()
+                  if c.topic == "/camera/depth/image_rect_raw"]
+    assert all(np.array_equal(rosmsg.image_depth_m(m, "depth"), d) for m, d in zip(images, live.depth, strict=True))
     result = replay(path, tmp_path / "out", bag=BagOptions(max_depth_m=6.0))
     assert result["frames"] == len(live.depth) and result["explored_m2"] == live.explored_m2
 

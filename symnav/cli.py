@@ -397,7 +397,7 @@ def _replay_parser(sub) -> None:
     p.add_argument("recording", help="ROS 2 bag (folder or .mcap file) or folder with recording.npz (docs/robot.md)")
     for kind in ("depth", "info", "odom"):
         p.add_argument(f"--{kind}-topic", metavar="TOPIC", help=f"the bag's {kind} topic (default: found by type)")
-    p.add_argument("--base-frame", default="base_link", help="the robot's frame, on the floor, in /tf_static")
+    p.add_argument("--base-frame", help="the robot's frame on the floor (default: the odometry's child frame)")
     p.add_argument("--camera-height", type=float, metavar="M",
                    help="camera height above the floor, for a bag without /tf_static (default: from /tf_static)")
     p.add_argument("--max-depth", type=float, metavar="M",

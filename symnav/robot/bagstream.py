@@ -3,13 +3,14 @@
 
 :func:`open_bag_stream` reads the bag once through and checks all of it before a frame is mapped, keeping only
 each message's time stamps (never an image): the depth, CameraInfo and odometry topics (found by type, or named),
-the camera's intrinsics (CameraInfo) and mounting (``/tf_static``, the chain from ``base_link`` to the depth
-image's frame), and the odometry matched to each depth frame by header stamp: the nearest odometry message within
-``sync_tolerance_s``, no interpolation. :meth:`BagStream.frames` then reads the bag a second time and yields each
-matched frame in metres (readings at or beyond the range made no reading, so that a frame that sees nothing within
-it is mapped as such) with the body-frame motion of the camera since the previous matched frame: the
-odometry's ``base_link`` poses carried to the camera by its mounting offset (a camera ahead of or beside the
-base's centre moves on a different path when the robot turns).
+the camera's intrinsics (CameraInfo) and mounting (``/tf_static``, the chain from the odometry's child frame,
+``base_link`` or ``base_footprint``, to the depth image's frame), and the odometry matched to each depth frame by
+header stamp: the nearest odometry message within ``sync_tolerance_s``, no interpolation.
+:meth:`BagStream.frames` then reads the bag a second time and yields each matched frame in metres (readings at or
+beyond the range made no reading, so that a frame that sees nothing within it is mapped as such) with the
+body-frame motion of the camera since the previous matched frame: the odometry's poses of the robot carried to
+the camera by its mounting offset (a camera ahead of or beside the base's centre moves on a different path when
+the robot turns).
 """
 
 from __future__ import annotations
@@ -42,7 +43,7 @@ class BagOptions:
     depth_topic: str | None = None
     info_topic: str | None = None
     odom_topic: str | None = None
-    base_frame: str = rosmsg.BASE_FRAME
+    base_frame: str | None = None  # the robot's frame on the floor; default: the odometry's child frame
     camera_height_m: float | None = None  # without a /tf_static chain: the optical centre above the floor
     max_depth_m: float | None = None  # default: the recording's own, else DEFAULT_MAX_DEPTH_M
     sync_tolerance_s: float = 0.02
@@ -152,6 +153,7 @@ def open_bag_stream(path: str | Path, options: BagOptions | None = None) -> BagS
     depth: dict[str, list] = defaultdict(list)  # topic -> [(stamp_ns, encoding, height, width, frame_id)]
     infos: dict[str, object] = {}
     odom: dict[str, list] = defaultdict(list)  # topic -> [(stamp_ns, x, y, theta)]
+    odom_child: dict[str, str] = {}  # topic -> its first message's child_frame_id
     static: dict[str, tuple[str, np.ndarray]] = {}
     meta: dict = {}
     for raw in bag.messages():
@@ -165,6 +167,7 @@ def open_bag_stream(path: str | Path, options: BagOptions | None = None) -> BagS
         elif raw.msgtype == rosmsg.ODOMETRY:
             msg = rosmsg.deserialize(raw.data, raw.msgtype)
             odom[raw.topic].append((rosmsg.stamp_ns(msg), *rosmsg.odometry_pose(msg)))
+            odom_child.setdefault(raw.topic, str(msg.child_frame_id))
         elif raw.msgtype == rosmsg.TF and raw.topic == rosmsg.TF_STATIC_TOPIC:
             for t in rosmsg.deserialize(raw.data, raw.msgtype).transforms:
                 static[str(t.child_frame_id)] = (str(t.header.frame_id), _matrix(t))
@@ -234,7 +237,8 @@ def open_bag_stream(path: str | Path, options: BagOptions | None = None) -> BagS
             "streams together, on one clock."
         )
 
-    cam_height, mount, mount_source = _mounting(static, options.base_frame, frames[0][4], path,
+    base = options.base_frame or odom_child[odom_topic] or rosmsg.BASE_FRAME
+    cam_height, mount, mount_source = _mounting(static, base, frames[0][4], path,
                                                 options.camera_height_m)
     max_depth = options.max_depth_m or meta.get("max_depth_m") or DEFAULT_MAX_DEPTH_M
     try:

@@ -119,9 +119,10 @@ def poses(odometry: list, mount=(0.0, 0.0, 0.0)) -> list[np.ndarray]:
 
 def write_rosbags_bag(path: Path, run: LiveRun, *, storage=StoragePlugin.MCAP, encoding="32FC1",
                       mount=(0.0, 0.0, 0.0), mount_quaternion=rosmsg.OPTICAL_ROTATION, tf_static=True,
-                      odom_shift_ns=0, odom_from=0, extra=None, camera=CAMERA) -> Path:
+                      odom_shift_ns=0, odom_from=0, footprint_m=None, extra=None, camera=CAMERA) -> Path:
     """The live run's frames as a robot's bag written by rosbags: depth at 10 Hz, CameraInfo, odometry,
-    /tf_static base_link -> camera_link -> camera_depth_optical_frame (robot_state_publisher's chain)."""
+    /tf_static base_link -> camera_link -> camera_depth_optical_frame (robot_state_publisher's chain), or with
+    ``footprint_m`` odometry of base_footprint, base_link that high above it."""
     ts = rosmsg.TYPESTORE
     with Writer(path, version=Writer.VERSION_LATEST, storage_plugin=storage) as writer:
         conns = {topic: writer.add_connection(topic, msgtype, typestore=ts) for topic, msgtype in [
@@ -132,17 +133,21 @@ def write_rosbags_bag(path: Path, run: LiveRun, *, storage=StoragePlugin.MCAP, e
             writer.write(conns[topic], ns, ts.serialize_cdr(msg, conns[topic].msgtype))
 
         if tf_static:
-            links = [rosmsg.transform(T0_NS, "base_link", "camera_link", (mount[0], mount[1], camera.height_m),
+            lift = footprint_m or 0.0
+            links = [rosmsg.transform(T0_NS, "base_link", "camera_link", (mount[0], mount[1], camera.height_m - lift),
                                       (0.0, 0.0, 0.0, 1.0)),
                      rosmsg.transform(T0_NS, "camera_link", "camera_depth_optical_frame", (0.0, 0.0, 0.0),
                                       mount_quaternion)]
+            if footprint_m is not None:
+                links.append(rosmsg.transform(T0_NS, "base_footprint", "base_link", (0.0, 0.0, lift), (0, 0, 0, 1)))
             put("/tf_static", rosmsg.tf_message(links), T0_NS)
         for k, (depth, pose) in enumerate(zip(run.depth, poses(run.odometry, mount), strict=True)):
             ns = T0_NS + k * PERIOD_NS
             put("/camera/depth/image_rect_raw", rosmsg.depth_image(ns, depth, encoding), ns)
             put("/camera/depth/camera_info", rosmsg.camera_info(ns, camera), ns)
             if k >= odom_from:
-                put("/odom", rosmsg.odometry(ns + odom_shift_ns, pose), ns + odom_shift_ns)
+                child = "base_link" if footprint_m is None else "base_footprint"
+                put("/odom", rosmsg.odometry(ns + odom_shift_ns, pose, child=child), ns + odom_shift_ns)
             for (topic, _), make in (extra or {}).items():
                 put(topic, make(ns, depth), ns)
     return path

@@ -74,6 +74,15 @@ def test_a_camera_ahead_of_the_base_is_carried_by_its_offset(live, tmp_path):
     assert np.allclose(poses[0, 2:], 0.0, atol=1e-9)  # base_link's start pose is the origin
 
 
+def test_the_chain_starts_at_the_odometrys_child_frame(live, tmp_path):
+    bag = write_rosbags_bag(tmp_path / "robot", live, footprint_m=0.3)  # base_footprint -> base_link, 0.3 m up
+    result = replay(bag, tmp_path / "out", bag=RANGE)
+    assert result["mounting"]["from"] == "base_footprint -> base_link -> camera_link -> camera_depth_optical_frame"
+    assert result["mounting"]["height_m"] == pytest.approx(0.8) and result["explored_m2"] == live.explored_m2
+    with pytest.raises(SymnavError, match="no /tf_static chain from 'odom_link'"):
+        open_bag_stream(bag, BagOptions(max_depth_m=6.0, base_frame="odom_link"))
+
+
 def test_odometry_is_matched_by_the_nearest_stamp_within_the_tolerance(live, tmp_path):
     bag = write_rosbags_bag(tmp_path / "robot", live, odom_shift_ns=15_000_000)  # 15 ms late
     assert replay(bag, tmp_path / "a", bag=RANGE)["explored_m2"] == live.explored_m2

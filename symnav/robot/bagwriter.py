@@ -21,6 +21,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
 
@@ -38,6 +39,11 @@ TOPICS = (
     (rosmsg.ACTION_TOPIC, rosmsg.ACTION),
 )
 META_KEY = "symnav"  # metadata.yaml's custom_data key of the run's description (JSON)
+_UNSET = QosTime(0, 0)  # rmw's default: no deadline, lifespan or liveliness lease
+#: /tf_static is latched (transient local, as tf2's static broadcaster offers it), so that ``ros2 bag play`` hands it
+#: to subscribers that join late, RViz among them; the other topics take the player's default
+LATCHED = (Qos(QosHistory.KEEP_LAST, 1, QosReliability.RELIABLE, QosDurability.TRANSIENT_LOCAL, _UNSET, _UNSET,
+               QosLiveliness.AUTOMATIC, _UNSET, False),)
 
 
 def check_new_bag_dir(path: Path) -> None:
@@ -84,8 +90,10 @@ class BagRecorder:
         writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
         writer.open()
         self._writer = writer
-        self._connections = {topic: writer.add_connection(topic, msgtype, typestore=rosmsg.TYPESTORE)
-                             for topic, msgtype in TOPICS}
+        self._connections = {
+            topic: writer.add_connection(topic, msgtype, typestore=rosmsg.TYPESTORE,
+                                         offered_qos_profiles=LATCHED if topic == rosmsg.TF_STATIC_TOPIC else ())
+            for topic, msgtype in TOPICS}
 
     def _write(self, topic: str, msg, ns: int) -> None:
         connection = self._connections[topic]

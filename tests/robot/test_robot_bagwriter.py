@@ -108,6 +108,13 @@ def test_a_bag_written_by_mcap_ros2_replays_in_symnav(live, tmp_path):
     assert result["frames"] == len(live.depth) and result["explored_m2"] == live.explored_m2
 
 
+def test_rosbags_reads_symnavs_bag_with_tf_static_latched(live):
+    with RosbagsReader(live.bag) as reader:
+        qos = {c.topic: c.ext.offered_qos_profiles for c in reader.connections}
+        assert reader.message_count == 1 + 1 + 4 * len(live.depth) - 1  # tf_static, meta, 3 per frame + actions
+    assert [q.durability.name for q in qos[rosmsg.TF_STATIC_TOPIC]] == ["TRANSIENT_LOCAL"]
+
+
 def test_a_folder_with_a_recording_is_refused_and_one_bag_holds_one_episode(live, tmp_path):
     with pytest.raises(SymnavError, match="exists and is not empty"):
         BagRecorder(live.bag, CAMERA)

@@ -81,6 +81,9 @@ def explore(req: ExploreRequest) -> dict:
     if req.start is not None:
         episode = Episode(scene=episode.scene, start=req.start)
     scene = load_scene(episode.scene)
+    if req.record is not None and Path(req.record).resolve() == Path(req.out).resolve():
+        raise SymnavError(f"the bag folder '{req.record}' is the output folder; record the bag into a folder of its "
+                          "own, e.g. inside the output folder.")
     source = {"scene": episode.scene, "start": list(episode.start), "policy": req.policy, "seed": req.seed,
               "steps": req.steps, "camera": to_dict(req.agent.sim.camera)}
     recorder = None if req.record is None else BagRecorder(

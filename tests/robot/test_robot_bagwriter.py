@@ -131,6 +131,8 @@ def test_explore_record_onto_another_recording_is_refused_with_nothing_written(l
     assert main(["explore", "--steps", "3", "--out", str(out), "--record", str(live.bag)]) == 2
     assert "exists and is not empty" in capsys.readouterr().err
     assert not out.exists() and sorted(p.stat().st_mtime_ns for p in live.bag.iterdir()) == before
+    assert main(["explore", "--steps", "3", "--out", str(out), "--record", str(out)]) == 2
+    assert "is the output folder" in capsys.readouterr().err and not out.exists()
 
 
 CHILD = """

@@ -180,6 +180,10 @@ def spoil(case: str, live, path):
         mcap.write_bytes(mcap.read_bytes()[:300])
         (bag / "metadata.yaml").unlink()
         return bag, []
+    if case == "sqlite3 without metadata.yaml":
+        bag = write_rosbags_bag(path, live, storage=StoragePlugin.SQLITE3)
+        (bag / "metadata.yaml").unlink()
+        return bag, []
     if case == "a corrupt file":
         bag = write_rosbags_bag(path, live)
         mcap = next(bag.glob("*.mcap"))
@@ -202,6 +206,7 @@ def spoil(case: str, live, path):
         ("timestamps going backwards", "goes back in time at frame 6"),
         ("a truncated file", "is truncated"),
         ("a recording cut before its first chunk", "ends before its first complete chunk"),
+        ("sqlite3 without metadata.yaml", "is sqlite3 without metadata.yaml; run `ros2 bag reindex"),
         ("a corrupt file", "is corrupt"),
     ],
 )

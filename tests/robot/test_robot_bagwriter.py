@@ -184,6 +184,7 @@ def test_a_recording_killed_mid_run_replays_every_frame_of_its_complete_chunks(l
     child.send_signal(signal.SIGKILL)
     child.wait()
     assert child.returncode == -signal.SIGKILL and written >= 250
+    written = int(([str(written)] + child.stdout.read().split())[-1])  # the frames it had written when killed
     assert not (bag / "metadata.yaml").exists()
     whole = frames_in_complete_chunks(next(bag.glob("*.mcap")))
     assert 100 <= whole <= written

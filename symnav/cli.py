@@ -14,7 +14,8 @@ import textwrap
 from pathlib import Path
 
 from symnav.errors import SymnavError, did_you_mean
-from symnav.policy import LEARNED, POLICIES
+from symnav.io import FolderHeld
+from symnav.policy import DEFAULT_POLICY, LEARNED, POLICIES
 from symnav.task import task_value
 
 DEFAULT_OUT = Path("runs/explore")
@@ -84,9 +85,11 @@ def cmd_explore(args: argparse.Namespace) -> int:
             video=args.video,
             progress=sys.stderr if sys.stderr.isatty() else None,
             record=Path(args.record) if args.record else None,
+            force=args.force,
         )
     )
-    print(f"{metrics['final_area_m2']:.2f} m2 seen by {args.policy} on {metrics['scene']} in {args.steps} steps "
+    print(f"{args.policy} on {metrics['scene']}, {args.steps} steps: {metrics['final_area_m2']:.2f} m2 seen by the "
+          f"camera (the paper's area seen), {metrics['map_explored_m2']:.2f} m2 marked explored on the agent's map "
           f"(wrote {out}/metrics.json, map.png{', episode.gif' if args.video else ''}"
           f"{f'; {args.record}/recording.npz' if args.record else ''})")
     return 0
@@ -95,8 +98,11 @@ def cmd_explore(args: argparse.Namespace) -> int:
 def cmd_replay(args: argparse.Namespace) -> int:
     from symnav.eval.replay import replay
 
-    result = replay(args.recording, args.out, pose_mode=args.pose_mode)
-    print(f"{result['explored_m2']:.2f} m2 explored over {result['frames']} frames ({result['pose_mode']}; wrote "
+    result = replay(args.recording, args.out, pose_mode=args.pose_mode, force=args.force)
+    recorded = result["recorded_map_explored_m2"]
+    source = "" if recorded is None else f"; the recorded run's agent marked {recorded:.2f} m2"
+    print(f"replay of {args.recording}, {result['frames']} frames ({result['pose_mode']}): "
+          f"{result['explored_m2']:.2f} m2 marked explored on the agent's map{source} (wrote "
           f"{args.out}/map.png, map.yaml, map.pgm, poses.csv, replay.json)")
     return 0
 
@@ -209,11 +215,13 @@ def cmd_data(args: argparse.Namespace) -> int:
     if args.data_command == "fetch":
         gibson.fetch()
     elif args.data_command == "export-rosmap":
+        from symnav.io import claim_output_dir
         from symnav.world import load_scene
         from symnav.world.rosmap import export_scene
 
         scene = load_scene(args.scene)
-        yaml_path = export_scene(scene, args.out)
+        with claim_output_dir(args.out, {"command": "data export-rosmap", "scene": args.scene}, force=args.force):
+            yaml_path = export_scene(scene, args.out)
         print(f"wrote {yaml_path} and its map.pgm: {scene.name}, {scene.shape[1]} x {scene.shape[0]} cells of "
               f"{scene.res:g} m, {scene.navigable_area_m2:.1f} m2 navigable (explore it with --scene "
               f"rosmap:{yaml_path})")
@@ -350,6 +358,12 @@ def _set_option(p: argparse.ArgumentParser, example: str = "mapper.map_size=1201
                    help=f"override one setting, e.g. {example} (repeatable)")
 
 
+def _force_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--force", action="store_true",
+                   help="replace another run held by the output folder (without it such a folder is refused; the "
+                        "same command again always redoes its own run)")
+
+
 def _training_options(p: argparse.ArgumentParser) -> None:
     """The options ``train`` and ``imitate`` share."""
     p.add_argument("--policy", required=True, help=f"network to train: {', '.join(LEARNED)}")
@@ -391,7 +405,7 @@ def _policy_settings(args: argparse.Namespace) -> dict:
 def _explore_parser(sub) -> None:
     p = _command(sub, "explore", "run one episode and write metrics.json and map.png", cmd_explore)
     p.add_argument("--scene", default="procedural:small:0", help="scene or split spec (see `symnav data list`)")
-    _policy_options(p, default="fbe")
+    _policy_options(p, default=DEFAULT_POLICY)
     p.add_argument("--steps", type=_count(0), default=task_value("episode_steps"),
                    help="low-level steps of the episode")
     p.add_argument("--seed", type=_count(0), default=0, help="seed of the noise and of the policy")
@@ -404,6 +418,7 @@ def _explore_parser(sub) -> None:
     p.add_argument("--out", metavar="DIR",
                    help=f"output folder (default: a new folder {DEFAULT_OUT}, {DEFAULT_OUT}-2, ..., never an "
                         "earlier run's)")
+    _force_option(p)
 
 
 def _replay_parser(sub) -> None:
@@ -412,6 +427,7 @@ def _replay_parser(sub) -> None:
     p.add_argument("--pose-mode", choices=["odometry", "scanmatch"],
                    help="pose estimate of the mapper (default: the recording's)")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    _force_option(p)
 
 
 def _train_parser(sub) -> None:
@@ -521,6 +537,7 @@ def _data_parser(sub) -> None:
     export = _command(data, "export-rosmap", "write a scene as a ROS map_server map (map.yaml + map.pgm)", cmd_data)
     export.add_argument("scene", help="scene spec: procedural:small:SEED, mp3d:<floor>, s3dis:<floor>, rosmap:PATH")
     export.add_argument("--out", required=True, metavar="DIR", help="folder for map.yaml and map.pgm")
+    _force_option(export)
     _list_commands(p, data, p.summary)
 
 
@@ -630,6 +647,9 @@ def main(argv: list[str] | None = None) -> int:
         return int(done.code or 0)
     try:
         return args.run(args)
+    except FolderHeld as err:
+        print(f"error: {err.sentence()}", file=sys.stderr)
+        return 2
     except SymnavError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2

@@ -17,6 +17,7 @@ import yaml
 from symnav.errors import SymnavError
 
 T = TypeVar("T")
+KINDS = {int: "an integer", float: "a number", str: "a string", bool: "true or false"}  # for the error's sentence
 
 
 def to_dict(cfg: Any) -> dict:
@@ -71,8 +72,8 @@ def _coerce(hint: Any, value: Any, path: str) -> Any:
             return float(value)
         except ValueError:
             pass
-    if hint in (int, float, str, bool) and not isinstance(value, hint):
-        raise SymnavError(f"config key '{path}' must be a {hint.__name__}, got {value!r}.")
+    if hint in KINDS and (not isinstance(value, hint) or (hint is int and isinstance(value, bool))):
+        raise SymnavError(f"config key '{path}' must be {KINDS[hint]}, got {value!r}.")
     return value
 
 
@@ -97,13 +98,26 @@ def load_config(
     ``overrides``."""
     data = to_dict(cls() if base is None else base)
     if path is not None:
-        try:
-            loaded = yaml.safe_load(Path(path).read_text()) or {}
-        except (OSError, yaml.YAMLError) as exc:
-            raise SymnavError(f"config file '{path}' cannot be read as YAML ({exc}); fix or remove it.") from None
-        _merge(data, loaded, str(path))
+        _merge(data, read_yaml(path), str(path))
     apply_overrides(data, overrides or [])
     return from_dict(cls, data)
+
+
+def read_yaml(path: str | Path) -> object:
+    """The YAML document of file ``path`` (empty: ``{}``), or one sentence naming the file and where it stops
+    parsing, without the YAML scanner's own text."""
+    try:
+        text = Path(path).read_text()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SymnavError(f"config file '{path}' cannot be read ({getattr(exc, 'strerror', None) or exc}); give a "
+                          "readable YAML file.") from None
+    try:
+        return yaml.safe_load(text) or {}
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}" if mark is not None else ""
+        raise SymnavError(f"config file '{path}' is not YAML (it stops parsing{where}); give a YAML file of "
+                          "settings (key: value lines).") from None
 
 
 def _merge(base: dict, update: dict, where: str) -> None:

@@ -32,5 +32,5 @@ def test_a_float_written_without_a_dot_is_a_float():
 
     settings = load_config(TrainSettings, None, ["ppo.lr=5e-05", "imitation.lr=1e-3"])
     assert settings.ppo.lr == 5e-05 and settings.imitation.lr == 1e-3
-    with pytest.raises(SymnavError, match="'ppo.lr' must be a float"):
+    with pytest.raises(SymnavError, match="'ppo.lr' must be a number"):
         load_config(TrainSettings, None, ["ppo.lr=fast"])

@@ -15,6 +15,7 @@ part of the observation.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 
@@ -52,11 +53,25 @@ class EnvConfig:
 
 
 class ExploreEnv(gym.Env):
-    """Gymnasium environment over the episodes of ``cfg.scenes`` (one drawn at random at each reset)."""
+    """Gymnasium environment over the episodes of ``cfg.scenes`` (one drawn at random at each reset).
+
+    The settings are an :class:`EnvConfig` or, as gymnasium's own environments take theirs, its fields as keyword
+    arguments: ``gymnasium.make("symnav/Explore-v0", scenes="mp3d/val", episode_steps=500)``.
+    """
 
     metadata = {"render_modes": []}
 
-    def __init__(self, cfg: EnvConfig | None = None):
+    def __init__(self, cfg: EnvConfig | None = None, **settings):
+        if settings:
+            if cfg is not None:
+                raise SymnavError("ExploreEnv takes an EnvConfig or its fields as keywords, not both; pass "
+                                  f"cfg=EnvConfig({', '.join(f'{k}=...' for k in settings)}) alone.")
+            fields = {f.name for f in dataclasses.fields(EnvConfig)}
+            unknown = sorted(set(settings) - fields)
+            if unknown:
+                raise SymnavError(f"symnav/Explore-v0 has no setting {', '.join(unknown)}; its settings are the "
+                                  f"fields of EnvConfig: {', '.join(sorted(fields))}.")
+            cfg = EnvConfig(**settings)
         self.cfg = cfg or EnvConfig()
         self.episodes = episodes(self.cfg.scenes)
         g = self.cfg.agent.local_size

@@ -8,6 +8,7 @@ stream the caller passes (the command line passes its terminal, and nothing when
 
 from __future__ import annotations
 
+import contextlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TextIO
@@ -19,8 +20,8 @@ from symnav.config import to_dict
 from symnav.env import AgentConfig, Explorer, run_episode
 from symnav.errors import SymnavError
 from symnav.eval.figures import Box, EpisodeFigure, Panel, crop_box, map_grid_in_scene, map_to_scene, save_gif
-from symnav.io import atomic_write_json, ensure_writable_dir
-from symnav.policy import make_policy
+from symnav.io import atomic_write_json, claim_output_dir
+from symnav.policy import GlobalPolicy, make_policy
 from symnav.robot import Recorder
 from symnav.world import episodes, load_scene
 from symnav.world.scene import Episode
@@ -45,6 +46,13 @@ class ExploreRequest:
     video_dpi: int = 72
     progress: TextIO | None = None  # where to draw a progress bar (None: no bar)
     record: Path | None = None  # folder for recording.npz
+    force: bool = False  # replace another run held by ``out`` or ``record`` (symnav.io.claim_output_dir)
+
+    def identity(self) -> dict:
+        """What this run is, for :func:`~symnav.io.claim_output_dir`: the same request may redo its own folder."""
+        return {"command": "explore", "scene": self.scene, "policy": self.policy, "steps": self.steps,
+                "seed": self.seed, "episode": self.episode, "start": None if self.start is None else list(self.start),
+                "checkpoint": self.checkpoint, "options": self.options, "agent": to_dict(self.agent)}
 
 
 RECORD_EVERY = 25  # steps between two points of the area curve (and of the progress bar's area)
@@ -79,9 +87,17 @@ def explore(req: ExploreRequest) -> dict:
     scene = load_scene(episode.scene)
     recorder = None if req.record is None else Recorder()
     explorer = Explorer(scene, episode, req.agent, req.seed, recorder)
-    out = ensure_writable_dir(req.out)
-    if req.record is not None:
-        ensure_writable_dir(req.record)
+    with contextlib.ExitStack() as claims:
+        out = claims.enter_context(claim_output_dir(req.out, req.identity(), force=req.force))
+        if req.record is not None:
+            claims.enter_context(claim_output_dir(req.record, req.identity(), force=req.force, role="record"))
+        return _run(req, explorer, policy, episode, recorder, out)
+
+
+def _run(req: ExploreRequest, explorer: Explorer, policy: GlobalPolicy, episode: Episode, recorder: Recorder | None,
+         out: Path) -> dict:
+    """The episode of :func:`explore`, and its files."""
+    scene = explorer.scene
 
     box = crop_box(~scene.obstacle, margin=20)
     video = EpisodeFigure(MAP_NAMES, box, scene.res, dpi=req.video_dpi) if req.video else None

@@ -4,7 +4,8 @@ Both are drawn by one :class:`EpisodeFigure` on one crop of the scene frame: the
 frame (the start pose, heading 0; docs/architecture.md, "Mapping"), so it is carried into the scene frame by the true
 start pose (:func:`map_to_scene`) and the two panels line up cell for cell up to the pose estimate's drift. Colours:
 free cells white (in the agent's map: not mapped yet), obstacles grey, cells seen (the paper's metric) blue, seen
-obstacles black, the path red, its start a green dot and its end an orange cross; every figure carries that legend.
+obstacles black, the path red, its start a green dot and its end an orange cross; every figure carries that legend
+(a figure of the agent's map alone, as ``symnav replay`` draws it, carries :data:`MAP_LEGEND`: explored, not seen).
 :func:`draw_map` (an RGB raster of the same colours with the path burnt in) serves the report's path figures.
 """
 
@@ -123,12 +124,26 @@ LEGEND = [
            label="end of path (the agent)"),
 ]
 
+# the agent's map alone (symnav replay): its cells are marked explored on the agent's map, not seen by the camera
+MAP_LEGEND = [
+    Patch(facecolor=FREE / 255, edgecolor="0.6", label="not mapped"),
+    Patch(facecolor=SOLID / 255, edgecolor="0.6", label="obstacle"),
+    Patch(facecolor=SEEN_FREE / 255, edgecolor="0.6", label="explored free"),
+    Patch(facecolor=SEEN_SOLID / 255, edgecolor="0.6", label="explored obstacle"),
+    Line2D([], [], color=PATH / 255, lw=1.5, label="estimated path"),
+    Line2D([], [], color=START, marker="o", ls="", markersize=7, label="start (0, 0)"),
+    Line2D([], [], color=END, marker="X", ls="", markersize=9, markeredgecolor="black", label="end of path"),
+]
+
 
 class EpisodeFigure:
     """Panels side by side (stacked when the crop is wide) over the scene-frame crop ``box``, with the legend and
-    a title; :meth:`show` redraws them, so that a video reuses one figure for every frame."""
+    a title; :meth:`show` redraws them, so that a video reuses one figure for every frame. ``origin`` is the
+    (x, y) in metres of the grid's cell (0, 0) corner (the scene frame's is (0, 0)); ``legend`` the legend's
+    entries."""
 
-    def __init__(self, names: list[str], box: Box, res: float, dpi: int = 110):
+    def __init__(self, names: list[str], box: Box, res: float, dpi: int = 110,
+                 origin: tuple[float, float] = (0.0, 0.0), legend: list | None = None):
         h, w = box[0].stop - box[0].start, box[1].stop - box[1].start
         aspect = w / h
         stacked = aspect > STACK_ASPECT
@@ -141,7 +156,8 @@ class EpisodeFigure:
         self.fig.get_layout_engine().set(h_pad=0.1)  # inches: keeps a wrapped title clear of the panels' titles
         self.canvas = FigureCanvasAgg(self.fig)
         self.axes = self.fig.subplots(*shape, squeeze=False).ravel()
-        extent = (box[1].start * res, box[1].stop * res, box[0].start * res, box[0].stop * res)
+        extent = (origin[0] + box[1].start * res, origin[0] + box[1].stop * res,
+                  origin[1] + box[0].start * res, origin[1] + box[0].stop * res)
         blank = np.zeros((h, w, 3), np.uint8)
         self.images, self.paths, self.starts, self.ends = [], [], [], []
         for ax, name in zip(self.axes, names, strict=True):
@@ -155,7 +171,8 @@ class EpisodeFigure:
         self.title_width = int(CHARS_PER_INCH * 0.8 * size[0])  # the title's font is larger
         self.title = self.fig.suptitle("")
         ncols = 4 if size[0] >= LEGEND_4_COLUMNS_INCHES else 2  # a narrow figure takes the legend in two columns
-        self.fig.legend(handles=LEGEND, loc="outside lower center", ncols=ncols, fontsize=8, frameon=False)
+        self.fig.legend(handles=LEGEND if legend is None else legend, loc="outside lower center", ncols=ncols,
+                        fontsize=8, frameon=False)
 
     def show(self, panels: list[Panel], title: str) -> None:
         for k, panel in enumerate(panels):

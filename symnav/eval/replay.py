@@ -16,16 +16,17 @@ import numpy as np
 
 from symnav.config import from_dict
 from symnav.errors import SymnavError
-from symnav.eval.figures import EpisodeFigure, Panel, crop_box
-from symnav.io import atomic_write_bytes, atomic_write_json, ensure_writable_dir
+from symnav.eval.figures import MAP_LEGEND, EpisodeFigure, Panel, crop_box
+from symnav.io import atomic_write_bytes, atomic_write_json, claim_output_dir
 from symnav.mapping import MapperConfig
 from symnav.robot import AgentConfig, ExplorationAgent, load_recording
 from symnav.robot.agent import PUBLIC_POSE_MODES
 from symnav.sim import SimConfig
 
 
-def replay(recording_dir: str | Path, out: str | Path, pose_mode: str | None = None) -> dict:
-    """Map the recording in ``recording_dir`` and write the results into ``out``; returns ``replay.json``."""
+def replay(recording_dir: str | Path, out: str | Path, pose_mode: str | None = None, force: bool = False) -> dict:
+    """Map the recording in ``recording_dir`` and write the results into ``out`` (refused if it holds another run,
+    unless ``force``: :func:`~symnav.io.claim_output_dir`); returns ``replay.json``."""
     rec = load_recording(recording_dir)
     mapper = from_dict(MapperConfig, rec.meta.get("mapper", {}), "meta.mapper")
     mapper.pose_mode = pose_mode or mapper.pose_mode
@@ -34,23 +35,29 @@ def replay(recording_dir: str | Path, out: str | Path, pose_mode: str | None = N
             f"recording '{recording_dir}' was made with pose_mode '{mapper.pose_mode}', which needs the simulator's "
             "true motion; replay it with pose_mode scanmatch or odometry."
         )
+    identity = {"command": "replay", "recording": str(Path(recording_dir).resolve()), "pose_mode": mapper.pose_mode}
+    with claim_output_dir(out, identity, force=force) as out:
+        return _replay(rec, recording_dir, mapper, out)
+
+
+def _replay(rec, recording_dir: str | Path, mapper: MapperConfig, out: Path) -> dict:
+    """Map every frame of the recording ``rec`` with ``mapper``'s settings and write the results into ``out``."""
     agent = ExplorationAgent.from_config(AgentConfig(sim=SimConfig(camera=rec.camera), mapper=mapper))
     agent.reset()
-    map_path, poses = [], []
+    poses = []
     for k in range(rec.frames):
         try:
             agent.observe(rec.depth_m[k], rec.odometry[k])
         except SymnavError as err:
             raise SymnavError(f"recording '{recording_dir}' at frame {k}: {err}") from None
-        map_path.append(agent.mapper.pose)
         poses.append(agent.pose)
-    out = ensure_writable_dir(out)
     m = agent.map
     box = crop_box(m.explored, margin=20)
-    name = "replayed map, in the agent's map frame (the start pose, heading 0)"
-    figure = EpisodeFigure([name], box, m.resolution_m)
-    figure.show([Panel(name, m.obstacle[box], m.explored[box], np.array(map_path)[:, :2])],
-                f"replay of {recording_dir}: {rec.frames} frames, {m.explored_m2:.1f} m2 explored ({mapper.pose_mode})")
+    name = "replayed map, in the start-pose frame (the start at (0, 0), heading along +x)"
+    figure = EpisodeFigure([name], box, m.resolution_m, origin=m.origin_m, legend=MAP_LEGEND)
+    figure.show([Panel(name, m.obstacle[box], m.explored[box], np.array(poses)[:, :2])],
+                f"replay of {recording_dir}: {rec.frames} frames, {m.explored_m2:.1f} m2 marked explored on the "
+                f"agent's map ({mapper.pose_mode})")
     figure.save_png(out / "map.png")
     agent.save_map(out / "map.yaml")
     table = np.column_stack([np.arange(rec.frames), rec.timestamps_s, np.array(poses)])

@@ -36,6 +36,7 @@ from symnav.experiments.runs import (
     eval_config,
     eval_folder,
     evaluate_all,
+    evaluations,
     export_stages,
     missing_sentence,
     ordering_rows,
@@ -93,10 +94,13 @@ def reproduce(path: str | Path, out: str | Path, overrides: list[str] | None = N
     missing are trained with ``train_missing``, and otherwise named, with their estimated training time, in a
     SymnavError that leaves those evaluations kept and no report written."""
     spec = load_benchmark(path, overrides)
+    say = _Say(spec.name, progress)
+    say(f"checking the SHA-256 of the shipped weights of its {len(training_runs(spec))} training runs")
     shipped = _check_weights(spec, Path(out))
     missing = [(run, scenes) for run, scenes in training_runs(spec) if run.label not in shipped]
     out = claim(out, spec)
     _record_weights(spec, out, shipped)
+    say(evaluation_plan(spec, out, workers or os.cpu_count() or 1))
     if missing:
         print(f"note: {missing_sentence(spec, [run for run, _ in missing])}; evaluating the shipped runs and "
               f"classical policies first", file=sys.stderr)
@@ -108,15 +112,51 @@ def reproduce(path: str | Path, out: str | Path, overrides: list[str] | None = N
         _record_weights(spec, out, shipped_digests(spec))
     results = evaluate_all(spec, out, workers=workers, progress=progress)
     _refuse_incomplete(spec, out, results)
+    say("analysing the critics, symmetries and goals on sampled evaluation states (kept once computed)")
     analysis = _analyse(spec, out)
+    say("drawing the curves, paths and layouts and writing the tables")
     sections = _sections(spec, Path(path), out, results, analysis, overrides or [])
     records = [{"label": c.label, "policy": c.policy, "trained_on": c.domain, "training_seed": c.seed,
                 "test": test, **result} for (c, test), result in results.items()]
     atomic_write_bytes(out / "results.json", json.dumps(records, separators=(",", ":")).encode())
     main = [t for section in sections if section.title.startswith(MARKDOWN_SECTIONS) for t in section.tables]
     atomic_write_bytes(out / "tables.md", ("\n\n".join(t.markdown() for t in main) + "\n").encode())
+    say(f"writing {out / 'report.html'}")
     return write_report(out / "report.html", f"symnav reproduce: {spec.name}", sections,
                         subtitle=f"T={spec.steps}, {spec.seeds} runs, written {_now()}")
+
+
+# CPU seconds of one evaluation episode (T=1000) on the development machine, over all 16,200 episodes of
+# benchmarks/paper-imitation.yaml (docs/experiments.md, "What each benchmark costs"): the estimate before a run
+EPISODE_CPU_S = 1.6
+
+
+class _Say:
+    """One ``reproduce NAME: ...`` line on stderr per stage, so that no stage is silent (none without progress)."""
+
+    def __init__(self, name: str, progress: bool):
+        self.name, self.progress = name, progress
+
+    def __call__(self, text: str) -> None:
+        if self.progress:
+            print(f"reproduce {self.name}: {text}", file=sys.stderr, flush=True)
+
+
+def evaluation_plan(spec: BenchmarkSpec, out: Path, workers: int) -> str:
+    """How many episodes the benchmark evaluates, how many of them ``out`` holds done, and about how long the rest
+    take on ``workers`` cores here (at :data:`EPISODE_CPU_S` an episode)."""
+    pairs = evaluations(spec)
+    total = sum(spec.seeds * len(episodes(test)) for _, test in pairs)
+    done = sum(_lines(eval_folder(out, c, test) / "episodes.jsonl") for c, test in pairs)
+    left = max(total - done, 0)
+    hours = left * EPISODE_CPU_S / workers / 3600
+    cost = "nothing left to evaluate" if not left else (
+        f"{left:,} to run, about {hours:.1f} h on {workers} workers here ({EPISODE_CPU_S} CPU s an episode)")
+    return f"{len(pairs)} evaluations of {total:,} episodes, {done:,} done in {out}: {cost}"
+
+
+def _lines(path: Path) -> int:
+    return path.read_bytes().count(b"\n") if path.is_file() else 0
 
 
 def _check_weights(spec: BenchmarkSpec, out: Path) -> dict[str, str]:

@@ -14,6 +14,7 @@ from __future__ import annotations
 import functools
 import importlib
 import inspect
+from importlib.metadata import entry_points
 from types import MappingProxyType
 
 from symnav.errors import SymnavError, did_you_mean
@@ -25,6 +26,11 @@ LEARNED = POLICY_NAMES  # every network of the architecture table is a learned p
 # the policies whose ``privileged`` flag is set see the true floor: upper reference rows, never baselines (the
 # teachers' flags, and the gain explorer's true-gain twin, whose flag its gain source sets when it is made)
 PRIVILEGED = frozenset({*(name for name, teacher in TEACHERS.items() if teacher.privileged), "frontier-gain-oracle"})
+# The default explorer of `symnav explore`, `make explore` and ExplorationAgent: the strongest shipped
+# non-privileged policy by the rule of docs/policies.md, "The default policy". When another policy wins the rule,
+# this line is the one to change (tests/policy/test_default_policy.py checks the rule and every place that names it).
+DEFAULT_POLICY = "frontier"
+PLUGIN_GROUP = "symnav.policies"  # the entry-point group of policies that other packages register
 _NETWORK_ATTRIBUTES = ("build_global_policy", "net_config", "NetConfig")  # imported lazily (torch)
 
 POLICIES = MappingProxyType(
@@ -40,22 +46,54 @@ POLICIES = MappingProxyType(
 )
 
 
+def plugin_policies() -> dict[str, str]:
+    """The policies other packages register under the entry-point group ``symnav.policies`` (name ->
+    ``"module:attribute"``), the Python plugin convention: a package declares, in its ``pyproject.toml``,
+    ``[project.entry-points."symnav.policies"] my-policy = "my_package.policies:MyPolicy"`` and, once installed,
+    ``my-policy`` is a policy name everywhere, in ``evaluate``'s worker processes too (docs/policies.md)."""
+    return {ep.name: ep.value for ep in entry_points(group=PLUGIN_GROUP) if ep.name not in POLICIES}
+
+
 def make_policy(name: str, **options) -> GlobalPolicy:
     """The global policy registered as ``name``, built with ``options``; options given as None are left out, so
-    that a caller can pass its optional settings (``checkpoint=None``) to every policy."""
-    if name not in POLICIES:
-        raise SymnavError(f"unknown global policy '{name}'{did_you_mean(name, POLICIES)}; choose one of: "
-                          f"{', '.join(sorted(POLICIES))}.")
-    target, leading = POLICIES[name]
-    module, attribute = target.split(":")
-    factory = functools.partial(getattr(importlib.import_module(module), attribute), *leading)
+    that a caller can pass its optional settings (``checkpoint=None``) to every policy.
+
+    ``name`` is a registered name (:data:`POLICIES`), a plugin's (:func:`plugin_policies`), or ``module:Class``,
+    a :class:`GlobalPolicy` subclass (or a function returning one) importable from ``sys.path``: a name, not an
+    object, so that it reaches the worker processes of ``symnav evaluate``, which start afresh (spawn)."""
+    if name in POLICIES:
+        target, leading = POLICIES[name]
+    elif ":" in name or name in (plugins := plugin_policies()):
+        target, leading = (name if ":" in name else plugins[name]), ()
+    else:
+        known = sorted([*POLICIES, *plugins])
+        raise SymnavError(f"unknown global policy '{name}'{did_you_mean(name, known)}; choose one of: "
+                          f"{', '.join(known)}, or give module:Class of your own GlobalPolicy.")
+    factory = functools.partial(_import(name, target), *leading)
     options = {key: value for key, value in options.items() if value is not None}
     signature = inspect.signature(factory)
     unknown = sorted(set(options) - set(signature.parameters))
     if unknown:
         valid = ", ".join(signature.parameters) or "none"
         raise SymnavError(f"policy '{name}' has no option {', '.join(unknown)}; its options are: {valid}.")
-    return factory(**options)
+    policy = factory(**options)
+    if not isinstance(policy, GlobalPolicy):
+        raise SymnavError(f"policy '{name}' ({target}) made a {type(policy).__name__}, not a GlobalPolicy; "
+                          "subclass symnav.policy.GlobalPolicy.")
+    return policy
+
+
+def _import(name: str, target: str):
+    """The factory ``module:attribute`` names, or one sentence saying why it cannot be imported."""
+    module, _, attribute = target.partition(":")
+    try:
+        return getattr(importlib.import_module(module), attribute)
+    except ImportError as exc:
+        raise SymnavError(f"policy '{name}': module '{module}' cannot be imported ({exc}); put the folder that "
+                          "holds it on PYTHONPATH, or install its package.") from None
+    except AttributeError:
+        raise SymnavError(f"policy '{name}': module '{module}' has no '{attribute}'; give module:Class of a "
+                          "GlobalPolicy it defines.") from None
 
 
 def weights_sha256(name: str, checkpoint: str | None = None) -> str | None:
@@ -77,5 +115,6 @@ def __getattr__(name: str):
     raise AttributeError(f"module 'symnav.policy' has no attribute '{name}'")
 
 
-__all__ = ["GRID", "LEARNED", "POLICIES", "PRIVILEGED", "DecisionContext", "GlobalPolicy", "NetConfig",
-           "build_global_policy", "goal_cell", "make_policy", "net_config", "weights_sha256"]
+__all__ = ["DEFAULT_POLICY", "GRID", "LEARNED", "PLUGIN_GROUP", "POLICIES", "PRIVILEGED", "DecisionContext",
+           "GlobalPolicy", "NetConfig", "build_global_policy", "goal_cell", "make_policy", "net_config",
+           "plugin_policies", "weights_sha256"]

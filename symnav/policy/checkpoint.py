@@ -44,6 +44,10 @@ def save_policy(directory: str | Path, model: GlobalPolicyNet, cfg: NetConfig, e
 
 
 def _read_config(directory: Path) -> dict:
+    if not directory.is_dir():
+        what = "is a file, not a folder" if directory.exists() else "does not exist"
+        raise SymnavError(f"checkpoint folder '{directory}' {what}; give the folder of a policy (model.safetensors "
+                          "+ config.json), e.g. a training run's policy/ folder.")
     path = directory / CONFIG
     try:
         config = json.loads(path.read_text())

@@ -3,7 +3,8 @@
 At each decision the network reads the 8 x G x G state (and, for ``fbe-rl``, the local frontier map) and the goal
 is a cell of the 16 x 16 grid drawn from the actor's distribution, as the paper's evaluation samples it, or its
 most likely cell with ``deterministic``. Without ``checkpoint`` the policy loads the shipped weights that
-``checkpoints/default.json`` names for it. The shipped weights live in one layout,
+``checkpoints/default.json`` names for it (outside a clone, ``$SYMNAV_CHECKPOINTS`` names the folder). The
+shipped weights live in one layout,
 ``checkpoints/<recipe>/<domain>/<policy>/seed<k>/``, with ``<recipe>`` ``ppo`` (PPO only), ``imitation`` (the end
 of the imitation phase) or ``imitation-ppo`` (imitation, then PPO fine-tuning); see docs/training.md.
 """
@@ -11,6 +12,7 @@ of the imitation phase) or ``imitation-ppo`` (imitation, then PPO fine-tuning); 
 from __future__ import annotations
 
 import json
+import os
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -22,25 +24,41 @@ from symnav.policy.base import Cell, DecisionContext, GlobalPolicy
 from symnav.policy.checkpoint import load_policy
 from symnav.policy.networks import GlobalPolicyNet
 
-CHECKPOINTS = Path(__file__).resolve().parents[2] / "checkpoints"
+CHECKPOINTS_ENV = "SYMNAV_CHECKPOINTS"  # names the folder of the shipped weights (docs/policies.md)
+CLONE_CHECKPOINTS = Path(__file__).resolve().parents[2] / "checkpoints"  # a clone's (an editable install's)
 
 
-def checkpoint_folder(recipe: str, domain: str, name: str, seed: int = 0, root: str | Path = CHECKPOINTS) -> Path:
-    """``<root>/<recipe>/<domain>/<name>/seed<seed>`` (``root``: the repository's ``checkpoints/``): where the
-    weights of one training run are shipped."""
-    return Path(root) / recipe / domain / name / f"seed{seed}"
+def checkpoints_root() -> Path:
+    """The folder of the shipped weights: ``$SYMNAV_CHECKPOINTS`` when set, else the ``checkpoints/`` folder of
+    the clone symnav runs from (a wheel carries no weights; docs/policies.md, "Shipped weights")."""
+    named = os.environ.get(CHECKPOINTS_ENV)
+    return Path(named) if named else CLONE_CHECKPOINTS
+
+
+def checkpoint_folder(recipe: str, domain: str, name: str, seed: int = 0, root: str | Path | None = None) -> Path:
+    """``<root>/<recipe>/<domain>/<name>/seed<seed>`` (``root``: :func:`checkpoints_root`): where the weights of
+    one training run are shipped."""
+    return Path(root or checkpoints_root()) / recipe / domain / name / f"seed{seed}"
 
 
 def default_checkpoints() -> dict[str, str]:
-    """``checkpoints/default.json``: for each network, the shipped folder (relative to ``checkpoints/``) that a
+    """``default.json`` of :func:`checkpoints_root`: for each network, the shipped folder (relative to it) that a
     policy without ``--checkpoint`` runs."""
-    return json.loads((CHECKPOINTS / "default.json").read_text())
+    path = checkpoints_root() / "default.json"
+    if not path.is_file():
+        where = f"${CHECKPOINTS_ENV} names '{path.parent}'" if os.environ.get(CHECKPOINTS_ENV) else \
+            f"symnav is not run from a clone ('{path.parent}' does not exist)"
+        raise SymnavError(f"the shipped weights are not found: {where}, and it holds no default.json; set "
+                          f"{CHECKPOINTS_ENV} to the checkpoints/ folder of a clone of the symnav repository, or "
+                          f"give the checkpoint folder of weights you trained.")
+    return json.loads(path.read_text())
 
 
 def shipped_checkpoint(name: str) -> Path:
     """The folder of the shipped weights that policy ``name`` runs by default."""
     relative = default_checkpoints().get(name)
-    folder = CHECKPOINTS / relative if relative else CHECKPOINTS
+    root = checkpoints_root()
+    folder = root / relative if relative else root
     if relative is None or not (folder / "config.json").exists():
         raise SymnavError(
             f"no trained weights for '{name}' are shipped (checkpoints/default.json names none, or its folder is "

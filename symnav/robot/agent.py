@@ -26,7 +26,7 @@ from symnav.config import from_dict
 from symnav.errors import SymnavError
 from symnav.mapping import Mapper, MapperConfig
 from symnav.planning import Navigator, NavStatus, PlannerConfig
-from symnav.policy import DecisionContext, GlobalPolicy, make_policy
+from symnav.policy import DEFAULT_POLICY, DecisionContext, GlobalPolicy, make_policy
 from symnav.policy.base import Cell
 from symnav.robot.recording import Recorder
 from symnav.sim import Action, CameraConfig, SimConfig
@@ -112,14 +112,15 @@ class ExplorationAgent:
 
     ``camera`` is a :class:`~symnav.sim.CameraConfig` or a dict of its fields (width, height, hfov_deg,
     height_m, max_depth_m, or a calibration fx, fy, cx, cy); ``policy`` a policy name (``symnav explore
-    --policy``; the learned ones load ``checkpoint`` or the shipped weights) or a
-    :class:`~symnav.policy.GlobalPolicy`; ``seed`` seeds the policy's sampling. The other settings default to
+    --policy``; the learned ones load ``checkpoint`` or the shipped weights; by default
+    :data:`symnav.policy.DEFAULT_POLICY`, the one ``symnav explore`` runs) or a :class:`~symnav.policy.GlobalPolicy`;
+    ``seed`` seeds the policy's sampling. The other settings default to
     those of ``symnav explore``.
     """
 
     def __init__(
         self,
-        policy: str | GlobalPolicy = "s-ans-fc",
+        policy: str | GlobalPolicy = DEFAULT_POLICY,
         camera: CameraConfig | dict | None = None,
         *,
         robot_radius_m: float = 0.18,

@@ -5,7 +5,7 @@ A scene spec names one floor: ``procedural:small:SEED``, ``procedural:large:SEED
 split names a committed episode list,
 ``symnav/world/splits/<domain>/<split>.json`` (written by ``python -m symnav.world.make_splits``). A scene spec
 given where episodes are wanted is a split of one episode whose start is drawn with a seed derived from the spec
-(:func:`stable_seed`, the same in every process).
+(:func:`stable_seed`, the same in every process), or for a ROS map from the map itself (:func:`start_seed`).
 """
 
 from __future__ import annotations
@@ -114,4 +114,14 @@ def episodes(spec: str) -> list[Episode]:
     if spec in SPLITS:
         return [Episode.from_json(e) for e in read_split(spec)["episodes"]]
     scene = load_scene(spec)
-    return [Episode(scene=spec, start=scene.sample_start(np.random.default_rng(stable_seed(spec))))]
+    return [Episode(scene=spec, start=scene.sample_start(np.random.default_rng(start_seed(spec, scene))))]
+
+
+def start_seed(spec: str, scene: Scene) -> int:
+    """The seed of a single-scene spec's start: of the spec itself, except for a ROS map, whose seed is of the map's
+    grid and resolution, so that its episode does not depend on how its path is written (relative or absolute,
+    with or without ``./``) or where the map lies."""
+    if not spec.startswith("rosmap:"):
+        return stable_seed(spec)
+    grid = np.packbits(scene.obstacle, axis=None).tobytes()
+    return stable_seed(f"rosmap:{scene.shape}:{scene.res}:{hashlib.sha256(grid).hexdigest()}")

@@ -47,7 +47,8 @@ def test_replay_maps_the_recording_within_5_percent_of_the_agents_own_map(record
     free_m2 = (~scene.obstacle).sum() * 0.05**2  # the explored cells less the mapped obstacles
     assert 0.7 * result["explored_m2"] < free_m2 < result["explored_m2"]
     assert (out / "map.png").stat().st_size > 1000
-    assert "m2 explored over 121 frames" in capsys.readouterr().out
+    assert "121 frames (scanmatch): " in (printed := capsys.readouterr().out)
+    assert "m2 marked explored on the agent's map; the recorded run's agent marked" in printed
 
 
 def test_replay_with_odometry_alone_maps_the_same_frames(recorded):

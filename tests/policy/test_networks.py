@@ -199,7 +199,7 @@ def test_config_round_trip_and_errors():
         NetConfig.from_dict({"depth": 3})
     with pytest.raises(SymnavError, match="'net.widths' must be a list"):
         NetConfig.from_dict({"widths": "wide"})
-    with pytest.raises(SymnavError, match="'net.actor_hidden' must be a int"):
+    with pytest.raises(SymnavError, match="'net.actor_hidden' must be an integer"):
         NetConfig.from_dict({"actor_hidden": 1.5})
     with pytest.raises(SymnavError, match="multiple of 16"):
         NetConfig(input_size=250)

@@ -9,7 +9,8 @@ import torch
 
 from symnav.policy import LEARNED, make_policy, weights_sha256
 from symnav.policy.checkpoint import load_policy
-from symnav.policy.learned import CHECKPOINTS, default_checkpoints, shipped_checkpoint
+from symnav.policy.learned import CLONE_CHECKPOINTS as CHECKPOINTS
+from symnav.policy.learned import default_checkpoints, shipped_checkpoint
 from symnav.rl.algorithm import ALGORITHMS
 
 SHIPPED_NAMES = list(default_checkpoints())

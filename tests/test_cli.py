@@ -289,3 +289,49 @@ def test_reproduce_writes_to_results_of_the_benchmark_name_unless_told(tmp_path,
     assert main(["reproduce", str(bench)]) == 0
     assert main(["reproduce", str(bench), "--out", str(tmp_path / "elsewhere")]) == 0
     assert seen == [Path("results/mine"), tmp_path / "elsewhere"]
+
+
+def test_explore_replay_and_export_refuse_an_out_folder_of_another_run_unless_forced(tmp_path, capsys):
+    out, rec = tmp_path / "a", tmp_path / "rec"
+    explore = ["explore", "--scene", "procedural:small:1", "--policy", "frontier", "--steps", "20", "--no-noise"]
+    assert main([*explore, "--out", str(out), "--record", str(rec)]) == 0
+    assert main([*explore, "--out", str(out), "--record", str(rec)]) == 0  # the same run again: redone
+    capsys.readouterr()
+    assert main([*explore, "--seed", "1", "--out", str(out)]) == 2
+    assert capsys.readouterr().err == (f"error: --out '{out}' holds another run (explore, scene procedural:small:1, "
+                                       "policy frontier, steps 20, seed 0); choose another folder, or pass --force "
+                                       "to replace it.\n")
+    assert main([*explore, "--seed", "1", "--out", str(tmp_path / "b"), "--record", str(rec)]) == 2
+    assert capsys.readouterr().err.startswith(f"error: --record '{rec}' holds another run")
+    assert main([*explore, "--seed", "1", "--out", str(out), "--force"]) == 0
+    assert json.loads((out / "metrics.json").read_text())["seed"] == 1
+    for command in (["replay", str(rec)], ["data", "export-rosmap", "procedural:small:1"]):
+        assert main([*command, "--out", str(out)]) == 2
+        assert "pass --force to replace it" in capsys.readouterr().err
+        assert main([*command, "--out", str(tmp_path / command[0])]) == 0
+        assert main([*command, "--out", str(tmp_path / command[0])]) == 0  # its own folder again
+    assert main(["replay", str(rec), "--out", str(out), "--force"]) == 0
+
+
+def test_explore_names_its_two_area_figures(tmp_path, capsys):
+    assert main(["explore", "--scene", "procedural:small:1", "--steps", "30", "--out", str(tmp_path / "o")]) == 0
+    printed = capsys.readouterr().out
+    assert printed.startswith("frontier on procedural:small:1, 30 steps: ")
+    assert "m2 seen by the camera (the paper's area seen), " in printed
+    assert "m2 marked explored on the agent's map (wrote " in printed
+
+
+@pytest.mark.parametrize("argv", [["explore", "--steps", "1", "--config", "README.md"], ["reproduce", "README.md"]])
+def test_a_file_that_is_not_yaml_gets_one_sentence_without_the_scanners_text(argv, capsys, tmp_path):
+    readme = Path(__file__).resolve().parents[1] / "README.md"
+    argv = [str(readme) if a == "README.md" else a for a in argv]
+    assert main([*argv, *(["--out", str(tmp_path / "o")] if argv[0] == "explore" else [])]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: config file '{readme}' is not YAML (it stops parsing at line ")
+    assert err.count("\n") == 1 and "scanning" not in err
+
+
+def test_a_checkpoint_folder_that_does_not_exist_is_named(capsys, tmp_path):
+    assert main(["explore", "--policy", "ans", "--checkpoint", "/nonexistent", "--steps", "1",
+                 "--out", str(tmp_path / "o")]) == 2
+    assert capsys.readouterr().err.startswith("error: checkpoint folder '/nonexistent' does not exist; ")

@@ -23,3 +23,36 @@ def test_a_failed_write_leaves_neither_the_file_nor_a_temporary_one(tmp_path):
     with pytest.raises(RuntimeError):
         atomic_write(tmp_path / "out.json", fail)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_an_output_folder_is_refused_when_it_holds_another_run_and_redone_by_its_own(tmp_path):
+    from symnav.io import RUN_MARKER, FolderHeld, claim_output_dir
+
+    out = tmp_path / "out"
+    with claim_output_dir(out, {"command": "explore", "seed": 0}) as folder:
+        (folder / "metrics.json").write_text("{}")
+    assert (out / RUN_MARKER).is_file()
+    with claim_output_dir(out, {"command": "explore", "seed": 0}):  # the same run again: redone
+        pass
+    with pytest.raises(FolderHeld, match="holds another run \\(explore, seed 0\\)") as refused:
+        with claim_output_dir(out, {"command": "explore", "seed": 1}, role="record"):
+            raise AssertionError("the block of a refused folder never runs")
+    assert refused.value.sentence().startswith(f"--record '{out}' holds another run")
+    assert "--force" in refused.value.sentence()
+    with claim_output_dir(out, {"command": "explore", "seed": 1}, force=True):
+        pass
+    with claim_output_dir(out, {"command": "explore", "seed": 1}):  # now that run's own folder
+        pass
+
+
+def test_a_folder_of_foreign_files_is_refused_and_a_failed_run_leaves_no_folder(tmp_path):
+    from symnav.io import FolderHeld, claim_output_dir
+
+    (tmp_path / "mine").mkdir()
+    (tmp_path / "mine" / "notes.txt").write_text("keep")
+    with pytest.raises(FolderHeld, match="files that no symnav run wrote there \\(notes.txt\\)"):
+        with claim_output_dir(tmp_path / "mine", {"command": "replay"}):
+            pass
+    with pytest.raises(RuntimeError), claim_output_dir(tmp_path / "new", {"command": "replay"}):
+        raise RuntimeError("the run failed")
+    assert not (tmp_path / "new").exists()

@@ -7,6 +7,7 @@ from gymnasium.utils.env_checker import check_env
 
 import symnav.env  # noqa: F401  (registers symnav/Explore-v0)
 from symnav.env import EnvConfig, ExploreEnv, make_vector_env
+from symnav.errors import SymnavError
 
 SCENE = "procedural:small:5"
 
@@ -62,3 +63,14 @@ def test_an_error_in_the_agent_stack_names_the_episode_its_scene_and_its_seed(mo
     with pytest.raises(SymnavError, match=r"episode 3 of 'procedural-small/val' \(scene procedural:small:\d+, reset "
                                           r"seed 5\) failed at step 0 with ValueError: no way through; run the same"):
         env.step(0)
+
+
+def test_gymnasium_make_takes_the_settings_as_keywords():
+    env = gym.make("symnav/Explore-v0", scenes="procedural-small/val", episode_steps=50)
+    assert env.unwrapped.cfg.scenes == "procedural-small/val" and env.unwrapped.cfg.episode_steps == 50
+    env.reset(seed=0)
+    *_, truncated, info = env.step(0)
+    *_, truncated, info = env.step(0)
+    assert truncated and info["steps"] == 50
+    with pytest.raises(SymnavError, match="has no setting scene; its settings are the fields of EnvConfig"):
+        gym.make("symnav/Explore-v0", scene="mp3d/val")

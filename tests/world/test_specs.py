@@ -118,3 +118,17 @@ def test_real_starts_are_navigable():
     _check_starts(episodes("mp3d/val") + episodes("mp3d/test")[:20] + episodes("s3dis/all"))
     train = episodes("mp3d/train")
     _check_starts([train[int(k)] for k in np.random.default_rng(0).choice(len(train), 20, replace=False)])
+
+
+def test_a_ros_maps_episode_does_not_depend_on_how_its_path_is_written(tmp_path, monkeypatch):
+    import shutil
+    from pathlib import Path
+
+    from symnav.world import episodes
+
+    root = Path(__file__).resolve().parents[2]
+    shutil.copytree(root / "examples" / "flat", tmp_path / "flat")
+    monkeypatch.chdir(tmp_path)
+    forms = ["rosmap:flat/map.yaml", "rosmap:./flat/map.yaml", f"rosmap:{tmp_path}/flat/map.yaml",
+             f"rosmap:{root}/examples/flat/map.yaml"]
+    assert len({episodes(form)[0].start for form in forms}) == 1

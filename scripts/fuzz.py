@@ -1,5 +1,5 @@
-"""The fuzz campaign of issue 19 on hypothesis: generated floors, starts, policies, noise and pose modes through the
-whole agent stack (symnav.testing.fuzz, profile ``campaign``), failures shrunk to a minimal case.
+"""The fuzz campaign (docs/reliability.md) on hypothesis: generated floors, starts, policies, noise and pose
+modes through the whole agent stack (symnav.testing.fuzz, profile ``campaign``), failures shrunk to a minimal case.
 
     python scripts/fuzz.py --examples 500 --minutes 10 --out runs/fuzz
     python scripts/fuzz.py --replay runs/fuzz/failures/0/case.json

@@ -1,5 +1,5 @@
-"""The soak run of issue 19: many episodes across every split and policy, reporting crashes, the slowest steps and
-the step rate by step index (is a late step as fast as an early one?).
+"""The soak run (docs/reliability.md): many episodes across every split and policy, reporting crashes, the
+slowest steps and the step rate by step index (is a late step as fast as an early one?).
 
     python scripts/soak.py --episodes 5000 --out runs/soak            # the full run (about 9 h on one core)
     python scripts/soak.py --episodes 5000 --minutes 10 --out runs/soak   # a slice; the same command goes on
@@ -15,7 +15,7 @@ scan-matching poses, seed k: any slice of consecutive episodes mixes them all, a
 ``symnav evaluate``'s, symnav.eval.jobs), so a killed run loses only the episode in flight and the same command
 resumes after the last one done; ``--rerun`` runs finished episodes again first
 and replaces their records. OUT/summary.json and the printed summary give the crashes, the ten slowest steps and
-the steps/s of each 250-step bin over all episodes, and per policy, and issue 19's steady-speed ratio: steps/s of
+the steps/s of each 250-step bin over all episodes, and per policy, and the steady-speed ratio: steps/s of
 steps 1000-3000 over steps 0-1000 of the T=3000 episodes (``frontier`` on procedural-small/val, and each policy on
 every split).
 """
@@ -104,7 +104,7 @@ def _bin_totals(records: list[dict]) -> tuple[dict[int, float], dict[int, int]]:
 
 
 def late_over_early(records: list[dict], split_at: int = 1000) -> dict:
-    """Issue 19's steady-speed figure over the episodes of ``records`` that ran the longest T: steps/s of steps
+    """The steady-speed figure over the episodes of ``records`` that ran the longest T: steps/s of steps
     [0, ``split_at``) and [``split_at``, T), and their ratio (late over early)."""
     longest = [r for r in records if r["steps_done"] == LENGTHS[-1]]
     seconds, steps = _bin_totals(longest)
@@ -122,7 +122,7 @@ def late_over_early(records: list[dict], split_at: int = 1000) -> dict:
 def summarise(done: list[dict]) -> dict:
     """Crashes, the slowest steps and the steps/s of each bin of step indices (all episodes, and per policy: the
     bin's steps over the summed seconds of the episodes that reached it), and the late-over-early ratio of steps/s
-    (issue 19, item 4: ``frontier`` on procedural-small/val, and per policy)."""
+    (``frontier`` on procedural-small/val, and per policy)."""
     ran = [r for r in done if not r["crashed"]]
 
     def by_bin(records: list[dict]) -> dict[str, float]:

@@ -1,5 +1,5 @@
 """How good are a policy's goals by its teacher's own measure, in and out of the training distribution?
-(docs/training.md, "Status of the recipe's runs", mp3d/val)
+(results/val/NOTES.md, "Status of the recipe's runs", mp3d/val)
 
 Runs POLICY on the first EPISODES episodes of SPLIT (run 0, noise on, T=1000, exactly as ``symnav evaluate``)
 and scores every one of its decisions with the privileged oracle (:class:`~symnav.policy.oracle.OracleScorer`,

@@ -4,10 +4,10 @@ The loop figure is the low-level step rate of the whole agent stack (simulate + 
 FBE policy with noise on, on one core (torch and numba limited to one thread), as the median of three
 1000-step episodes after a warm-up that compiles the numba kernels.
 
-The steady figure is the rate of late steps against early ones in one long episode (issue 19: planning must not
-slow down as the floor gets explored): ``frontier`` on procedural-small/val episode 3 for 3000 steps, steps
-1000-3000 against steps 0-1000, in this process's CPU seconds (what the code costs, whatever else the machine
-runs) and in wall seconds. The requirement is a ratio of at least 0.7 (docs/planner.md, "Steady speed").
+The steady figure is the rate of late steps against early ones in one long episode (docs/reliability.md: planning
+must not slow down as the floor gets explored): ``frontier`` on procedural-small/val episode 3 for 3000 steps, steps
+1000-3000 against steps 0-1000, in this process's CPU seconds (what the code costs, whatever else the machine runs)
+and in wall seconds. The requirement is a ratio of at least 0.7 (docs/planner.md, "Steady speed").
 
 The evaluation figure is one ``s-ans`` episode of ``mp3d/test`` (1000 steps, shipped weights, one core) as
 ``symnav evaluate`` runs it: its seconds, wall and CPU, and the share of them spent in the policy's decisions.

@@ -3,6 +3,8 @@
 import re
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 CITATION = re.compile(r'(docs/\w+\.md),?\s+((?:"[^"]+"(?:,?\s+(?:and\s+)?)?)+)')
 
@@ -74,3 +76,60 @@ def test_no_modules_import_each_other_in_a_circle():
 
     graph = nx.DiGraph([(module, name) for module, names in symnav_imports().items() for name in names])
     assert sorted(sorted(cycle) for cycle in nx.simple_cycles(graph)) == []
+
+
+HISTORY = {
+    "a date": re.compile(r"\b\d{4}-\d{2}-\d{2}\b"),
+    "a hex hash": re.compile(r"\b(?=[0-9a-f]*[a-f])(?=[0-9a-f]*\d)[0-9a-f]{7,40}\b"),
+    "an issue number": re.compile(r"\bissues? #?\d+", re.IGNORECASE),
+    "a session number": re.compile(r"\bsessions?[- ]\d+", re.IGNORECASE),
+}
+
+
+def reference_texts() -> list[tuple[str, str]]:
+    """The README, docs/ and every docstring of the package, the scripts and the examples: what a user reads as
+    reference (history goes to CHANGELOG.md or a NOTES.md beside its results)."""
+    import ast
+
+    texts = [(str(p.relative_to(ROOT)), p.read_text()) for p in [ROOT / "README.md", *sorted(ROOT.glob("docs/*.md"))]]
+    for path in sorted([*(ROOT / "symnav").rglob("*.py"), *(ROOT / "scripts").glob("*.py"),
+                        *(ROOT / "examples").glob("*.py")]):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Module | ast.ClassDef | ast.FunctionDef | ast.AsyncFunctionDef):
+                doc = ast.get_docstring(node, clean=False)
+                if doc:
+                    texts.append((f"{path.relative_to(ROOT)}:{getattr(node, 'lineno', 1)}", doc))
+    return texts
+
+
+def test_the_readme_the_docs_and_the_docstrings_carry_no_history():
+    found = [f"{where}: {what} {match.group(0)!r}" for where, text in reference_texts()
+             for what, pattern in HISTORY.items() for match in pattern.finditer(text)]
+    assert found == []
+
+
+def test_the_history_test_finds_what_it_looks_for():
+    text = "measured on 2026-12-18 at commit 4a3c8f4 (issue 16, session 12; see d6a0d9d0...)"
+    assert [what for what, pattern in HISTORY.items() if pattern.search(text)] == list(HISTORY)
+    assert not any(p.search("2,000,000 steps over 1000000 cells, 90.3 +- 0.8%") for p in HISTORY.values())
+
+
+def test_the_api_reference_builds_without_warnings_and_names_every_public_name(tmp_path):
+    import importlib
+    import shutil
+    import subprocess
+    import sys
+
+    if shutil.which("mkdocs", path=str(Path(sys.executable).parent)) is None:
+        pytest.skip("mkdocs is not installed (pip install -e '.[dev]')")
+    done = subprocess.run([str(Path(sys.executable).parent / "mkdocs"), "build", "--strict", "--quiet",
+                           "--site-dir", str(tmp_path / "site")], cwd=ROOT, capture_output=True, text=True,
+                          timeout=600)
+    assert done.returncode == 0, done.stderr
+    page = (tmp_path / "site" / "api" / "index.html").read_text()
+    missing = []
+    for module in ("symnav", "symnav.policy", "symnav.env", "symnav.robot", "symnav.world"):
+        for name in importlib.import_module(module).__all__:
+            if f'id="{module}.{name}"' not in page and not re.search(rf'id="symnav\.[\w.]*\.{name}"', page):
+                missing.append(f"{module}.{name}")
+    assert missing == []

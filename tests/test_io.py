@@ -34,9 +34,9 @@ def test_an_output_folder_is_refused_when_it_holds_another_run_and_redone_by_its
     assert (out / RUN_MARKER).is_file()
     with claim_output_dir(out, {"command": "explore", "seed": 0}):  # the same run again: redone
         pass
-    with pytest.raises(FolderHeld, match="holds another run \\(explore, seed 0\\)") as refused:
-        with claim_output_dir(out, {"command": "explore", "seed": 1}, role="record"):
-            raise AssertionError("the block of a refused folder never runs")
+    with pytest.raises(FolderHeld, match="holds another run \\(explore, seed 0\\)") as refused, \
+            claim_output_dir(out, {"command": "explore", "seed": 1}, role="record"):
+        raise AssertionError("the block of a refused folder never runs")
     assert refused.value.sentence().startswith(f"--record '{out}' holds another run")
     assert "--force" in refused.value.sentence()
     with claim_output_dir(out, {"command": "explore", "seed": 1}, force=True):
@@ -50,9 +50,9 @@ def test_a_folder_of_foreign_files_is_refused_and_a_failed_run_leaves_no_folder(
 
     (tmp_path / "mine").mkdir()
     (tmp_path / "mine" / "notes.txt").write_text("keep")
-    with pytest.raises(FolderHeld, match="files that no symnav run wrote there \\(notes.txt\\)"):
-        with claim_output_dir(tmp_path / "mine", {"command": "replay"}):
-            pass
+    with pytest.raises(FolderHeld, match="files that no symnav run wrote there \\(notes.txt\\)"), \
+            claim_output_dir(tmp_path / "mine", {"command": "replay"}):
+        pass
     with pytest.raises(RuntimeError), claim_output_dir(tmp_path / "new", {"command": "replay"}):
         raise RuntimeError("the run failed")
     assert not (tmp_path / "new").exists()

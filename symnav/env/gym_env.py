@@ -1,15 +1,15 @@
 """``symnav/Explore-v0``: the exploration task at the level of global decisions, for reinforcement learning.
 
 One ``step`` is one global decision of the paper (Sec. 3.2): the action ``a = 16 * row + col`` picks a cell of the
-16 x 16 goal grid over the agent's local window, whose centre pixel becomes the long-term goal, and the agent
-stack then runs ``decision_period`` (25, the task's: :mod:`symnav.task`) low-level steps toward it. The
-observation is the 8 x G x G state (docs/design.md, "Global policy"); the reward is the newly seen area in m2
-times ``reward_scale``, 0.02 as Neural-SLAM's, so that an episode's return is of order one (docs/training.md,
-"Settings"; the scale tried first: "Tuning history"). An episode is ``episode_steps`` (1000) low-level steps = 40
-decisions, then it is truncated. ``info`` carries ``area_seen_m2`` and the local ``frontier`` map (for FBE-RL);
-with ``teacher`` set (imitation, :mod:`symnav.policy.teachers`) also the teacher's label of the state just
-observed, ``teacher_action`` and ``teacher_logits`` (256,), computed here, where the ground truth is, and never
-part of the observation.
+16 x 16 goal grid over the agent's local window, whose centre pixel becomes the long-term goal, and the agent stack
+then runs ``decision_period`` (25, the task's: :mod:`symnav.task`) low-level steps toward it. The observation is the
+8 x G x G state (docs/design.md, "Global policy"); the reward is the newly seen area in m2 times ``reward_scale``,
+0.02 as Neural-SLAM's, so that an episode's return is of order one (docs/training.md, "Settings"; the scale tried
+first: results/val/NOTES.md, "Tuning history"). An episode is ``episode_steps`` (1000) low-level steps = 40
+decisions, then it is truncated. ``info`` carries ``area_seen_m2`` and the local ``frontier`` map (for FBE-RL); with
+``teacher`` set (imitation, :mod:`symnav.policy.teachers`) also the teacher's label of the state just observed,
+``teacher_action`` and ``teacher_logits`` (256,), computed here, where the ground truth is, and never part of the
+observation.
 """
 
 from __future__ import annotations

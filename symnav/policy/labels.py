@@ -77,7 +77,7 @@ def line_exit(agent: Cell, target: Cell, origin: Cell, size: int) -> Cell:
     """The cell where the straight line from ``agent`` to ``target`` leaves the ``size`` x ``size`` window whose
     cell (0, 0) is map cell ``origin`` (the agent inside it), or ``target`` inside it: ``agent + s (target -
     agent)`` floored, ``s`` the largest in [0, 1] that keeps it inside. In exact fractions: in floats ``s (target -
-    agent)`` can round past the window's edge (119 / 175 * 175 > 119, the soak run's crash of issue 19)."""
+    agent)`` can round past the window's edge (119 / 175 * 175 > 119, the soak run's one crash)."""
     (ai, aj), (di, dj) = agent, (target[0] - agent[0], target[1] - agent[1])
 
     def reach(a: int, d: int, low: int) -> Fraction:

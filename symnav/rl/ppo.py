@@ -37,7 +37,7 @@ class PPOConfig:
     ``gae_lambda`` 0.95. Those systems update on 720 (OccAnt, lr 2.5e-4) to 2,880 samples (Neural-SLAM, lr
     2.5e-5); 4 CPU environments give 160, in ``minibatches`` 2 of 80, so ``lr`` is 1e-4, between the two, and
     ``entropy_coef`` 0.01, PPO's setting for discrete actions (Schulman et al. 2017), not their 1e-3 (the runs
-    that led here: docs/training.md, "Tuning history"). The value loss is ``0.5 (return - value)^2``
+    that led here: results/val/NOTES.md, "Tuning history"). The value loss is ``0.5 (return - value)^2``
     (unclipped), ``adam_eps`` 1e-5 as habitat-baselines, the learning rate constant.
     """
 

@@ -1,4 +1,4 @@
-"""Fuzzing the whole agent stack on generated floors, with hypothesis (issue 19, requirement 2; README.md,
+"""Fuzzing the whole agent stack on generated floors, with hypothesis (docs/reliability.md,
 "Reliability").
 
 :func:`cases` is the hypothesis strategy of one episode (:class:`FuzzCase`): a floor (:func:`floors`), a start

@@ -56,5 +56,5 @@ def test_the_command_line_the_agent_the_makefile_and_the_docs_name_the_same_defa
     assert "--policy" not in makefile.split("\nexplore:")[1].split("\n\n")[0] or "$(POLICY)" in makefile
     assert not re.search(r"^POLICY \?= \S", makefile, re.M)  # `make explore` runs the command's default
     for doc in ("README.md", "docs/robot.md", "docs/policies.md"):
-        named = re.findall(r"default (?:policy|explorer)[^.]*?`([\w-]+)`", (ROOT / doc).read_text())
+        named = re.findall(r"default (?:policy|explorer) (?:is )?`([\w-]+)`", (ROOT / doc).read_text())
         assert named and set(named) == {DEFAULT_POLICY}, doc

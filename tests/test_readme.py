@@ -1,0 +1,63 @@
+"""The README's promises: its quick-start commands print the figures it gives (run here at their README sizes,
+each a few seconds), and its results table is the committed tables.md's, row for row."""
+
+from __future__ import annotations
+
+import os
+import re
+import shlex
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+README = (ROOT / "README.md").read_text()
+TOLERANCE = 0.01  # relative: a figure printed here may differ from the README's by 1% (another CPU's floats)
+FIGURE = re.compile(r"(\d+(?:\.\d+)?) m2")
+
+
+def quick_start() -> list[tuple[str, float]]:
+    """Every command of the README's quick start whose comment gives a figure, with that figure."""
+    section = README.split("## Quick start")[1].split("\n## ")[0]
+    commands = []
+    for block in re.findall(r"```bash\n(.*?)```", section, re.S):
+        for line in block.splitlines():
+            command, _, comment = line.partition("#")
+            figure = FIGURE.search(comment)
+            if figure:
+                commands.append((command.strip(), float(figure.group(1))))
+    return commands
+
+
+def test_the_readme_is_a_front_door_of_at_most_200_lines_with_its_two_commands_first():
+    assert len(README.splitlines()) <= 200
+    first = re.search(r"```bash\n(.*?)```", README, re.S).group(1).splitlines()
+    assert [line.split()[:2] for line in first] == [["make", "explore"], ["make", "test"]]
+    assert len(quick_start()) >= 6
+
+
+@pytest.mark.parametrize(("command", "figure"), quick_start(), ids=[c for c, _ in quick_start()])
+def test_a_quick_start_command_prints_the_readmes_figure(command, figure, tmp_path):
+    (tmp_path / "examples").symlink_to(ROOT / "examples")
+    argv = shlex.split(command)
+    argv = [sys.executable, "-m", "symnav", *argv[1:]] if argv[0] == "symnav" else \
+        [sys.executable, *argv[1:]] if argv[0] == "python" else argv
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    done = subprocess.run(argv, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    printed = float(FIGURE.search(done.stdout).group(1))
+    assert abs(printed - figure) <= TOLERANCE * figure, f"{command} printed {done.stdout!r}"
+
+
+def test_the_results_table_has_a_row_per_policy_each_a_row_of_the_committed_tables():
+    table = README.split("<!-- results table")[1].split("<!-- end of the results table -->")[0]
+    rows = [line for line in table.splitlines() if line.startswith("| ") and not line.startswith("| policy")]
+    committed = (ROOT / "results" / "paper-imitation" / "tables.md").read_text().splitlines()
+    header = next(line for line in table.splitlines() if line.startswith("| policy"))
+    assert header in committed
+    assert rows and all(row in committed for row in rows)
+    policies = [row.split(" | ")[0].lstrip("| ").split(" (")[0] for row in rows]
+    assert len(policies) == len(set(policies))  # one row per policy
+    assert {"frontier", "fbe", "random", "s-ans-fc"} <= set(policies)

@@ -150,8 +150,9 @@ def evaluation_plan(spec: BenchmarkSpec, out: Path, workers: int) -> str:
     done = sum(_lines(eval_folder(out, c, test) / "episodes.jsonl") for c, test in pairs)
     left = max(total - done, 0)
     hours = left * EPISODE_CPU_S / workers / 3600
+    on = f"{workers} worker{'s' if workers > 1 else ''}"
     cost = "nothing left to evaluate" if not left else (
-        f"{left:,} to run, about {hours:.1f} h on {workers} workers here ({EPISODE_CPU_S} CPU s an episode)")
+        f"{left:,} to run, about {hours:.1f} h on {on} here ({EPISODE_CPU_S} CPU s an episode)")
     return f"{len(pairs)} evaluations of {total:,} episodes, {done:,} done in {out}: {cost}"
 
 

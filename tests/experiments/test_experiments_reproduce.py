@@ -343,3 +343,28 @@ def test_benchmarks_of_one_recipe_share_a_column(tmp_path):
     assert set(ppo_results) == {(ans, "procedural-small/test"), (ans, "procedural-large/test")}
     assert ppo_results[(ans, "procedural-small/test")]["summary"]["mean"] == pytest.approx(35.0)
     assert ppo_results[(ans, "procedural-large/test")]["summary"]["mean"] == pytest.approx(80.0)
+
+
+def test_reproduce_says_how_many_episodes_it_will_evaluate_and_how_long_they_take_here(tmp_path):
+    from symnav.experiments.reproduce import evaluation_plan
+    from symnav.experiments.spec import load_benchmark
+
+    spec = load_benchmark(Path(__file__).resolve().parents[2] / "benchmarks" / "paper-imitation.yaml")
+    assert evaluation_plan(spec, tmp_path, workers=2) == (
+        f"68 evaluations of 16,200 episodes, 0 done in {tmp_path}: 16,200 to run, about 3.6 h on 2 workers here "
+        "(1.6 CPU s an episode)")
+    log = tmp_path / "eval" / "frontier" / "mp3d" / "test" / "episodes.jsonl"
+    log.parent.mkdir(parents=True)
+    log.write_text("{}\n" * 250)
+    assert evaluation_plan(spec, tmp_path, workers=1).startswith("68 evaluations of 16,200 episodes, 250 done in ")
+
+
+@pytest.mark.slow
+def test_reproduce_says_what_each_stage_does(tiny_report, capsys):
+    root, spec, _ = tiny_report
+    capsys.readouterr()
+    reproduce(spec, root / "out", workers=1, progress=True)
+    said = [line for line in capsys.readouterr().err.splitlines() if line.startswith("reproduce ")]
+    assert len(said) == 5 and said[0].startswith("reproduce tiny: checking the SHA-256 of the shipped ")
+    assert said[1].endswith(f"done in {root / 'out'}: nothing left to evaluate")
+    assert [line.split(": ", 1)[1].split(" ")[0] for line in said[2:]] == ["analysing", "drawing", "writing"]

@@ -197,14 +197,16 @@ def load_predictor(directory: str | Path) -> tuple[GainUNet, dict]:
     return model.eval(), meta["extra"]
 
 
-SHIPPED = Path(__file__).resolve().parents[2] / "checkpoints" / "predictor" / "p4-unet"  # the default predictor
+SHIPPED = Path("predictor") / "p4-unet"  # the default predictor, in the shipped weights' folder (checkpoints_root)
 
 
 def gain_explorer(predictor: str | None = None, utility: str = "ratio", c_m: float = 3.0, beta: float = 0.5,
                   min_margin: float = 0.0, scale_m2: float = 20.0) -> GainFrontierPolicy:
     """``frontier-gain``: the explorer scoring its frontier cells with the predictor in folder ``predictor``
     (default: the shipped one)."""
-    folder = Path(predictor) if predictor is not None else SHIPPED
+    from symnav.policy.learned import checkpoints_root
+
+    folder = Path(predictor) if predictor is not None else checkpoints_root() / SHIPPED
     if predictor is None and not (folder / CONFIG).is_file():
         raise SymnavError(f"frontier-gain needs a gain predictor and none is shipped at '{folder}'; train one with "
                           "`symnav predictor train` and pass its folder as the explorer's predictor option.")

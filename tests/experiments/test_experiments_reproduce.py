@@ -45,6 +45,11 @@ orderings:
 """
 
 
+def told(capsys) -> str:
+    """What reproduce wrote on stderr but its stage lines ("reproduce NAME: ..."): its notes and errors."""
+    return "\n".join(line for line in capsys.readouterr().err.strip().splitlines() if not line.startswith("reproduce "))
+
+
 @pytest.fixture(scope="module")
 def tiny_report(tmp_path_factory):
     root = tmp_path_factory.mktemp("reproduce")
@@ -142,7 +147,7 @@ def test_shipped_weights_that_are_not_the_recorded_ones_are_refused_and_change_n
     save_policy(shipped, model, cfg, extra)  # other weights where the shipped ones were
     stamp = report.stat().st_mtime_ns
     assert main(["reproduce", str(spec), "--out", str(root / "out"), "--workers", "1"]) == 2
-    err = capsys.readouterr().err.strip()
+    err = told(capsys)
     assert err.startswith("error: the weights of ans@procedural-small#0 in ") and "\n" not in err
     assert "are not the weights its results were made with" in err and "weights.json" in err
     assert report.stat().st_mtime_ns == stamp
@@ -253,7 +258,7 @@ def test_shipped_weights_of_another_sha_than_the_benchmarks_weights_json_are_ref
     Path("results/shipped").mkdir(parents=True)
     Path("results/shipped/weights.json").write_text(json.dumps(digests))  # what the committed results were made with
     assert main(["reproduce", "shipped.yaml", "--out", "out", "--workers", "1"]) == 2
-    err = capsys.readouterr().err.strip()
+    err = told(capsys)
     assert err.startswith("error: the weights of s-ans@procedural-small#0 in 'checkpoints/ppo/procedural-small/s-ans/"
                           "seed0' have SHA-256 ") and "\n" not in err
     assert "but 'results/shipped/weights.json' records ffffffffffff... for them" in err
@@ -268,7 +273,7 @@ def test_missing_weights_are_named_with_their_training_time_and_nothing_trains_w
     Path("shipped.yaml").write_text(LEARNED)
     ship_untrained("s-ans", 360.0)
     assert main(["reproduce", "shipped.yaml", "--out", "out", "--workers", "1"]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
+    err = told(capsys).splitlines()
     assert err[0].startswith("note: benchmark 'shipped' evaluates 1 training runs whose weights are not shipped")
     assert err[-1].startswith("error: benchmark 'shipped' evaluates 1 training runs whose weights are not shipped in "
                               "checkpoints/ppo/: ans@procedural-small#0 (about 6 min), about 6 min of training "
@@ -286,7 +291,7 @@ def test_a_shipped_run_of_another_budget_is_refused_naming_it(tmp_path, monkeypa
     Path("shipped.yaml").write_text(LEARNED.replace("  steps: 200\n", "  steps: 400\n"))
     ship_untrained("ans", 36.0)
     assert main(["reproduce", "shipped.yaml", "--out", "out"]) == 2
-    err = capsys.readouterr().err.strip()
+    err = told(capsys)
     assert err.startswith("error: shipped run 'checkpoints/ppo/procedural-small/ans/seed0' was trained with 200 ppo "
                           "steps, or with other settings, where benchmark 'shipped' trains 400 ppo steps")
     assert "\n" not in err and not Path("out").exists()

@@ -1,4 +1,5 @@
-"""Every document the code cites is in the repository, with the section it names."""
+"""Every document the code cites is in the repository, with the section it names; the reference (README, docs/,
+docstrings) carries no history; the API reference builds."""
 
 import re
 from pathlib import Path
@@ -6,7 +7,8 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-CITATION = re.compile(r'(docs/\w+\.md),?\s+((?:"[^"]+"(?:,?\s+(?:and\s+)?)?)+)')
+# a document and its sections: docs/X.md and a heading in quotes (or a NOTES.md beside results, results/NAME/NOTES.md)
+CITATION = re.compile(r'((?:docs/\w+|results/[\w-]+/NOTES)\.md),?\s+((?:"[^"]+"(?:,?\s+(?:and\s+)?)?)+)')
 
 
 def headings(path: Path) -> list[str]:

@@ -17,7 +17,7 @@ estimate, carried over to the true pose:
 the agent will reach the cell through that estimate. The goal is the best cell (ties: the lowest action). When
 no cell scores above zero, the fallback target is the nearest navigable cell of the true floor not yet seen.
 
-``scope="map"`` (the ``oracle-map`` teacher and policy; docs/training.md, "The teachers measured") also scores
+``scope="map"`` (the ``oracle-map`` teacher and policy; results/val/NOTES.md, "The teachers measured") also scores
 viewpoints beyond the window, over the whole agent map: the lattice of the goal grid's spacing (15 cells, 0.75 m)
 on which the window's goal-cell centres lie, keeping the points outside the window that the agent's field over
 the map reaches and whose carried-over place is navigable true floor. The best of them that beats every window

@@ -1,20 +1,21 @@
 """``symnav/Explore-v0``: the exploration task at the level of global decisions, for reinforcement learning.
 
 One ``step`` is one global decision of the paper (Sec. 3.2): the action ``a = 16 * row + col`` picks a cell of the
-16 x 16 goal grid over the agent's local window, whose centre pixel becomes the long-term goal, and the agent
-stack then runs ``decision_period`` (25, the task's: :mod:`symnav.task`) low-level steps toward it. The
-observation is the 8 x G x G state (docs/design.md, "Global policy"); the reward is the newly seen area in m2
-times ``reward_scale``, 0.02 as Neural-SLAM's, so that an episode's return is of order one (docs/training.md,
-"Settings"; the scale tried first: "Tuning history"). An episode is ``episode_steps`` (1000) low-level steps = 40
-decisions, then it is truncated. ``info`` carries ``area_seen_m2`` and the local ``frontier`` map (for FBE-RL);
-with ``teacher`` set (imitation, :mod:`symnav.policy.teachers`) also the teacher's label of the state just
-observed, ``teacher_action`` and ``teacher_logits`` (256,), computed here, where the ground truth is, and never
-part of the observation.
+16 x 16 goal grid over the agent's local window, whose centre pixel becomes the long-term goal, and the agent stack
+then runs ``decision_period`` (25, the task's: :mod:`symnav.task`) low-level steps toward it. The observation is the
+8 x G x G state (docs/design.md, "Global policy"); the reward is the newly seen area in m2 times ``reward_scale``,
+0.02 as Neural-SLAM's, so that an episode's return is of order one (docs/training.md, "Settings"; the scale tried
+first: results/val/NOTES.md, "Tuning history"). An episode is ``episode_steps`` (1000) low-level steps = 40
+decisions, then it is truncated. ``info`` carries ``area_seen_m2`` and the local ``frontier`` map (for FBE-RL); with
+``teacher`` set (imitation, :mod:`symnav.policy.teachers`) also the teacher's label of the state just observed,
+``teacher_action`` and ``teacher_logits`` (256,), computed here, where the ground truth is, and never part of the
+observation.
 """
 
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 
@@ -52,11 +53,25 @@ class EnvConfig:
 
 
 class ExploreEnv(gym.Env):
-    """Gymnasium environment over the episodes of ``cfg.scenes`` (one drawn at random at each reset)."""
+    """Gymnasium environment over the episodes of ``cfg.scenes`` (one drawn at random at each reset).
+
+    The settings are an :class:`EnvConfig` or, as gymnasium's own environments take theirs, its fields as keyword
+    arguments: ``gymnasium.make("symnav/Explore-v0", scenes="mp3d/val", episode_steps=500)``.
+    """
 
     metadata = {"render_modes": []}
 
-    def __init__(self, cfg: EnvConfig | None = None):
+    def __init__(self, cfg: EnvConfig | None = None, **settings):
+        if settings:
+            if cfg is not None:
+                raise SymnavError("ExploreEnv takes an EnvConfig or its fields as keywords, not both; pass "
+                                  f"cfg=EnvConfig({', '.join(f'{k}=...' for k in settings)}) alone.")
+            fields = {f.name for f in dataclasses.fields(EnvConfig)}
+            unknown = sorted(set(settings) - fields)
+            if unknown:
+                raise SymnavError(f"symnav/Explore-v0 has no setting {', '.join(unknown)}; its settings are the "
+                                  f"fields of EnvConfig: {', '.join(sorted(fields))}.")
+            cfg = EnvConfig(**settings)
         self.cfg = cfg or EnvConfig()
         self.episodes = episodes(self.cfg.scenes)
         g = self.cfg.agent.local_size

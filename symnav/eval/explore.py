@@ -9,6 +9,8 @@ stream the caller passes (the command line passes its terminal, and nothing when
 
 from __future__ import annotations
 
+import contextlib
+import shutil
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,8 +23,8 @@ from symnav.config import to_dict
 from symnav.env import AgentConfig, EpisodeRun, Explorer
 from symnav.errors import SymnavError
 from symnav.eval.figures import Box, EpisodeFigure, Panel, crop_box, map_grid_in_scene, map_to_scene, save_gif
-from symnav.io import atomic_write_json, ensure_writable_dir
-from symnav.policy import make_policy
+from symnav.io import atomic_write_json, claim_output_dir
+from symnav.policy import GlobalPolicy, make_policy
 from symnav.robot import BagRecorder
 from symnav.robot.resultbag import ResultBag
 from symnav.sim.motion import compose
@@ -49,6 +51,13 @@ class ExploreRequest:
     video_dpi: int = 72
     progress: TextIO | None = None  # where to draw a progress bar (None: no bar)
     record: Path | None = None  # folder of the ROS 2 bag of what the agent sensed
+    force: bool = False  # replace another run held by ``out`` or ``record`` (symnav.io.claim_output_dir)
+
+    def identity(self) -> dict:
+        """What this run is, for :func:`~symnav.io.claim_output_dir`: the same request may redo its own folder."""
+        return {"command": "explore", "scene": self.scene, "policy": self.policy, "steps": self.steps,
+                "seed": self.seed, "episode": self.episode, "start": None if self.start is None else list(self.start),
+                "checkpoint": self.checkpoint, "options": self.options, "agent": to_dict(self.agent)}
 
 
 RECORD_EVERY = 25  # steps between two points of the area curve (and of the progress bar's area)
@@ -86,10 +95,24 @@ def explore(req: ExploreRequest) -> dict:
                           "own, e.g. inside the output folder.")
     source = {"scene": episode.scene, "start": list(episode.start), "policy": req.policy, "seed": req.seed,
               "steps": req.steps, "camera": to_dict(req.agent.sim.camera)}
-    recorder = None if req.record is None else BagRecorder(
-        req.record, req.agent.sim.camera, meta={"mapper": to_dict(req.agent.mapper), "source": source})
-    explorer = Explorer(scene, episode, req.agent, req.seed, recorder)
-    out = ensure_writable_dir(req.out)
+    with contextlib.ExitStack() as claims:
+        out = claims.enter_context(claim_output_dir(req.out, req.identity(), force=req.force))
+        recorder = None
+        if req.record is not None:
+            record = claims.enter_context(claim_output_dir(req.record, req.identity(), force=req.force,
+                                                           role="record"))
+            for old in record.iterdir():  # the folder is this run's (or forced): the bag writer starts it afresh
+                shutil.rmtree(old) if old.is_dir() else old.unlink()
+            recorder = BagRecorder(record, req.agent.sim.camera,
+                                   meta={"mapper": to_dict(req.agent.mapper), "source": source})
+        explorer = Explorer(scene, episode, req.agent, req.seed, recorder)
+        return _run(req, explorer, policy, episode, recorder, source, out)
+
+
+def _run(req: ExploreRequest, explorer: Explorer, policy: GlobalPolicy, episode: Episode,
+         recorder: BagRecorder | None, source: dict, out: Path) -> dict:
+    """The episode of :func:`explore`, and its files."""
+    scene = explorer.scene
     result_bag = ResultBag((0.0, 0.0, req.agent.sim.camera.height_m), tmp_dir=out)
     clock = _Clock(recorder)
     odom = np.zeros(3)

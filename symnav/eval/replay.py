@@ -15,15 +15,15 @@ from __future__ import annotations
 
 import io
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 
 from symnav.config import from_dict
 from symnav.errors import SymnavError
-from symnav.eval.figures import EpisodeFigure, Panel, crop_box
-from symnav.io import atomic_write_bytes, atomic_write_json, ensure_writable_dir
+from symnav.eval.figures import MAP_LEGEND, EpisodeFigure, Panel, crop_box
+from symnav.io import atomic_write_bytes, atomic_write_json, claim_output_dir
 from symnav.mapping import MapperConfig
 from symnav.robot import AgentConfig, ExplorationAgent, load_recording
 from symnav.robot.agent import PUBLIC_POSE_MODES
@@ -67,9 +67,10 @@ def _npz_frames(rec) -> Iterator[tuple]:
 
 
 def replay(recording: str | Path, out: str | Path, pose_mode: str | None = None,
-           bag: BagOptions | None = None) -> dict:
-    """Map the recording (a folder with ``recording.npz``, or a ROS 2 bag) and write the results into ``out``;
-    returns ``replay.json``."""
+           bag: BagOptions | None = None, force: bool = False) -> dict:
+    """Map the recording (a folder with ``recording.npz``, or a ROS 2 bag) and write the results into ``out``
+    (refused if it holds another run, unless ``force``: :func:`~symnav.io.claim_output_dir`); returns
+    ``replay.json``."""
     stream = open_stream(recording, bag)
     mapper = from_dict(MapperConfig, stream.meta.get("mapper", {}), "meta.mapper")
     mapper.pose_mode = pose_mode or mapper.pose_mode
@@ -78,11 +79,19 @@ def replay(recording: str | Path, out: str | Path, pose_mode: str | None = None,
             f"recording '{recording}' was made with pose_mode '{mapper.pose_mode}', which needs the simulator's "
             "true motion; replay it with pose_mode scanmatch or odometry."
         )
+    identity = {"command": "replay", "recording": str(Path(recording).resolve()), "pose_mode": mapper.pose_mode,
+                "bag": None if bag is None else asdict(bag)}
+    with claim_output_dir(out, identity, force=force) as out:
+        return _replay(stream, recording, mapper, out)
+
+
+def _replay(stream: Stream, recording: str | Path, mapper: MapperConfig, out: Path) -> dict:
+    """Map every frame of ``stream`` with ``mapper``'s settings and write the results into ``out``."""
     agent = ExplorationAgent.from_config(AgentConfig(sim=SimConfig(camera=stream.camera), mapper=mapper))
     agent.reset()
     mount, back = stream.mount, -stream.mount
     result_bag = ResultBag(tuple(mount + [0.0, 0.0, stream.camera.height_m]))
-    map_path, rows = [], []
+    poses, rows = [], []
     try:
         for k, ns, depth, motion, odom in stream.frames:
             try:
@@ -91,19 +100,19 @@ def replay(recording: str | Path, out: str | Path, pose_mode: str | None = None,
                 raise SymnavError(f"recording '{recording}' at frame {k}: {err}") from None
             base = compose(compose(mount, agent.pose), back)  # the estimate of base_link, start-pose frame
             result_bag.frame(ns, base, odom, agent.map if result_bag.wants_map() else None)
-            map_path.append(agent.mapper.pose)
+            poses.append(agent.pose)
             rows.append([k, ns * 1e-9, *base])
-        out = ensure_writable_dir(out)
         result_bag.save(out / "run.mcap", ns, agent.map)
     except BaseException:
         result_bag.discard()
         raise
     m = agent.map
     box = crop_box(m.explored, margin=20)
-    name = "replayed map, in the agent's map frame (the start pose, heading 0)"
-    figure = EpisodeFigure([name], box, m.resolution_m)
-    figure.show([Panel(name, m.obstacle[box], m.explored[box], np.array(map_path)[:, :2])],
-                f"replay of {recording}: {len(rows)} frames, {m.explored_m2:.1f} m2 explored ({mapper.pose_mode})")
+    name = "replayed map, in the start-pose frame (the start at (0, 0), heading along +x)"
+    figure = EpisodeFigure([name], box, m.resolution_m, origin=m.origin_m, legend=MAP_LEGEND)
+    figure.show([Panel(name, m.obstacle[box], m.explored[box], np.array(poses)[:, :2])],
+                f"replay of {recording}: {len(rows)} frames, {m.explored_m2:.1f} m2 marked explored on the "
+                f"agent's map ({mapper.pose_mode})")
     figure.save_png(out / "map.png")
     origin = (m.origin_m[0] + float(mount[0]), m.origin_m[1] + float(mount[1]))
     save_rosmap(out, m.explored & ~m.obstacle, m.obstacle, m.resolution_m, origin, "map")

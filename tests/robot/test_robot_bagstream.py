@@ -94,7 +94,7 @@ def test_odometry_is_matched_by_the_nearest_stamp_within_the_tolerance(live, tmp
 def test_frames_without_odometry_are_skipped_and_counted(live, tmp_path, capsys):
     bag = write_rosbags_bag(tmp_path / "robot", live, odom_from=10)  # the odometry starts at the 11th frame
     assert main(["replay", str(bag), "--out", str(tmp_path / "out"), "--max-depth", "6"]) == 0
-    assert f"over {len(live.depth) - 10} frames, 10 skipped (no odometry within 20 ms)" in capsys.readouterr().out
+    assert f", {len(live.depth) - 10} frames, 10 skipped (no odometry within 20 ms)" in capsys.readouterr().out
     result = json.loads((tmp_path / "out" / "replay.json").read_text())
     assert result["frames_read"] == len(live.depth) and result["frames_used"] == len(live.depth) - 10
     assert result["frames_skipped"] == {"no odometry within 20 ms": 10}

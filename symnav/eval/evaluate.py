@@ -217,7 +217,7 @@ def completed(result: dict) -> dict:
 
 def _identity(cfg: EvalConfig, cfg_dict: dict) -> dict:
     """What makes two evaluations the same: the config, and for a learned policy the SHA-256 of its weights."""
-    digest = weights_sha256(cfg.policy, cfg.checkpoint)
+    digest = weights_sha256(cfg.policy, cfg.checkpoint, cfg.options)
     return cfg_dict if digest is None else {**cfg_dict, "weights_sha256": digest}
 
 

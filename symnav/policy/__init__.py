@@ -31,6 +31,7 @@ PRIVILEGED = frozenset({*(name for name, teacher in TEACHERS.items() if teacher.
 # this line is the one to change (tests/policy/test_default_policy.py checks the rule and every place that names it).
 DEFAULT_POLICY = "frontier"
 PLUGIN_GROUP = "symnav.policies"  # the entry-point group of policies that other packages register
+PREDICTOR_POLICIES = frozenset({"frontier-gain"})  # they score with a gain predictor, their ``predictor`` option
 _NETWORK_ATTRIBUTES = ("build_global_policy", "net_config", "NetConfig")  # imported lazily (torch)
 
 POLICIES = MappingProxyType(
@@ -96,9 +97,14 @@ def _import(name: str, target: str):
                           "GlobalPolicy it defines.") from None
 
 
-def weights_sha256(name: str, checkpoint: str | None = None) -> str | None:
-    """The SHA-256 of the weights policy ``name`` runs with (``checkpoint``, else the shipped ones); None for a
-    policy without weights. Evaluations record it, so that results of retrained weights never mix."""
+def weights_sha256(name: str, checkpoint: str | None = None, options: dict | None = None) -> str | None:
+    """The SHA-256 of the weights policy ``name`` runs with (``checkpoint``, else the shipped ones; for a policy
+    scoring with a gain predictor, its ``predictor`` option, else the shipped predictor); None for a policy without
+    weights. Evaluations record it, so that results of retrained weights never mix."""
+    if name in PREDICTOR_POLICIES:
+        from symnav.policy.predictor import predictor_digest
+
+        return predictor_digest((options or {}).get("predictor"))
     if name not in LEARNED:
         return None
     from symnav.policy.checkpoint import weights_digest

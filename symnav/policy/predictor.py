@@ -200,16 +200,31 @@ def load_predictor(directory: str | Path) -> tuple[GainUNet, dict]:
 SHIPPED = Path("predictor") / "p4-unet"  # the default predictor, in the shipped weights' folder (checkpoints_root)
 
 
-def gain_explorer(predictor: str | None = None, utility: str = "ratio", c_m: float = 3.0, beta: float = 0.5,
-                  min_margin: float = 0.0, scale_m2: float = 20.0) -> GainFrontierPolicy:
-    """``frontier-gain``: the explorer scoring its frontier cells with the predictor in folder ``predictor``
-    (default: the shipped one)."""
+def predictor_folder(predictor: str | Path | None = None) -> Path:
+    """The folder of the predictor ``predictor`` names, else of the shipped one; one sentence if there is none."""
     from symnav.policy.learned import checkpoints_root
 
     folder = Path(predictor) if predictor is not None else checkpoints_root() / SHIPPED
     if predictor is None and not (folder / CONFIG).is_file():
         raise SymnavError(f"frontier-gain needs a gain predictor and none is shipped at '{folder}'; train one with "
                           "`symnav predictor train` and pass its folder as the explorer's predictor option.")
-    model, _ = load_predictor(folder)
+    return folder
+
+
+def predictor_digest(predictor: str | Path | None = None) -> str:
+    """The SHA-256 of a predictor's weights as its config records it (:func:`load_predictor` checks the two agree)."""
+    folder = predictor_folder(predictor)
+    try:
+        return json.loads((folder / CONFIG).read_text())["weights_sha256"]
+    except (OSError, ValueError, KeyError, TypeError):
+        load_predictor(folder)  # says what is wrong with the folder, in one sentence
+        raise
+
+
+def gain_explorer(predictor: str | None = None, utility: str = "ratio", c_m: float = 3.0, beta: float = 0.5,
+                  min_margin: float = 0.0, scale_m2: float = 20.0) -> GainFrontierPolicy:
+    """``frontier-gain``: the explorer scoring its frontier cells with the predictor in folder ``predictor``
+    (default: the shipped one)."""
+    model, _ = load_predictor(predictor_folder(predictor))
     return GainFrontierPolicy(source=PredictedGain(model),
                               utility=GainUtility(utility, c_m, beta, min_margin, scale_m2))

@@ -2,6 +2,7 @@
 parameter count, exports load back, and every bad predictor file is one sentence."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -80,3 +81,15 @@ def test_the_explorer_scores_every_cell_of_the_area_and_needs_its_predictor(tmp_
         make_policy("frontier-gain")
     save_predictor(tmp_path / "p", model)
     assert not make_policy("frontier-gain", predictor=str(tmp_path / "p")).privileged
+
+
+def test_evaluations_record_the_predictors_weights(tmp_path):
+    from symnav.policy import weights_sha256
+
+    for seed in (0, 1):
+        torch.manual_seed(seed)
+        save_predictor(tmp_path / str(seed), GainUNet(PredictorConfig(width=2)))
+    digests = {weights_sha256("frontier-gain", options={"predictor": str(tmp_path / s)}) for s in "01"}
+    assert len(digests) == 2 and all(len(d) == 64 for d in digests)
+    assert weights_sha256("frontier-gain") == json.loads(
+        (Path("checkpoints/predictor/p4-unet/config.json")).read_text())["weights_sha256"]

@@ -49,11 +49,12 @@ def installed(tmp_path_factory) -> tuple[Path, Path, dict]:
     return wheel, venv, env
 
 
-def test_the_wheel_holds_the_package_its_data_and_py_typed_but_no_weights(installed):
+def test_the_wheel_holds_the_package_its_data_py_typed_and_the_gain_predictor_but_no_network_weights(installed):
     wheel, _, _ = installed
     names = zipfile.ZipFile(wheel).namelist()
     assert "symnav/py.typed" in names and "symnav/world/splits/procedural-small/val.json" in names
-    assert not any(n.endswith(".safetensors") for n in names)
+    weights = [n for n in names if n.endswith(".safetensors")]
+    assert weights == ["symnav/data/predictor/p4-unet/model.safetensors"]  # under 1 MB: the default explorer's
     assert wheel.stat().st_size < 2 * 2**20
 
 
@@ -70,3 +71,6 @@ def test_installed_symnav_runs_from_another_folder_and_finds_the_weights_by_symn
     assert found.returncode == 0, found.stderr
     assert found.stdout.startswith("s-ans-fc on procedural:small:0, 30 steps: ")
     assert (elsewhere / "b" / "map.png").is_file()
+    gain = _run([venv / "bin" / "symnav", "explore", "--policy", "frontier-gain", "--steps", "30", "--out", "c"],
+                elsewhere, env)  # its predictor is package data: no SYMNAV_CHECKPOINTS needed
+    assert gain.returncode == 0 and gain.stdout.startswith("frontier-gain on procedural:small:0"), gain.stderr

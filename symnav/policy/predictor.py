@@ -197,14 +197,12 @@ def load_predictor(directory: str | Path) -> tuple[GainUNet, dict]:
     return model.eval(), meta["extra"]
 
 
-SHIPPED = Path("predictor") / "p4-unet"  # the default predictor, in the shipped weights' folder (checkpoints_root)
+SHIPPED = Path(__file__).resolve().parents[1] / "data" / "predictor" / "p4-unet"  # the default one, package data
 
 
 def predictor_folder(predictor: str | Path | None = None) -> Path:
     """The folder of the predictor ``predictor`` names, else of the shipped one; one sentence if there is none."""
-    from symnav.policy.learned import checkpoints_root
-
-    folder = Path(predictor) if predictor is not None else checkpoints_root() / SHIPPED
+    folder = Path(predictor) if predictor is not None else SHIPPED
     if predictor is None and not (folder / CONFIG).is_file():
         raise SymnavError(f"frontier-gain needs a gain predictor and none is shipped at '{folder}'; train one with "
                           "`symnav predictor train` and pass its folder as the explorer's predictor option.")

@@ -91,5 +91,5 @@ def test_evaluations_record_the_predictors_weights(tmp_path):
         save_predictor(tmp_path / str(seed), GainUNet(PredictorConfig(width=2)))
     digests = {weights_sha256("frontier-gain", options={"predictor": str(tmp_path / s)}) for s in "01"}
     assert len(digests) == 2 and all(len(d) == 64 for d in digests)
-    shipped = Path(__file__).resolve().parents[2] / "checkpoints" / "predictor" / "p4-unet" / "config.json"
+    shipped = Path(__file__).resolve().parents[2] / "symnav" / "data" / "predictor" / "p4-unet" / "config.json"
     assert weights_sha256("frontier-gain") == json.loads(shipped.read_text())["weights_sha256"]

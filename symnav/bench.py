@@ -158,7 +158,7 @@ def bench_eval_batch(steps: int = 1000, episodes: int = 8, episode: tuple[str, i
 
 
 def run(nets: bool = False, train: bool = False, steps: int = 1000, batch: bool = False,
-        record: bool = False) -> dict:
+        record: bool = False, gain: bool = False) -> dict:
     """All requested figures as one JSON-ready dict."""
     from symnav.env.bench import bench_agent, bench_recording
 
@@ -168,6 +168,10 @@ def run(nets: bool = False, train: bool = False, steps: int = 1000, batch: bool 
         figures["recording"] = bench_recording()
     if batch:
         figures.update(bench_eval_batch(steps))
+    if gain:
+        from symnav.predict.bench import bench_gain
+
+        figures.update(bench_gain(steps=steps))
     if nets:
         from symnav.policy.bench import bench_nets
 
@@ -196,6 +200,10 @@ def format_table(figures: dict) -> str:
         lines.append(f"batched evaluation ({figures['eval_batch_episodes']}): {figures['eval_alone_cpu_s']:.2f} CPU "
                      f"s an episode alone, {figures['eval_batched_cpu_s']:.2f} stepped together: "
                      f"{figures['eval_batch_ratio']:.2f}x")
+    if "gain_episode_ratio" in figures:
+        from symnav.predict.bench import format_gain
+
+        lines.append(format_gain(figures))
     if "agent" in figures:
         from symnav.env.bench import format_agent
 

@@ -292,7 +292,8 @@ def _predictor_dataset(args: argparse.Namespace) -> int:
 def cmd_bench(args: argparse.Namespace) -> int:
     from symnav import bench
 
-    figures = bench.run(nets=args.nets, train=args.train, steps=args.steps, batch=args.batch, record=args.record)
+    figures = bench.run(nets=args.nets, train=args.train, steps=args.steps, batch=args.batch, record=args.record,
+                        gain=args.gain)
     print(json.dumps(figures, indent=1) if args.json else bench.format_table(figures))
     return 0
 
@@ -601,6 +602,7 @@ def _bench_parser(sub) -> None:
     p.add_argument("--nets", action="store_true", help="also time every network and preset")
     p.add_argument("--train", action="store_true", help="also measure PPO training throughput")
     p.add_argument("--batch", action="store_true", help="also time 8 s-ans evaluation episodes alone and batched")
+    p.add_argument("--gain", action="store_true", help="also time the frontier-gain explorer against frontier")
     p.add_argument("--record", action="store_true",
                    help="also measure the peak memory of 1,000- and 10,000-step explore --record runs")
     p.add_argument("--steps", type=_count(1), default=1000, help="low-level steps per loop measurement")

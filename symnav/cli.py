@@ -252,10 +252,13 @@ def cmd_predictor(args: argparse.Namespace) -> int:
         from symnav.predict.quality import quality
 
         model, _ = load_predictor(args.predictor)
-        figures = quality(model, load_dataset(args.dataset, model.cfg.target))
-        print(json.dumps(figures) if args.json else
-              f"{args.predictor} on {args.dataset}: {figures['states']} states, bce {figures['bce']:.4f}, iou "
-              f"{figures['iou']:.3f}, gain error {figures['gain_error']:.3f}, gain rank {figures['gain_rank']:.3f}")
+        data = load_dataset(args.dataset, model.cfg.target)
+        figures = {split: quality(model, data, index) for split, index in data.by_split().items()}
+        if args.json:
+            print(json.dumps(figures))
+        for split, f in ({} if args.json else figures).items():
+            print(f"{args.predictor} on {split} ({f['states']} states of {args.dataset}): bce {f['bce']:.4f}, iou "
+                  f"{f['iou']:.3f}, gain error {f['gain_error']:.3f}, gain rank {f['gain_rank']:.3f}")
         return 0
     from symnav.predict.train import TrainConfig, train_predictor
 

@@ -29,7 +29,7 @@ PRIVILEGED = frozenset({*(name for name, teacher in TEACHERS.items() if teacher.
 # The default explorer of `symnav explore`, `make explore` and ExplorationAgent: the strongest shipped
 # non-privileged policy by the rule of docs/policies.md, "The default policy". When another policy wins the rule,
 # this line is the one to change (tests/policy/test_default_policy.py checks the rule and every place that names it).
-DEFAULT_POLICY = "frontier"
+DEFAULT_POLICY = "frontier-gain"
 PLUGIN_GROUP = "symnav.policies"  # the entry-point group of policies that other packages register
 PREDICTOR_POLICIES = frozenset({"frontier-gain"})  # they score with a gain predictor, their ``predictor`` option
 _NETWORK_ATTRIBUTES = ("build_global_policy", "net_config", "NetConfig")  # imported lazily (torch)

@@ -181,6 +181,12 @@ class GainDataset:
     def crop(self) -> int:
         return int(self.header["crop"])
 
+    def by_split(self) -> dict[str, np.ndarray]:
+        """The state indices of each split the dataset visited, in build order."""
+        splits = [job[0] for entry in self.header["shards"] for job, n in zip(entry["jobs"], entry["counts"],
+                                                                              strict=True) for _ in range(n)]
+        return {name: np.flatnonzero(np.array(splits) == name) for name in dict.fromkeys(splits)}
+
     def planes(self, index: np.ndarray) -> np.ndarray:
         """Bool (len(index), 4, crop, crop) planes of the states ``index``."""
         return unpack_states(self.states[index], self.crop)

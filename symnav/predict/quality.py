@@ -26,16 +26,17 @@ from symnav.predict.dataset import GainDataset
 RADIUS_M = 3.25
 
 
-def quality(model: GainUNet, data: GainDataset, batch: int = 32) -> dict:
-    """The four figures of the module docstring over every state of ``data``."""
+def quality(model: GainUNet, data: GainDataset, index: np.ndarray | None = None, batch: int = 32) -> dict:
+    """The four figures of the module docstring over the states ``index`` of ``data`` (default: all)."""
+    index = np.arange(len(data.states)) if index is None else np.asarray(index)
     cfg = model.cfg
     plane = PLANES.index(cfg.target)
     res = float(data.header["agent"]["mapper"]["res"])
     radius = int(round(RADIUS_M / (res * cfg.factor)))
     cell_m2 = (res * cfg.factor) ** 2
     bce, cells, inter, union, err, true_sum, ranks = 0.0, 0, 0, 0, 0.0, 0.0, []
-    for start in range(0, len(data.states), batch):
-        planes = data.planes(np.arange(start, min(start + batch, len(data.states))))
+    for start in range(0, len(index), batch):
+        planes = data.planes(index[start : start + batch])
         x = torch.from_numpy(coarsen(planes[:, :2], cfg.factor))
         y = torch.from_numpy(coarsen(planes[:, plane : plane + 1], cfg.factor))
         with torch.no_grad():
@@ -54,6 +55,6 @@ def quality(model: GainUNet, data: GainDataset, batch: int = 32) -> dict:
             err, true_sum = err + float(np.abs(g - tg).sum()), true_sum + float(tg.sum())
             if len(g) >= 3 and np.ptp(tg) > 0 and np.ptp(g) > 0:
                 ranks.append(stats.spearmanr(g, tg).statistic)
-    return {"states": len(data.states), "bce": bce / max(cells, 1), "iou": inter / union if union else math.nan,
+    return {"states": len(index), "bce": bce / max(cells, 1), "iou": inter / union if union else math.nan,
             "gain_error": err / true_sum if true_sum else math.nan,
             "gain_rank": float(np.mean(ranks)) if ranks else math.nan}

@@ -8,9 +8,10 @@ import json
 import re
 from pathlib import Path
 
-from symnav.policy import DEFAULT_POLICY, LEARNED, PRIVILEGED
+from symnav.policy import DEFAULT_POLICY, LEARNED, PREDICTOR_POLICIES, PRIVILEGED
 from symnav.policy.checkpoint import weights_digest
 from symnav.policy.learned import default_checkpoints
+from symnav.policy.predictor import predictor_digest
 
 ROOT = Path(__file__).resolve().parents[2]
 RULE_SPLITS = ("procedural-small/val", "mp3d/val")
@@ -19,6 +20,7 @@ EVIDENCE = {
     "fbe": ("results/val/fbe", "results/val-mp3d/fbe"),
     "random": ("results/val/random", "results/val-mp3d/random"),
     "frontier": ("results/defaults/procedural-small-val/frontier", "results/defaults/mp3d-val/frontier"),
+    "frontier-gain": ("results/defaults/procedural-small-val/frontier-gain", "results/defaults/mp3d-val/frontier-gain"),
     **{name: (f"results/val/imitation-ppo/{name}", f"results/val-mp3d/imitation-ppo/{name}") for name in LEARNED},
 }
 
@@ -35,6 +37,8 @@ def rule_figures() -> dict[str, float]:
                 (policy, split, 3, 1000, True), folder
             if policy in LEARNED:  # evaluated with the weights shipped today
                 assert cfg["weights_sha256"] == weights_digest(ROOT / "checkpoints" / default_checkpoints()[policy])
+            if policy in PREDICTOR_POLICIES:  # with the gain predictor shipped today
+                assert cfg["weights_sha256"] == predictor_digest() and not cfg["options"], folder
             means.append(results["summary"]["mean"])
         figures[policy] = sum(means) / len(means)
     return figures
@@ -42,7 +46,8 @@ def rule_figures() -> dict[str, float]:
 
 def test_the_default_wins_the_rule_over_every_shipped_non_privileged_policy():
     figures = rule_figures()
-    assert set(figures) == {"fbe", "random", "frontier", *LEARNED} and not set(figures) & PRIVILEGED
+    assert set(figures) == {"fbe", "random", "frontier", *PREDICTOR_POLICIES, *LEARNED}
+    assert not set(figures) & PRIVILEGED
     assert max(figures, key=figures.get) == DEFAULT_POLICY
 
 

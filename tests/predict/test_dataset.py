@@ -19,6 +19,7 @@ def test_a_build_holds_every_episodes_labelled_states(tmp_path):
     data = load_dataset(tmp_path / "d", target="free", res=0.05)
     assert [e["counts"] for e in header["shards"]] == [[2, 2], [2]]  # decisions 0 and 3 of the 6 of 150 steps
     assert [job[2] for e in header["shards"] for job in e["jobs"]] == ["frontier", "frontier-gain-oracle", "frontier"]
+    assert {k: v.tolist() for k, v in data.by_split().items()} == {"procedural-small/val": list(range(6))}
     planes = data.planes(np.arange(len(data.states)))
     obstacle, explored, visible, free = planes.transpose(1, 0, 2, 3)
     assert free.sum() > 0 and (free <= visible).all()  # the free label is part of the visible one

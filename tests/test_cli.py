@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from symnav.cli import build_parser, main
+from symnav.policy import DEFAULT_POLICY
 from symnav.world.rosmap import save_rosmap
 
 
@@ -316,7 +317,7 @@ def test_explore_replay_and_export_refuse_an_out_folder_of_another_run_unless_fo
 def test_explore_names_its_two_area_figures(tmp_path, capsys):
     assert main(["explore", "--scene", "procedural:small:1", "--steps", "30", "--out", str(tmp_path / "o")]) == 0
     printed = capsys.readouterr().out
-    assert printed.startswith("frontier on procedural:small:1, 30 steps: ")
+    assert printed.startswith(f"{DEFAULT_POLICY} on procedural:small:1, 30 steps: ")
     assert "m2 seen by the camera (the paper's area seen), " in printed
     assert "m2 marked explored on the agent's map (wrote " in printed
 

@@ -10,6 +10,8 @@ from pathlib import Path
 import pytest
 import yaml
 
+from symnav.policy import DEFAULT_POLICY
+
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
 
@@ -23,7 +25,7 @@ def run(argv: list[str], cwd: Path, env: dict | None = None, timeout: float = 60
 
 def test_robot_loop_drives_the_agent_from_frames_and_writes_its_map(tmp_path):
     printed = run([sys.executable, str(EXAMPLES / "robot_loop.py"), "--steps", "150", "--out", "map"], tmp_path)
-    assert printed.startswith("150 steps with frontier: ")
+    assert printed.startswith(f"150 steps with {DEFAULT_POLICY}: ")
     explored = float(printed.split(": ")[1].split(" m2")[0])
     assert explored > 10
     meta = yaml.safe_load((tmp_path / "map" / "map.yaml").read_text())

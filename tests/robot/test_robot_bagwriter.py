@@ -192,6 +192,10 @@ def test_a_recording_killed_mid_run_replays_every_frame_of_its_complete_chunks(l
     assert main(["replay", str(bag), "--out", str(out)]) == 0
     printed = capsys.readouterr().out
     result = json.loads((out / "replay.json").read_text())
-    assert result["finished"] is False and result["frames"] == whole
+    # every depth frame of the complete chunks is read; the last may lack its odometry message, which the recorder
+    # writes after the frame and so may lie in the chunk that the kill cut (it is then skipped, and counted)
+    skipped = sum(result["frames_skipped"].values())
+    assert result["finished"] is False and result["frames_read"] == whole and skipped <= 1
+    assert result["frames"] == whole - skipped
     assert f"recovered {whole} depth frames" in printed
-    assert len(np.loadtxt(out / "poses.csv", delimiter=",", skiprows=1)) == whole
+    assert len(np.loadtxt(out / "poses.csv", delimiter=",", skiprows=1)) == whole - skipped

@@ -20,18 +20,22 @@ from types import MappingProxyType
 from symnav.errors import SymnavError, did_you_mean
 from symnav.policy.architectures import POLICY_NAMES
 from symnav.policy.base import GRID, DecisionContext, GlobalPolicy, goal_cell
+from symnav.policy.gain import GainExplorer, GainOracle
 from symnav.policy.teachers import TEACHERS, teacher_policy_name
 
 LEARNED = POLICY_NAMES  # every network of the architecture table is a learned policy
+# frontier choosing by a gain: with a learned predictor (its ``predictor`` option), and its privileged twin
+GAIN_POLICIES = {policy.name: policy for policy in (GainExplorer, GainOracle)}
+PREDICTOR_POLICIES = frozenset(name for name, policy in GAIN_POLICIES.items() if not policy.privileged)
 # the policies whose ``privileged`` flag is set see the true floor: upper reference rows, never baselines (the
-# teachers' flags, and the gain explorer's true-gain twin, whose flag its gain source sets when it is made)
-PRIVILEGED = frozenset({*(name for name, teacher in TEACHERS.items() if teacher.privileged), "frontier-gain-oracle"})
+# teachers' flags, and the gain policies' class flags)
+PRIVILEGED = frozenset({*(name for name, teacher in TEACHERS.items() if teacher.privileged),
+                        *(name for name, policy in GAIN_POLICIES.items() if policy.privileged)})
 # The default explorer of `symnav explore`, `make explore` and ExplorationAgent: the strongest shipped
 # non-privileged policy by the rule of docs/policies.md, "The default policy". When another policy wins the rule,
 # this line is the one to change (tests/policy/test_default_policy.py checks the rule and every place that names it).
 DEFAULT_POLICY = "frontier-gain"
 PLUGIN_GROUP = "symnav.policies"  # the entry-point group of policies that other packages register
-PREDICTOR_POLICIES = frozenset({"frontier-gain"})  # they score with a gain predictor, their ``predictor`` option
 _NETWORK_ATTRIBUTES = ("build_global_policy", "net_config", "NetConfig")  # imported lazily (torch)
 
 POLICIES = MappingProxyType(
@@ -40,8 +44,7 @@ POLICIES = MappingProxyType(
         "frontier": ("symnav.policy.classical:NearestFrontierPolicy", ()),
         "random": ("symnav.policy.classical:RandomGoalPolicy", ()),
         **{teacher_policy_name(name): ("symnav.policy.teachers:TeacherPolicy", (name,)) for name in TEACHERS},
-        "frontier-gain": ("symnav.policy.predictor:gain_explorer", ()),  # frontier + a learned gain predictor
-        "frontier-gain-oracle": ("symnav.policy.gain:gain_oracle", ()),  # privileged: the true gain
+        **{name: (f"symnav.policy.gain:{policy.__name__}", ()) for name, policy in GAIN_POLICIES.items()},
         **{name: ("symnav.policy.learned:load_network_policy", (name,)) for name in LEARNED},
     }
 )

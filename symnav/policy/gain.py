@@ -11,9 +11,9 @@ times the cell area. The label marks, in the agent's map frame, the true-floor c
 
 It is an upper bound of what a full turn there sees: the square counts through walls. A map cell is a place of
 the world only through the pose estimate, so each map cell's centre is carried to the true floor as the oracle
-carries its viewpoints (:func:`~symnav.policy.oracle.carry`). :func:`unseen_label` computes the label from the
-ground truth (the privileged twin, and the predictor's training target); a predictor estimates it from the agent's
-own map (:mod:`symnav.policy.predictor`). :func:`box_gain` turns either into the gain field.
+carries its viewpoints (:func:`~symnav.policy.oracle.carry`). :mod:`symnav.policy.unseen` computes the label from
+the ground truth (the privileged twin, and the predictor's training target) and turns it into the gain field; a
+predictor estimates it from the agent's own map (:mod:`symnav.policy.predictor`).
 
 :class:`GainFrontierPolicy` is ``frontier`` (:class:`~symnav.policy.classical.NearestFrontierPolicy`: its
 candidates, commitment, retargeting and fallback) with one change: among the usable frontier cells of the whole
@@ -27,61 +27,14 @@ from dataclasses import dataclass, field
 from typing import ClassVar, Literal, Protocol, get_args
 
 import numpy as np
-from scipy import ndimage
 
 from symnav.errors import SymnavError
 from symnav.planning import Window
-from symnav.policy.base import Cell, DecisionContext, GroundTruth
+from symnav.policy.base import Cell, DecisionContext
 from symnav.policy.classical import NearestFrontierPolicy
+from symnav.policy.unseen import Target, box_gain, padded_window, unseen_label
 
-Target = Literal["visible", "free"]
 Utility = Literal["off", "ratio", "linear", "adaptive"]
-
-
-def truth_label(truth: GroundTruth, target: Target, rows: slice = slice(None), cols: slice = slice(None)) -> np.ndarray:
-    """The unseen-floor label on the true floor's own grid (bool), on its cells ``rows`` x ``cols`` (default all)."""
-    r0, c0 = max((rows.start or 0) - 1, 0), max((cols.start or 0) - 1, 0)  # one cell more: a neighbour's floor
-    free = ~truth.obstacle[r0 : rows.stop and rows.stop + 1, c0 : cols.stop and cols.stop + 1]
-    if target == "visible":
-        free = ndimage.binary_dilation(free, np.ones((3, 3), bool))
-    seen = truth.seen[rows, cols]
-    i0, j0 = (rows.start or 0) - r0, (cols.start or 0) - c0
-    return free[i0 : i0 + seen.shape[0], j0 : j0 + seen.shape[1]] & ~seen
-
-
-def unseen_label(ctx: DecisionContext, window: Window, target: Target, res: float) -> np.ndarray:
-    """The unseen-floor label (float32 0/1) of the map cells of ``window``: each cell's centre carried from the
-    pose estimate to the true pose and looked up on the true floor (outside it: 0)."""
-    truth = _truth(ctx)
-    rows = (np.arange(window.i0, window.i1) + 0.5) * res
-    cols = (np.arange(window.j0, window.j1) + 0.5) * res
-    angle = truth.pose[2] - ctx.pose[2]
-    c, s = math.cos(angle), math.sin(angle)
-    dx, dy = cols[None, :] - ctx.pose[0], rows[:, None] - ctx.pose[1]
-    x = truth.pose[0] + c * dx - s * dy
-    y = truth.pose[1] + s * dx + c * dy
-    i, j = np.floor(y / truth.res).astype(np.int64), np.floor(x / truth.res).astype(np.int64)
-    h, w = truth.obstacle.shape
-    out = np.zeros(i.shape, dtype=np.float32)
-    inside = (i >= 0) & (i < h) & (j >= 0) & (j < w)
-    if inside.any():  # the label on the box of the true-floor cells the window reaches
-        r0, r1, c0, c1 = i[inside].min(), i[inside].max() + 1, j[inside].min(), j[inside].max() + 1
-        label = truth_label(truth, target, slice(r0, r1), slice(c0, c1))
-        out[inside] = label[i[inside] - r0, j[inside] - c0]
-    return out
-
-
-def box_gain(label: np.ndarray, radius: int, cell_m2: float) -> np.ndarray:
-    """The gain field (m2): the sum of ``label`` over the (2 radius + 1)-cell square centred on each cell (cells
-    past the array count 0), times ``cell_m2``; an integral image, for every cell at once."""
-    table = np.zeros((label.shape[0] + 1, label.shape[1] + 1), dtype=np.float64)
-    table[1:, 1:] = label.astype(np.float64).cumsum(axis=0).cumsum(axis=1)
-    h, w = label.shape
-    top = np.clip(np.arange(h) - radius, 0, h)[:, None]
-    bottom = np.clip(np.arange(h) + radius + 1, 0, h)[:, None]
-    left = np.clip(np.arange(w) - radius, 0, w)[None, :]
-    right = np.clip(np.arange(w) + radius + 1, 0, w)[None, :]
-    return (table[bottom, right] - table[top, right] - table[bottom, left] + table[top, left]) * cell_m2
 
 
 class GainSource(Protocol):
@@ -109,22 +62,6 @@ class TrueGain:
         padded = padded_window(area, radius, ctx.map_size)
         field_ = box_gain(unseen_label(ctx, padded, self.target, res), radius, res * res)
         return field_[area.i0 - padded.i0 : area.i1 - padded.i0, area.j0 - padded.j0 : area.j1 - padded.j0]
-
-
-def cut(plane: np.ndarray, window: Window) -> np.ndarray:
-    """``plane[window]``, with the cells of ``window`` past the map's edge 0 (unknown)."""
-    out = np.zeros((window.i1 - window.i0, window.j1 - window.j0), dtype=plane.dtype)
-    h, w = plane.shape
-    rows, cols = slice(max(window.i0, 0), min(window.i1, h)), slice(max(window.j0, 0), min(window.j1, w))
-    if rows.start < rows.stop and cols.start < cols.stop:
-        out[rows.start - window.i0 : rows.stop - window.i0, cols.start - window.j0 : cols.stop - window.j0] = \
-            plane[rows, cols]
-    return out
-
-
-def padded_window(area: Window, pad: int, size: int) -> Window:
-    """``area`` grown by ``pad`` cells on every side, clipped to the ``size`` x ``size`` map."""
-    return Window(max(area.i0 - pad, 0), max(area.j0 - pad, 0), min(area.i1 + pad, size), min(area.j1 + pad, size))
 
 
 @dataclass(frozen=True)
@@ -206,17 +143,27 @@ class GainFrontierPolicy(NearestFrontierPolicy):
         return self._goal
 
 
-def _truth(ctx: DecisionContext) -> GroundTruth:
-    if ctx.truth is None:
-        raise SymnavError("the privileged gain sees the true floor, and this decision came without it; run it "
-                          "through symnav's own episodes (explore, evaluate), which pass the ground truth.")
-    return ctx.truth
+class GainOracle(GainFrontierPolicy):
+    """``frontier-gain-oracle``: the explorer scoring with the true label (privileged: the predictor's ceiling)."""
+
+    name: ClassVar[str] = "frontier-gain-oracle"
+    privileged: ClassVar[bool] = True
+
+    def __init__(self, target: Target = "visible", utility: Utility = "ratio", c_m: float = 3.0, beta: float = 0.5,
+                 min_margin: float = 0.0, scale_m2: float = 20.0):
+        super().__init__(source=TrueGain(target), utility=GainUtility(utility, c_m, beta, min_margin, scale_m2))
 
 
-def gain_oracle(target: Target = "visible", utility: Utility = "ratio", c_m: float = 3.0, beta: float = 0.5,
-                min_margin: float = 0.0, scale_m2: float = 20.0) -> GainFrontierPolicy:
-    """``frontier-gain-oracle``: the explorer scoring with the true label (privileged; the predictor's ceiling)."""
-    policy = GainFrontierPolicy(source=TrueGain(target),
-                                utility=GainUtility(utility, c_m, beta, min_margin, scale_m2))
-    policy.name = "frontier-gain-oracle"
-    return policy
+class GainExplorer(GainFrontierPolicy):
+    """``frontier-gain``: the explorer scoring its frontier cells with the gain predictor in folder ``predictor``
+    (default: the shipped one; :mod:`symnav.policy.predictor`, which imports torch, is loaded only here)."""
+
+    name: ClassVar[str] = "frontier-gain"
+
+    def __init__(self, predictor: str | None = None, utility: Utility = "ratio", c_m: float = 3.0,
+                 beta: float = 0.5, min_margin: float = 0.0, scale_m2: float = 20.0):
+        from symnav.policy.predictor import PredictedGain, load_predictor, predictor_folder
+
+        model, _ = load_predictor(predictor_folder(predictor))
+        super().__init__(source=PredictedGain(model),
+                         utility=GainUtility(utility, c_m, beta, min_margin, scale_m2))

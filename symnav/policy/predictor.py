@@ -33,7 +33,7 @@ from symnav.io import atomic_write, atomic_write_json, ensure_writable_dir, sha2
 from symnav.nn import BlurPool, GroupPool, P4ConvP4, P4ConvZ2
 from symnav.planning import Window
 from symnav.policy.base import DecisionContext
-from symnav.policy.gain import GainFrontierPolicy, GainUtility, Target, cut, padded_window
+from symnav.policy.unseen import Target, cut, padded_window
 
 Arch = Literal["p4-unet", "plain-unet"]
 LEVELS = 3  # downsamplings: the input side must be a multiple of 2**LEVELS coarse cells
@@ -217,12 +217,3 @@ def predictor_digest(predictor: str | Path | None = None) -> str:
     except (OSError, ValueError, KeyError, TypeError):
         load_predictor(folder)  # says what is wrong with the folder, in one sentence
         raise
-
-
-def gain_explorer(predictor: str | None = None, utility: str = "ratio", c_m: float = 3.0, beta: float = 0.5,
-                  min_margin: float = 0.0, scale_m2: float = 20.0) -> GainFrontierPolicy:
-    """``frontier-gain``: the explorer scoring its frontier cells with the predictor in folder ``predictor``
-    (default: the shipped one)."""
-    model, _ = load_predictor(predictor_folder(predictor))
-    return GainFrontierPolicy(source=PredictedGain(model),
-                              utility=GainUtility(utility, c_m, beta, min_margin, scale_m2))

@@ -30,7 +30,7 @@ from symnav.io import atomic_write, atomic_write_bytes, atomic_write_json, ensur
 from symnav.planning import NavStatus, Window
 from symnav.policy import GlobalPolicy, make_policy
 from symnav.policy.base import Cell, DecisionContext
-from symnav.policy.gain import Target, cut, unseen_label
+from symnav.policy.unseen import Target, cut, unseen_label
 from symnav.predict.config import FORMAT, PLANES, DatasetConfig
 
 

@@ -32,8 +32,8 @@ from tqdm import tqdm
 
 from symnav.errors import SymnavError
 from symnav.io import atomic_write, atomic_write_json, ensure_writable_dir
-from symnav.policy.gain import Target
 from symnav.policy.predictor import Arch, GainUNet, PredictorConfig, coarsen, load_predictor, save_predictor
+from symnav.policy.unseen import Target
 from symnav.predict.config import PLANES
 from symnav.predict.dataset import GainDataset, load_dataset
 from symnav.rl.checkpoint import join_optimizer, split_optimizer

@@ -9,7 +9,8 @@ from symnav.eval.evaluate import EvalConfig, replay
 from symnav.planning import Window
 from symnav.policy import PRIVILEGED, make_policy
 from symnav.policy.base import DecisionContext, GroundTruth
-from symnav.policy.gain import GainUtility, box_gain, truth_label, unseen_label
+from symnav.policy.gain import GainUtility
+from symnav.policy.unseen import box_gain, truth_label, unseen_label
 
 
 def test_box_gain_is_the_sum_over_the_square_around_each_cell():

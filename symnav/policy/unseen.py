@@ -1,0 +1,90 @@
+"""The unseen-floor label of the frontier gain, from the ground truth, and the gain field it gives
+(docs/design.md, "Frontier gain"): what the privileged twin scores with, what the gain predictor learns.
+
+The label marks, in the agent's map frame, the true-floor cells not yet seen that are ``visible`` (free or next to
+a free cell) or ``free``; each map cell's centre is carried from the pose estimate to the true pose, as the oracle
+carries its viewpoints. The gain of a cell is the label's sum over the square around it (:func:`box_gain`).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import numpy as np
+from scipy import ndimage
+
+from symnav.errors import SymnavError
+from symnav.planning import Window
+from symnav.policy.base import DecisionContext, GroundTruth
+
+Target = Literal["visible", "free"]
+
+
+def truth_label(truth: GroundTruth, target: Target, rows: slice = slice(None), cols: slice = slice(None)) -> np.ndarray:
+    """The unseen-floor label on the true floor's own grid (bool), on its cells ``rows`` x ``cols`` (default all)."""
+    r0, c0 = max((rows.start or 0) - 1, 0), max((cols.start or 0) - 1, 0)  # one cell more: a neighbour's floor
+    free = ~truth.obstacle[r0 : rows.stop and rows.stop + 1, c0 : cols.stop and cols.stop + 1]
+    if target == "visible":
+        free = ndimage.binary_dilation(free, np.ones((3, 3), bool))
+    seen = truth.seen[rows, cols]
+    i0, j0 = (rows.start or 0) - r0, (cols.start or 0) - c0
+    return free[i0 : i0 + seen.shape[0], j0 : j0 + seen.shape[1]] & ~seen
+
+
+def unseen_label(ctx: DecisionContext, window: Window, target: Target, res: float) -> np.ndarray:
+    """The unseen-floor label (float32 0/1) of the map cells of ``window``: each cell's centre carried from the
+    pose estimate to the true pose and looked up on the true floor (outside it: 0)."""
+    truth = _truth(ctx)
+    rows = (np.arange(window.i0, window.i1) + 0.5) * res
+    cols = (np.arange(window.j0, window.j1) + 0.5) * res
+    angle = truth.pose[2] - ctx.pose[2]
+    c, s = math.cos(angle), math.sin(angle)
+    dx, dy = cols[None, :] - ctx.pose[0], rows[:, None] - ctx.pose[1]
+    x = truth.pose[0] + c * dx - s * dy
+    y = truth.pose[1] + s * dx + c * dy
+    i, j = np.floor(y / truth.res).astype(np.int64), np.floor(x / truth.res).astype(np.int64)
+    h, w = truth.obstacle.shape
+    out = np.zeros(i.shape, dtype=np.float32)
+    inside = (i >= 0) & (i < h) & (j >= 0) & (j < w)
+    if inside.any():  # the label on the box of the true-floor cells the window reaches
+        r0, r1, c0, c1 = i[inside].min(), i[inside].max() + 1, j[inside].min(), j[inside].max() + 1
+        label = truth_label(truth, target, slice(r0, r1), slice(c0, c1))
+        out[inside] = label[i[inside] - r0, j[inside] - c0]
+    return out
+
+
+def box_gain(label: np.ndarray, radius: int, cell_m2: float) -> np.ndarray:
+    """The gain field (m2): the sum of ``label`` over the (2 radius + 1)-cell square centred on each cell (cells
+    past the array count 0), times ``cell_m2``; an integral image, for every cell at once."""
+    table = np.zeros((label.shape[0] + 1, label.shape[1] + 1), dtype=np.float64)
+    table[1:, 1:] = label.astype(np.float64).cumsum(axis=0).cumsum(axis=1)
+    h, w = label.shape
+    top = np.clip(np.arange(h) - radius, 0, h)[:, None]
+    bottom = np.clip(np.arange(h) + radius + 1, 0, h)[:, None]
+    left = np.clip(np.arange(w) - radius, 0, w)[None, :]
+    right = np.clip(np.arange(w) + radius + 1, 0, w)[None, :]
+    return (table[bottom, right] - table[top, right] - table[bottom, left] + table[top, left]) * cell_m2
+
+
+def cut(plane: np.ndarray, window: Window) -> np.ndarray:
+    """``plane[window]``, with the cells of ``window`` past the map's edge 0 (unknown)."""
+    out = np.zeros((window.i1 - window.i0, window.j1 - window.j0), dtype=plane.dtype)
+    h, w = plane.shape
+    rows, cols = slice(max(window.i0, 0), min(window.i1, h)), slice(max(window.j0, 0), min(window.j1, w))
+    if rows.start < rows.stop and cols.start < cols.stop:
+        out[rows.start - window.i0 : rows.stop - window.i0, cols.start - window.j0 : cols.stop - window.j0] = \
+            plane[rows, cols]
+    return out
+
+
+def padded_window(area: Window, pad: int, size: int) -> Window:
+    """``area`` grown by ``pad`` cells on every side, clipped to the ``size`` x ``size`` map."""
+    return Window(max(area.i0 - pad, 0), max(area.j0 - pad, 0), min(area.i1 + pad, size), min(area.j1 + pad, size))
+
+
+def _truth(ctx: DecisionContext) -> GroundTruth:
+    if ctx.truth is None:
+        raise SymnavError("the privileged gain sees the true floor, and this decision came without it; run it "
+                          "through symnav's own episodes (explore, evaluate), which pass the ground truth.")
+    return ctx.truth

@@ -2,9 +2,10 @@
 ``torchrun`` (docs/training.md, "Gain predictor").
 
 The loss is the binary cross-entropy between the predicted logit of every coarse cell and the fraction of it that
-the label marks. A fixed ``val_fraction`` of the dataset's episodes (drawn with the seed; training floors, never a
-test or validation split) is held out to watch the fit. Every epoch ends in a checkpoint (weights, Adam state and
-counters as safetensors and JSON, no pickle) from which a killed run resumes; the output folder is::
+the label marks. A fixed ``val_fraction`` of the dataset's episodes (drawn with ``split_seed``, the same for every
+training seed; training floors, never a test or validation split) is held out to watch the fit. Every epoch ends
+in a checkpoint (weights, Adam state and counters as safetensors and JSON, no pickle) from which a killed run
+resumes; the output folder is::
 
     run.json            the run's identity (config and the dataset's header)
     checkpoint/         the latest epoch: model.safetensors + config.json, optimizer.safetensors, state.json
@@ -54,6 +55,7 @@ class TrainConfig:
     batch: int = 16
     lr: float = 2e-3
     val_fraction: float = 0.05
+    split_seed: int = 0  # draws the held-out episodes: the same for every training seed, so their losses compare
 
     @property
     def predictor(self) -> PredictorConfig:
@@ -72,10 +74,10 @@ def tensors(data: GainDataset, cfg: TrainConfig, index: np.ndarray) -> tuple[tor
 
 
 def split_states(data: GainDataset, cfg: TrainConfig) -> tuple[np.ndarray, np.ndarray]:
-    """The training and held-out state indices: whole episodes held out, drawn with the seed."""
+    """The training and held-out state indices: whole episodes held out, drawn with ``split_seed``."""
     per_episode = [n for entry in data.header["shards"] for n in entry["counts"]]
     starts = np.concatenate([[0], np.cumsum(per_episode)]).astype(np.int64)
-    held = np.random.default_rng(cfg.seed).random(len(per_episode)) < cfg.val_fraction
+    held = np.random.default_rng(cfg.split_seed).random(len(per_episode)) < cfg.val_fraction
     parts = {flag: [np.arange(starts[e], starts[e + 1]) for e in range(len(per_episode)) if held[e] == flag]
              for flag in (False, True)}
     return tuple(np.concatenate(parts[flag] or [np.zeros(0, np.int64)]) for flag in (False, True))

@@ -81,3 +81,19 @@ def test_a_folder_that_is_not_the_dataset_asked_for_is_refused(tmp_path):
         load_dataset(tmp_path / "d")
     with pytest.raises(SymnavError, match="not a positive multiple of 8"):
         DatasetConfig(crop=100)
+
+
+def test_bad_predictor_inputs_on_the_command_line_are_one_sentence_and_write_nothing(tmp_path, capsys):
+    from symnav.cli import main
+
+    out = tmp_path / "run"
+    assert main(["explore", "--policy", "frontier-gain", "--option", f"predictor={tmp_path / 'none'}", "--steps",
+                 "5", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "predictor folder" in err and "does not exist" in err and not out.exists()
+    assert main(["predictor", "dataset", "--splits", "procedural-small/val", "--max-gb", "0.000001", "--out",
+                 str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "over its bound max_gb" in err and not out.exists()
+    assert main(["predictor", "train", "--arch", "p4-unet", "--dataset", str(tmp_path), "--out", str(out)]) == 2
+    assert "holds no gain dataset" in capsys.readouterr().err and not out.exists()

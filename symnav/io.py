@@ -6,6 +6,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import shutil
 import tempfile
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -49,7 +50,8 @@ class FolderHeld(SymnavError):
 
 
 @contextmanager
-def claim_output_dir(path: str | Path, run: dict, *, force: bool = False, role: str = "out") -> Iterator[Path]:
+def claim_output_dir(path: str | Path, run: dict, *, force: bool = False, role: str = "out",
+                     fresh: bool = False) -> Iterator[Path]:
     """``with claim_output_dir(out, run) as out:`` makes ``out`` the output folder of ``run`` for the block that
     writes into it, or refuses it, before the block starts, if it holds another run.
 
@@ -58,10 +60,11 @@ def claim_output_dir(path: str | Path, run: dict, *, force: bool = False, role: 
     (but hidden files), or holds this same run, so that the same command again redoes (or resumes) its own run. A
     folder that holds another run, or files that no symnav run wrote, is refused with :class:`FolderHeld` (the
     command line names the option ``--ROLE`` and ``--force`` in its sentence); with ``force`` the new run's files
-    overwrite the old run's of the same name. When
-    the block ends, ``run`` is kept in ``out/.symnav-run.json``; when it raises, a folder it made is removed again
-    if it is still empty, so that a failed run leaves nothing. Every command that writes an output folder
-    (``explore --out`` and ``--record``, ``replay``, ``data export-rosmap``) claims it with this function, before it
+    overwrite the old run's of the same name; with ``fresh`` the folder is emptied before the block (for a writer
+    that starts its folder itself, as the ROS 2 bag writer does). When the block ends, ``run`` is kept in
+    ``out/.symnav-run.json``; when it raises, a folder it made is removed again if it is still empty, so that a
+    failed run leaves nothing. Every command that writes an output folder (``explore --out`` and ``--record``,
+    ``replay``, ``data export-rosmap``) claims it with this function, before it
     computes anything.
     """
     path = Path(path)
@@ -76,13 +79,16 @@ def claim_output_dir(path: str | Path, run: dict, *, force: bool = False, role: 
         raise FolderHeld(path, role, what)
     made = not path.exists()
     ensure_writable_dir(path)
+    if fresh:
+        for old in path.iterdir():
+            shutil.rmtree(old) if old.is_dir() else old.unlink()
     try:
         yield path
     except BaseException:
         if made and not any(path.iterdir()):
             path.rmdir()
         raise
-    atomic_write_json(marker, run)  # also after a block that cleared the folder (a bag writer starts it afresh)
+    atomic_write_json(marker, run)  # also when the block started the folder afresh
 
 
 def _read_marker(marker: Path) -> dict | None:

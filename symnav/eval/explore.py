@@ -10,7 +10,6 @@ stream the caller passes (the command line passes its terminal, and nothing when
 from __future__ import annotations
 
 import contextlib
-import shutil
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -100,9 +99,7 @@ def explore(req: ExploreRequest) -> dict:
         recorder = None
         if req.record is not None:
             record = claims.enter_context(claim_output_dir(req.record, req.identity(), force=req.force,
-                                                           role="record"))
-            for old in record.iterdir():  # the folder is this run's (or forced): the bag writer starts it afresh
-                shutil.rmtree(old) if old.is_dir() else old.unlink()
+                                                           role="record", fresh=True))
             recorder = BagRecorder(record, req.agent.sim.camera,
                                    meta={"mapper": to_dict(req.agent.mapper), "source": source})
         explorer = Explorer(scene, episode, req.agent, req.seed, recorder)

@@ -113,27 +113,24 @@ class Panel:
     path_xy: np.ndarray
 
 
-LEGEND = [
-    Patch(facecolor=FREE / 255, edgecolor="0.6", label="free (agent: not mapped)"),
-    Patch(facecolor=SOLID / 255, edgecolor="0.6", label="obstacle"),
-    Patch(facecolor=SEEN_FREE / 255, edgecolor="0.6", label="seen free"),
-    Patch(facecolor=SEEN_SOLID / 255, edgecolor="0.6", label="seen obstacle"),
-    Line2D([], [], color=PATH / 255, lw=1.5, label="path"),
-    Line2D([], [], color=START, marker="o", ls="", markersize=7, label="start"),
-    Line2D([], [], color=END, marker="X", ls="", markersize=9, markeredgecolor="black",
-           label="end of path (the agent)"),
-]
+def _legend(free: str, solid: str, seen_free: str, seen_solid: str, path: str, start: str, end: str) -> list:
+    """The figure's legend: the four cell classes, the path, its start and its end, with these labels."""
+    return [
+        Patch(facecolor=FREE / 255, edgecolor="0.6", label=free),
+        Patch(facecolor=SOLID / 255, edgecolor="0.6", label=solid),
+        Patch(facecolor=SEEN_FREE / 255, edgecolor="0.6", label=seen_free),
+        Patch(facecolor=SEEN_SOLID / 255, edgecolor="0.6", label=seen_solid),
+        Line2D([], [], color=PATH / 255, lw=1.5, label=path),
+        Line2D([], [], color=START, marker="o", ls="", markersize=7, label=start),
+        Line2D([], [], color=END, marker="X", ls="", markersize=9, markeredgecolor="black", label=end),
+    ]
 
+
+LEGEND = _legend("free (agent: not mapped)", "obstacle", "seen free", "seen obstacle", "path", "start",
+                 "end of path (the agent)")
 # the agent's map alone (symnav replay): its cells are marked explored on the agent's map, not seen by the camera
-MAP_LEGEND = [
-    Patch(facecolor=FREE / 255, edgecolor="0.6", label="not mapped"),
-    Patch(facecolor=SOLID / 255, edgecolor="0.6", label="obstacle"),
-    Patch(facecolor=SEEN_FREE / 255, edgecolor="0.6", label="explored free"),
-    Patch(facecolor=SEEN_SOLID / 255, edgecolor="0.6", label="explored obstacle"),
-    Line2D([], [], color=PATH / 255, lw=1.5, label="estimated path"),
-    Line2D([], [], color=START, marker="o", ls="", markersize=7, label="start (0, 0)"),
-    Line2D([], [], color=END, marker="X", ls="", markersize=9, markeredgecolor="black", label="end of path"),
-]
+MAP_LEGEND = _legend("not mapped", "obstacle", "explored free", "explored obstacle", "estimated path",
+                     "start (0, 0)", "end of path")
 
 
 class EpisodeFigure:

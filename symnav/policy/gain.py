@@ -32,7 +32,7 @@ from symnav.errors import SymnavError
 from symnav.planning import Window
 from symnav.policy.base import Cell, DecisionContext
 from symnav.policy.classical import NearestFrontierPolicy
-from symnav.policy.unseen import Target, box_gain, padded_window, unseen_label
+from symnav.policy.unseen import GAIN_RADIUS_M, Target, box_gain, padded_window, unseen_label
 
 Utility = Literal["off", "ratio", "linear", "adaptive"]
 
@@ -116,7 +116,7 @@ class GainFrontierPolicy(NearestFrontierPolicy):
     name: ClassVar[str] = "frontier-gain"
     source: GainSource = field(default_factory=TrueGain)
     utility: GainUtility = field(default_factory=GainUtility)
-    radius_m: float = 3.25
+    radius_m: float = GAIN_RADIUS_M
 
     def __post_init__(self) -> None:
         self.privileged = self.source.privileged

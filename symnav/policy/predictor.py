@@ -129,7 +129,7 @@ class PredictedGain:
     def gain(self, ctx: DecisionContext, area: Window, radius_m: float, res: float) -> np.ndarray:
         factor = self.model.cfg.factor
         pad = int(math.ceil(radius_m / res))
-        grown = padded_window(area, pad, 10**9)  # not clipped: past the map is unknown
+        grown = padded_window(area, pad)  # not clipped: past the map is unknown
         side = max(grown.i1 - grown.i0, grown.j1 - grown.j0)
         unit = factor * 2**LEVELS
         side = -(-side // unit) * unit

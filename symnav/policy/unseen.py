@@ -19,6 +19,7 @@ from symnav.planning import Window
 from symnav.policy.base import DecisionContext, GroundTruth
 
 Target = Literal["visible", "free"]
+GAIN_RADIUS_M = 3.25  # half-width of the gain's square: the seen grid's vision range (SimConfig.vision_range_m)
 
 
 def truth_label(truth: GroundTruth, target: Target, rows: slice = slice(None), cols: slice = slice(None)) -> np.ndarray:
@@ -78,9 +79,13 @@ def cut(plane: np.ndarray, window: Window) -> np.ndarray:
     return out
 
 
-def padded_window(area: Window, pad: int, size: int) -> Window:
-    """``area`` grown by ``pad`` cells on every side, clipped to the ``size`` x ``size`` map."""
-    return Window(max(area.i0 - pad, 0), max(area.j0 - pad, 0), min(area.i1 + pad, size), min(area.j1 + pad, size))
+def padded_window(area: Window, pad: int, size: int | None = None) -> Window:
+    """``area`` grown by ``pad`` cells on every side, clipped to the ``size`` x ``size`` map (``None``: not
+    clipped, reaching past the map)."""
+    grown = Window(area.i0 - pad, area.j0 - pad, area.i1 + pad, area.j1 + pad)
+    if size is None:
+        return grown
+    return Window(max(grown.i0, 0), max(grown.j0, 0), min(grown.i1, size), min(grown.j1, size))
 
 
 def _truth(ctx: DecisionContext) -> GroundTruth:

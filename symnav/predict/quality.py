@@ -20,10 +20,9 @@ from scipy import stats
 
 from symnav.mapping.frontier import frontier_mask
 from symnav.policy.predictor import GainUNet, coarse_gain, coarsen
+from symnav.policy.unseen import GAIN_RADIUS_M
 from symnav.predict.config import PLANES
 from symnav.predict.dataset import GainDataset
-
-RADIUS_M = 3.25
 
 
 def quality(model: GainUNet, data: GainDataset, index: np.ndarray | None = None, batch: int = 32) -> dict:
@@ -32,7 +31,7 @@ def quality(model: GainUNet, data: GainDataset, index: np.ndarray | None = None,
     cfg = model.cfg
     plane = PLANES.index(cfg.target)
     res = float(data.header["agent"]["mapper"]["res"])
-    radius = int(round(RADIUS_M / (res * cfg.factor)))
+    radius = int(round(GAIN_RADIUS_M / (res * cfg.factor)))
     cell_m2 = (res * cfg.factor) ** 2
     bce, cells, inter, union, err, true_sum, ranks = 0.0, 0, 0, 0, 0.0, 0.0, []
     for start in range(0, len(index), batch):

@@ -12,8 +12,8 @@ resumes; the output folder is::
     tb/                 TensorBoard logs (training and validation loss)
     model.safetensors, config.json   the export (what the explorer's --option predictor=DIR reads)
 
-Under ``torchrun`` with N ranks each rank takes its share of every batch and ``DistributedDataParallel`` averages
-the gradients over the ranks, so N ranks equal one process on the union batch.
+Under ``torchrun`` with N ranks each rank takes its share of every batch and the ranks average their gradients
+(one all-reduce per step, as in PPO), so N ranks equal one process on the union batch.
 """
 
 from __future__ import annotations
@@ -28,7 +28,6 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 from safetensors.torch import load_file, save_file
-from torch.nn.parallel import DistributedDataParallel
 from tqdm import tqdm
 
 from symnav.errors import SymnavError
@@ -106,7 +105,6 @@ def _train(cfg: TrainConfig, out: Path, ranks: Ranks, progress: bool) -> dict:
         atomic_write_json(run, identity)
     torch.manual_seed(cfg.seed)
     model = GainUNet(cfg.predictor)
-    net = DistributedDataParallel(model) if ranks.world_size > 1 else model
     optimizer = torch.optim.Adam(model.parameters(), lr=cfg.lr)
     state = {"epoch": 0, "updates": 0, "train_loss": math.nan, "val_loss": math.nan}
     if (out / "checkpoint" / "state.json").exists():
@@ -122,7 +120,7 @@ def _train(cfg: TrainConfig, out: Path, ranks: Ranks, progress: bool) -> dict:
         for start in range(0, len(order) - cfg.batch + 1, cfg.batch):
             batch = order[start : start + cfg.batch]
             mine = batch[ranks.rank :: ranks.world_size]
-            losses.append(update(net, optimizer, x[mine], y[mine], len(batch), ranks))
+            losses.append(update(model, optimizer, x[mine], y[mine], len(batch), ranks))
             state["updates"] += 1
         state["epoch"] += 1
         state["train_loss"] = float(np.mean(losses)) if losses else math.nan
@@ -141,13 +139,14 @@ def _train(cfg: TrainConfig, out: Path, ranks: Ranks, progress: bool) -> dict:
     return state
 
 
-def update(net: torch.nn.Module, optimizer: torch.optim.Optimizer, x: torch.Tensor, y: torch.Tensor, total: int,
+def update(model: torch.nn.Module, optimizer: torch.optim.Optimizer, x: torch.Tensor, y: torch.Tensor, total: int,
            ranks: Ranks) -> float:
-    """One step on this rank's share ``x, y`` of a batch of ``total`` states; DistributedDataParallel averages the
-    gradients over the ranks, so the step is the one of the union batch's mean loss. Returns that mean per cell."""
+    """One step on this rank's share ``x, y`` of a batch of ``total`` states; the ranks average their gradients,
+    so the step is the one of the union batch's mean loss. Returns that mean per cell."""
     optimizer.zero_grad()
-    loss = F.binary_cross_entropy_with_logits(net(x.float()), y.float(), reduction="sum")
+    loss = F.binary_cross_entropy_with_logits(model(x.float()), y.float(), reduction="sum")
     (loss * ranks.world_size / total).backward()
+    ranks.average_gradients(list(model.parameters()))
     optimizer.step()
     return ranks.all_reduce_sum(loss.detach().clone()).item() / (total * y[0].numel())
 

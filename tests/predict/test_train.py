@@ -44,8 +44,7 @@ def rank_data(rank: int) -> tuple[torch.Tensor, torch.Tensor]:
 def step(x, y, ranks: Ranks, total: int) -> dict:
     torch.manual_seed(0)
     model = GainUNet(PredictorConfig("p4-unet", width=2))
-    net = torch.nn.parallel.DistributedDataParallel(model) if ranks.world_size > 1 else model
-    update(net, torch.optim.SGD(model.parameters(), lr=0.1), x, y, total, ranks)
+    update(model, torch.optim.SGD(model.parameters(), lr=0.1), x, y, total, ranks)
     return model.state_dict()
 
 

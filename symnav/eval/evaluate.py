@@ -39,7 +39,7 @@ from symnav.errors import SymnavError
 from symnav.eval.coverage import coverage_fields, with_coverage
 from symnav.eval.jobs import append_record, read_log, run_jobs
 from symnav.io import atomic_write_json, ensure_writable_dir
-from symnav.policy import GlobalPolicy, make_policy, weights_sha256
+from symnav.policy import WEIGHTS_OPTIONS, GlobalPolicy, make_policy, weights_sha256
 from symnav.policy.learned import NetworkPolicy, decide_together
 from symnav.task import task_field
 from symnav.world import episodes, load_scene
@@ -215,16 +215,30 @@ def completed(result: dict) -> dict:
     return {**result, "episodes": records, "summary": summarise(records, seeds, result["summary"].get("failed", 0))}
 
 
-def _identity(cfg: EvalConfig, cfg_dict: dict) -> dict:
-    """What makes two evaluations the same: the config, and for a learned policy the SHA-256 of its weights."""
+def eval_identity(cfg: EvalConfig) -> dict:
+    """What makes two evaluations the same: the config, and for a policy with weights the SHA-256 of its weights
+    (what an evaluation writes as its ``config.json``)."""
+    cfg_dict = to_dict(cfg)
     digest = weights_sha256(cfg.policy, cfg.checkpoint, cfg.options)
     return cfg_dict if digest is None else {**cfg_dict, "weights_sha256": digest}
 
 
+def comparable(identity: dict) -> dict:
+    """An identity (a ``config.json``) normalised for comparing: the defaults of settings added since it was
+    written (:func:`_with_defaults`), and no folder of the weights where their SHA-256 says what they are
+    (:func:`_same_weights_anywhere`). Two evaluations are the same when these are equal."""
+    return _same_weights_anywhere(_with_defaults(identity))
+
+
 def _same_weights_anywhere(identity: dict) -> dict:
-    """An identity without the checkpoint's folder where the weights' SHA-256 says what they are: the same weights
-    moved to another folder (shipped into the checkpoint layout) resume the same evaluation."""
-    return {**identity, "checkpoint": None} if identity.get("weights_sha256") else identity
+    """An identity without the checkpoint's folder, nor the folder of the option that names the policy's weights
+    (:data:`~symnav.policy.WEIGHTS_OPTIONS`), where the weights' SHA-256 says what they are: the same weights moved
+    to another folder (shipped into the checkpoint layout) resume the same evaluation."""
+    if not identity.get("weights_sha256"):
+        return identity
+    option = WEIGHTS_OPTIONS.get(identity.get("policy"))
+    options = {key: value for key, value in identity.get("options", {}).items() if key != option}
+    return {**identity, "checkpoint": None, "options": options}
 
 
 def _with_defaults(stored: dict) -> dict:
@@ -281,20 +295,19 @@ def evaluate(
     _make_policy(cfg)  # fail early
     out = ensure_writable_dir(out)
     cfg_dict = to_dict(cfg)
-    identity = _identity(cfg, cfg_dict)
+    wanted = eval_identity(cfg)
     if shard != (0, 1):
-        identity = {**identity, "shard": list(shard)}
+        wanted = {**wanted, "shard": list(shard)}
     config_path, log_path = out / "config.json", out / "episodes.jsonl"
     if config_path.exists():
-        stored = _same_weights_anywhere(_with_defaults(json.loads(config_path.read_text())))
-        if stored != _same_weights_anywhere(identity):
+        stored = comparable(json.loads(config_path.read_text()))
+        if stored != comparable(wanted):
             what = ("an evaluation of other weights of this policy (retrained since?)"
-                    if {**stored, "checkpoint": None, "weights_sha256": None} ==
-                       {**identity, "checkpoint": None, "weights_sha256": None}
+                    if {**stored, "weights_sha256": None} == {**comparable(wanted), "weights_sha256": None}
                     else "a different evaluation (its config.json differs)")
             raise SymnavError(f"output folder '{out}' holds {what}; choose another output folder or delete that one.")
     else:
-        atomic_write_json(config_path, identity)
+        atomic_write_json(config_path, wanted)
     done = {(r["seed"], r["index"]): r for r in read_log(log_path)}
     failed: dict[tuple[int, int], dict] = {}
     groups = shard_groups(cfg.seeds, len(split), shard, cfg.batch)
@@ -321,7 +334,7 @@ def evaluate(
     records = [done[key] for key in keys if key in done]
     failures = [{k: failed[key][k] for k in ("scene", "start", "seed", "index", "error")} for key in keys
                 if key in failed]
-    return _write_results(out, identity, records, failures, cfg.seeds)
+    return _write_results(out, wanted, records, failures, cfg.seeds)
 
 
 def _write_results(out: Path, identity: dict, records: list[dict], failures: list[dict], seeds: int) -> dict:

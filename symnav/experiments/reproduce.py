@@ -32,14 +32,17 @@ from symnav.experiments.goals import goal_table
 from symnav.experiments.report import Image, Section, Table, write_report
 from symnav.experiments.runs import (
     Contender,
+    baseline,
     contenders,
     eval_config,
     eval_folder,
     evaluate_all,
     evaluations,
+    explorer_rows,
     export_stages,
     missing_sentence,
     ordering_rows,
+    reuse_evaluations,
     shipped_digests,
     train_runs,
     training_runs,
@@ -80,7 +83,8 @@ oracle, which sees the true floor, then PPO fine-tuning from that; the paper tra
 
 
 # The sections whose tables are also written as Markdown to DIR/tables.md, for a README.
-MARKDOWN_SECTIONS = ("Table 2", "Both recipes side by side", "The paper's orderings", "Ablation", "Appendix")
+MARKDOWN_SECTIONS = ("Table 2", "Explorers", "Must hold", "Both recipes side by side", "The paper's orderings",
+                     "Ablation", "Appendix")
 WEIGHTS_FILE = "weights.json"  # a benchmark's {run label: SHA-256 of its weights file}
 
 
@@ -92,14 +96,22 @@ def reproduce(path: str | Path, out: str | Path, overrides: list[str] | None = N
     benchmark's ``results/<name>/weights.json`` and ``out``'s (SymnavError on a mismatch, before anything is
     written). The evaluations of shipped runs and classical policies run first; then runs whose weights are
     missing are trained with ``train_missing``, and otherwise named, with their estimated training time, in a
-    SymnavError that leaves those evaluations kept and no report written."""
+    SymnavError that leaves those evaluations kept and no report written. A missing predictor of the explorers or
+    results folder of ``reuse`` is refused before anything is written; an evaluation that a folder of ``reuse``
+    holds with the identity this benchmark would write is copied from there instead of run again. A section whose
+    policy list is empty (ablation, appendix, analysis, paths, orderings) is left out."""
     spec = load_benchmark(path, overrides)
+    spec.check_folders()
     say = _Say(spec.name, progress)
     say(f"checking the SHA-256 of the shipped weights of its {len(training_runs(spec))} training runs")
     shipped = _check_weights(spec, Path(out))
     missing = [(run, scenes) for run, scenes in training_runs(spec) if run.label not in shipped]
     out = claim(out, spec)
     _record_weights(spec, out, shipped)
+    if spec.reuse:
+        copied = reuse_evaluations(spec, out)
+        say(f"copied {len(copied)} identical evaluations from {', '.join(spec.reuse)}: "
+            + (", ".join(f"{c.label} on {test}" for c, test, _ in copied) or "none new"))
     say(evaluation_plan(spec, out, workers or os.cpu_count() or 1))
     if missing:
         print(f"note: {missing_sentence(spec, [run for run, _ in missing])}; evaluating the shipped runs and "
@@ -112,12 +124,13 @@ def reproduce(path: str | Path, out: str | Path, overrides: list[str] | None = N
         _record_weights(spec, out, shipped_digests(spec))
     results = evaluate_all(spec, out, workers=workers, progress=progress)
     _refuse_incomplete(spec, out, results)
-    say("analysing the critics, symmetries and goals on sampled evaluation states (kept once computed)")
+    if spec.analysis.critic_policies or spec.analysis.symmetry_policies:
+        say("analysing the critics, symmetries and goals on sampled evaluation states (kept once computed)")
     analysis = _analyse(spec, out)
     say("drawing the curves, paths and layouts and writing the tables")
     sections = _sections(spec, Path(path), out, results, analysis, overrides or [])
     records = [{"label": c.label, "policy": c.policy, "trained_on": c.domain, "training_seed": c.seed,
-                "test": test, **result} for (c, test), result in results.items()]
+                "predictor": c.predictor, "test": test, **result} for (c, test), result in results.items()]
     atomic_write_bytes(out / "results.json", json.dumps(records, separators=(",", ":")).encode())
     main = [t for section in sections if section.title.startswith(MARKDOWN_SECTIONS) for t in section.tables]
     atomic_write_bytes(out / "tables.md", ("\n\n".join(t.markdown() for t in main) + "\n").encode())
@@ -250,16 +263,19 @@ def _model(spec: BenchmarkSpec, contender: Contender) -> torch.nn.Module:
 
 def _analyse(spec: BenchmarkSpec, out: Path) -> dict:
     """Per Table 2 test set: the critic analysis of every critic policy, and the symmetry table and the goal choice
-    of every network, on states of the evaluation episodes of ``analysis.states_from``."""
+    of every network, on states of the evaluation episodes of ``analysis.states_from``; nothing (no states either)
+    without critic and symmetry policies."""
     a, t2 = spec.analysis, spec.table2
+    critic: dict[str, dict] = {}
+    symmetry: dict[str, dict] = {}
+    goals: dict[str, dict] = {}
+    if not (a.critic_policies or a.symmetry_policies):
+        return {"critic": critic, "symmetry": symmetry, "goals": goals}
     source = contenders(spec, a.states_from, t2.trained_on)[0]
     critics = [c for p in a.critic_policies for c in contenders(spec, p, t2.trained_on)]
     models = {c.label: _model(spec, c) for p in {*a.critic_policies, *a.symmetry_policies}
               for c in contenders(spec, p, t2.trained_on)}
     symmetric = {c.label: models[c.label] for p in a.symmetry_policies for c in contenders(spec, p, t2.trained_on)}
-    critic: dict[str, dict] = {}
-    symmetry: dict[str, dict] = {}
-    goals: dict[str, dict] = {}
     for test in t2.tests:
         folder = out / "analysis" / test.replace(":", "_")
         count = min(a.episodes, len(episodes(test)))
@@ -274,9 +290,11 @@ def _analyse(spec: BenchmarkSpec, out: Path) -> dict:
                 save_heatmap(heatmap, np.asarray(result["cosine_similarity"]), f"{c.policy} on {test}: "
                              f"{result['cosine_similarity_mean_off_diagonal']:.2f} off the diagonal")
             critic[test][c.label] = result
-        symmetry[test] = _cached_json(folder / "symmetry.json", symmetry_table, symmetric, states["states"],
-                                      states["frontiers"], degrees=a.angle_deg)
-        goals[test] = _cached_json(folder / "goals.json", goal_table, symmetric, states["states"], states["frontiers"])
+        if symmetric:
+            symmetry[test] = _cached_json(folder / "symmetry.json", symmetry_table, symmetric, states["states"],
+                                          states["frontiers"], degrees=a.angle_deg)
+            goals[test] = _cached_json(folder / "goals.json", goal_table, symmetric, states["states"],
+                                       states["frontiers"])
     return {"critic": critic, "symmetry": symmetry, "goals": goals}
 
 
@@ -366,23 +384,26 @@ def _sections(spec: BenchmarkSpec, path: Path, out: Path, results: tables.Result
 
     recipes = [(f"{spec.name} ({recipe_title(spec.training)})", results), *compared_results(spec, out)]
     declared = [(o.claim, ordering_rows(spec, o), list(o.tests)) for o in spec.orderings]
-    orderings = Section("The paper's orderings", tables=[tables.orderings_table(declared, recipes)], text=(
+    orderings = [Section("The paper's orderings", tables=[tables.orderings_table(declared, recipes)], text=(
         "The orderings of the benchmark file, under this benchmark's recipe" + (
             " and beside it under the recipes of " + ", ".join(name for name, _ in recipes[1:])
-            if len(recipes) > 1 else "") + "."))
+            if len(recipes) > 1 else "") + "."))] if declared else []
     side_by_side = [Section("Both recipes side by side", tables=[tables.recipes_table(
         tables.area_title(f"trained on {t2.trained_on} (the paper's Table 2), by recipe", spec.steps), rows,
         list(t2.tests), recipes)])] if len(recipes) > 1 else []
 
-    curve_images = []
-    for test in t2.tests:
-        series, steps = _curves(spec, results, [(p, first[p]) for p in ab.policies], test)
-        name = f"ablation-{test.replace('/', '-').replace(':', '_')}.png"
-        curve_images.append(_save_png(out, name, figures.coverage_curves(series, steps, f"Area seen on {test}"),
-                                      f"Area against step on {test}", "mean over runs, band: one standard deviation"))
-    ablation_section = Section("Ablation: area against time", images=curve_images, columns=2, tables=[tables.area_table(
-        tables.area_title(f"trained on {t2.trained_on}", spec.steps, "Ablation"),
-        [(first[p].label, [first[p]]) for p in ab.policies], list(t2.tests), results)])
+    ablation_section = []
+    if ab.policies:
+        curve_images = []
+        for test in t2.tests:
+            series, steps = _curves(spec, results, [(p, first[p]) for p in ab.policies], test)
+            name = f"ablation-{test.replace('/', '-').replace(':', '_')}.png"
+            curve_images.append(_save_png(out, name, figures.coverage_curves(series, steps, f"Area seen on {test}"),
+                                          f"Area against step on {test}",
+                                          "mean over runs, band: one standard deviation"))
+        ablation_section = [Section("Ablation: area against time", images=curve_images, columns=2, tables=[
+            tables.area_table(tables.area_title(f"trained on {t2.trained_on}", spec.steps, "Ablation"),
+                              [(first[p].label, [first[p]]) for p in ab.policies], list(t2.tests), results)])]
 
     appendix_rows = [(f"{p} trained on {domain}", contenders(spec, p, domain)[:1])
                      for domain in (ap.trained_on, t2.trained_on) for p in ap.policies]
@@ -396,22 +417,46 @@ def _sections(spec: BenchmarkSpec, path: Path, out: Path, results: tables.Result
                                              f"critic-{label.split('@')[0]}.png").read_bytes(),
                       figures.heatmap_caption(result["cosine_similarity"]))
                 for test in t2.tests for label, result in analysis["critic"][test].items()]
-    critic = Section("Critic invariance (the paper's appendix)", tables=tables.critic_tables(
+    critic = [Section("Critic invariance (the paper's appendix)", tables=tables.critic_tables(
         analysis["critic"], list(t2.tests)), images=heatmaps, columns=len(spec.analysis.critic_policies))
-    symmetry = Section("Symmetries measured (the paper's Table 1)", tables=[
-        tables.symmetry_table(analysis["symmetry"][test], test, spec.analysis.angle_deg) for test in t2.tests])
-    goal_choice = Section("What the actors learned to choose", tables=[
-        tables.goal_choice_table(analysis["goals"][test], test) for test in t2.tests])
+              ] if spec.analysis.critic_policies else []
+    symmetry = [Section("Symmetries measured (the paper's Table 1)", tables=[
+        tables.symmetry_table(analysis["symmetry"][test], test, spec.analysis.angle_deg) for test in t2.tests]),
+                Section("What the actors learned to choose", tables=[
+        tables.goal_choice_table(analysis["goals"][test], test) for test in t2.tests])] if analysis["symmetry"] else []
 
-    pictures = Section("Paths and layouts", images=[
-        _save_png(out, "paths.png", _paths(spec, out), f"Paths on {spec.paths.scenes}",
-                  "explored map (blue), obstacles, true trajectory (red), start (green), area in the corner"),
-        _save_png(out, "layouts.png", _layouts(spec), "Sample layouts of each domain",
-                  "navigable cells white, obstacles dark grey")])
+    images = [_save_png(out, "paths.png", _paths(spec, out), f"Paths on {spec.paths.scenes}",
+                        "explored map (blue), obstacles, true trajectory (red), start (green), area in the corner")
+              ] if spec.paths.policies else []
+    images += [_save_png(out, "layouts.png", _layouts(spec), "Sample layouts of each domain",
+                         "navigable cells white, obstacles dark grey")] if spec.paths.layouts else []
+    pictures = [Section("Paths and layouts", images=images)] if images else []
     departures = Section("Where symnav departs from the paper", text=DEPARTURES + (
         "\n\n" + IMITATION_DEPARTURE if any(a.teacher for a in spec.training.algorithms()) else ""))
-    return [setup, Section("Table 2", tables=[table2]), *side_by_side, orderings, ablation_section,
-            *([appendix] if ap.policies else []), critic, symmetry, goal_choice, pictures, departures]
+    return [setup, Section("Table 2", tables=[table2]), *_explorer_sections(spec, results), *side_by_side,
+            *orderings, *ablation_section, *([appendix] if ap.policies else []), *critic, *symmetry, *pictures,
+            departures]
+
+
+def _explorer_sections(spec: BenchmarkSpec, results: tables.Results) -> list[Section]:
+    """The explorer with each predictor seed, and over the seeds of each architecture, beside the baseline on the
+    Table 2 tests; their paired ratios; and the must-hold rule of the default architecture (docs/experiments.md,
+    "Benchmarking the explorers"). Nothing without ``explorers.runs``."""
+    e, tests = spec.explorers, list(spec.table2.tests)
+    if not e.runs:
+        return []
+    base, groups = baseline(spec), dict(explorer_rows(spec))
+    rows = [(base.label, [base])]
+    for arch, group in groups.items():
+        rows += [(c.label, [c]) for c in group]
+        if len(group) > 1:
+            rows.append((f"{e.policy}[{arch}] (seeds {', '.join(str(c.seed) for c in group)})", group))
+    area = tables.area_table(tables.area_title(f"{e.policy} with each gain predictor", spec.steps, "Explorers"), rows,
+                             tests, results, note="POLICY[ARCH#K]: the predictor of architecture ARCH trained with "
+                             "seed K. A row over seeds gives the mean ± std of the seeds' means.")
+    paired = tables.paired_table(f"Explorers: paired ratio over {base.label}", rows, base, tests, results)
+    rule = tables.must_hold_table(f"{e.policy}[{e.default}]", groups[e.default], base, tests, results, e.worst_ratio)
+    return [Section("Explorers", tables=[area, paired]), Section("Must hold", tables=[rule])]
 
 
 def compared_results(spec: BenchmarkSpec, out: Path) -> list[tuple[str, tables.Results]]:
@@ -430,6 +475,7 @@ def compared_results(spec: BenchmarkSpec, out: Path) -> list[tuple[str, tables.R
         names, results = merged.setdefault(recipe_title(other.training), ([], {}))
         names.append(other.name)
         for r in records:
-            results.setdefault((Contender(r["policy"], r["trained_on"], r["training_seed"]), r["test"]), completed(r))
+            contender = Contender(r["policy"], r["trained_on"], r["training_seed"], r.get("predictor"))
+            results.setdefault((contender, r["test"]), completed(r))
     return [(f"{' + '.join(names)} ({recipe})", results) for recipe, (names, results) in merged.items()]
 

@@ -1,13 +1,16 @@
 """The benchmark's training runs and evaluations: which runs are shipped, which are missing, training the missing
 ones, and running the evaluations.
 
-A *contender* is a policy as a table row: a classical one (``frontier``) or a learned network trained on one domain
-with one seed (``s-ans@procedural-small#0``). A learned one is evaluated with the weights shipped in the checkpoint
-layout, ``<checkpoints>/<recipe>/<domain>/<policy>/seed<k>/`` (docs/training.md, "Imitation"), whose SHA-256
+A *contender* is a policy as a table row: a classical one (``frontier``), a learned network trained on one domain
+with one seed (``s-ans@procedural-small#0``), or an explorer with the gain predictor of one architecture trained
+with one seed (``frontier-gain[p4-unet#0]``, its predictor from ``<explorers.predictors>/<arch>/seed<k>/``). A
+learned one is evaluated with the weights shipped in the checkpoint layout,
+``<checkpoints>/<recipe>/<domain>/<policy>/seed<k>/`` (docs/training.md, "Imitation"), whose SHA-256
 ``symnav reproduce`` checks against the benchmark's ``weights.json``. A missing run trains stage by stage through
 :func:`symnav.rl.trainer.train_stage`, each stage's algorithm from the registry (resumable; a finished stage only
 re-exports) into ``<train_dir>/<domain>/<policy>/seed<k>/<algorithm>``, and its export is then shipped into the
-layout. Evaluation goes through :func:`symnav.eval.evaluate.evaluate` (resumable per episode).
+layout. Evaluation goes through :func:`symnav.eval.evaluate.evaluate` (resumable per episode); an evaluation
+that a results folder of ``reuse`` holds with the same identity is copied from there instead.
 """
 
 from __future__ import annotations
@@ -22,10 +25,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from symnav.errors import SymnavError
-from symnav.eval.evaluate import EvalConfig, evaluate
+from symnav.eval.evaluate import EvalConfig, comparable, eval_identity, evaluate
 from symnav.experiments.spec import BenchmarkSpec, OrderingSpec
 from symnav.io import sha256_file
-from symnav.policy import LEARNED
+from symnav.policy import LEARNED, WEIGHTS_OPTIONS
 from symnav.policy.checkpoint import CONFIG, WEIGHTS
 from symnav.policy.learned import checkpoint_folder
 from symnav.rl.algorithm import LEGACY_ALGORITHM
@@ -33,15 +36,32 @@ from symnav.rl.algorithm import LEGACY_ALGORITHM
 
 @dataclass(frozen=True)
 class Contender:
-    """A row of the tables: ``policy``, and for a learned one its training domain and seed."""
+    """A row of the tables: ``policy``, and for a learned one its training domain and seed, or for an explorer its
+    ``predictor``'s architecture and that predictor's training seed."""
 
     policy: str
     domain: str | None = None
     seed: int | None = None
+    predictor: str | None = None
 
     @property
     def label(self) -> str:
+        if self.predictor is not None:
+            return f"{self.policy}[{self.predictor}#{self.seed}]"
         return self.policy if self.domain is None else f"{self.policy}@{self.domain}#{self.seed}"
+
+    @property
+    def folder_name(self) -> str:
+        """The label as a folder name (``s-ans-procedural-small-seed0``, ``frontier-gain-p4-unet-seed0``)."""
+        if self.predictor is not None:
+            return f"{self.policy}-{self.predictor}-seed{self.seed}"
+        return self.label.replace("#", "-seed").replace("@", "-")
+
+    def options(self, spec: BenchmarkSpec) -> dict:
+        """The policy's options: an explorer's names its predictor's folder."""
+        if self.predictor is None:
+            return {}
+        return {WEIGHTS_OPTIONS[self.policy]: str(spec.explorers.folder(self.predictor, self.seed))}
 
     def shipped(self, spec: BenchmarkSpec) -> Path | None:
         """The folder of the run's shipped weights in the checkpoint layout (None for a classical policy)."""
@@ -72,10 +92,25 @@ def contenders(spec: BenchmarkSpec, policy: str, domain: str, all_seeds: bool = 
     return [Contender(policy, domain, s) for s in (seeds if all_seeds else seeds[:1])]
 
 
+def explorer_rows(spec: BenchmarkSpec) -> list[tuple[str, list[Contender]]]:
+    """The explorer with each predictor architecture of ``explorers.runs``, as rows ``(arch, contenders)``: one
+    contender per predictor training seed."""
+    e = spec.explorers
+    return [(run.arch, [Contender(e.policy, seed=s, predictor=run.arch) for s in run.seeds]) for run in e.runs]
+
+
+def baseline(spec: BenchmarkSpec) -> Contender:
+    """The contender the explorers are judged against (``explorers.baseline``, classical)."""
+    return Contender(spec.explorers.baseline)
+
+
 def evaluations(spec: BenchmarkSpec) -> list[tuple[Contender, str]]:
     """Every (contender, test split) pair the tables and figures need, without repeats, in a stable order."""
     t2, ab, ap = spec.table2, spec.ablation, spec.appendix
     pairs = [(c, test) for p in t2.policies for test in t2.tests for c in contenders(spec, p, t2.trained_on, True)]
+    if spec.explorers.runs:
+        pairs += [(c, test) for test in t2.tests for c in [baseline(spec)] + [
+            c for _, group in explorer_rows(spec) for c in group]]
     pairs += [(c, test) for p in ab.policies for test in t2.tests for c in contenders(spec, p, t2.trained_on)]
     for domain in (ap.trained_on, t2.trained_on):
         pairs += [(c, test) for p in ap.policies for test in ap.tests for c in contenders(spec, p, domain)]
@@ -96,7 +131,8 @@ def training_runs(spec: BenchmarkSpec) -> list[tuple[Contender, str]]:
 
 
 def is_shipped(spec: BenchmarkSpec, contender: Contender) -> bool:
-    """Whether ``contender`` is ready to evaluate: classical, or its weights are in the checkpoint layout."""
+    """Whether ``contender`` is ready to evaluate: classical, an explorer (whose predictors ``reproduce`` checks
+    first), or its weights are in the checkpoint layout."""
     folder = contender.shipped(spec)
     return folder is None or (folder / CONFIG).is_file()
 
@@ -206,7 +242,7 @@ def train_runs(spec: BenchmarkSpec, runs: list[tuple[Contender, str]], progress:
             train_stage(algorithm, run.policy, scenes, stage.steps, envs=t.envs, seed=run.seed, out=folder,
                         env=t.env, init=init, progress=progress)
             init = folder / "policy"
-        _ship(init, run.shipped(spec))
+        _copy_whole(init, run.shipped(spec))
 
 
 @contextmanager
@@ -241,24 +277,47 @@ def claimed(spec: BenchmarkSpec, run: Contender) -> Iterator[bool]:
     yield False
 
 
-def _ship(export: Path, folder: Path) -> None:
-    """Copy a policy export into the checkpoint layout, replacing what was there only once the copy is whole."""
+def _copy_whole(source: Path, folder: Path) -> None:
+    """Copy folder ``source`` (a policy export, an evaluation) to ``folder``, replacing what was there only once
+    the copy is whole."""
     partial = folder.with_name(folder.name + ".partial")
     shutil.rmtree(partial, ignore_errors=True)
-    shutil.copytree(export, partial)
+    shutil.copytree(source, partial)
     shutil.rmtree(folder, ignore_errors=True)
     partial.rename(folder)
 
 
 def eval_config(spec: BenchmarkSpec, contender: Contender, test: str) -> EvalConfig:
     return EvalConfig(policy=contender.policy, scenes=test, seeds=spec.seeds, steps=spec.steps,
-                      checkpoint=contender.checkpoint(spec), agent=spec.agent)
+                      checkpoint=contender.checkpoint(spec), options=contender.options(spec), agent=spec.agent)
 
 
 def eval_folder(out: Path, contender: Contender, test: str | None = None) -> Path:
     """The folder of ``contender``'s evaluation on ``test`` (without ``test``: of all its evaluations)."""
-    folder = out / "eval" / contender.label.replace("#", "-seed").replace("@", "-")
+    folder = out / "eval" / contender.folder_name
     return folder if test is None else folder / test.replace(":", "_")
+
+
+def reuse_evaluations(spec: BenchmarkSpec, out: Path) -> list[tuple[Contender, str, Path]]:
+    """Copy into ``out`` every evaluation of a ready contender that ``out`` lacks and a results folder of
+    ``reuse`` holds with the identity this benchmark would write (compared as ``evaluate`` compares them,
+    :func:`~symnav.eval.evaluate.comparable`: the same episodes, seeds, agent and weights); the first such
+    folder's, copied whole before it takes the evaluation's name. Returns ``(contender, test, source)`` of each."""
+    copied = []
+    for c, test in evaluations(spec):
+        folder = eval_folder(out, c, test)
+        if folder.exists() or not spec.reuse or not is_shipped(spec, c):
+            continue
+        wanted = comparable(eval_identity(eval_config(spec, c, test)))
+        for results in map(Path, spec.reuse):
+            source = eval_folder(results, c, test)
+            config = source / "config.json"
+            if config.is_file() and comparable(json.loads(config.read_text())) == wanted:
+                folder.parent.mkdir(parents=True, exist_ok=True)
+                _copy_whole(source, folder)
+                copied.append((c, test, results))
+                break
+    return copied
 
 
 def evaluate_all(spec: BenchmarkSpec, out: Path, workers: int | None = None, progress: bool = True,

@@ -12,11 +12,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import get_args
 
 from symnav.config import load_config, to_dict
 from symnav.env import AgentConfig, EnvConfig
 from symnav.errors import SymnavError
-from symnav.policy import LEARNED, POLICIES
+from symnav.policy import LEARNED, POLICIES, PRIVILEGED, WEIGHTS_OPTIONS
+from symnav.policy.predictor import CONFIG as PREDICTOR_CONFIG
+from symnav.policy.predictor import Arch
 from symnav.policy.teachers import TEACHERS
 from symnav.rl.algorithm import ALGORITHMS, Algorithm, make_algorithm
 from symnav.rl.imitation import ImitationConfig
@@ -207,6 +210,67 @@ class OrderingSpec:
 
 
 @dataclass(frozen=True)
+class PredictorRun:
+    """The gain predictors of one architecture (a name of :data:`symnav.policy.predictor.Arch`), one per training
+    seed of ``seeds``."""
+
+    arch: str = "p4-unet"
+    seeds: tuple[int, ...] = (0,)
+
+
+@dataclass(frozen=True)
+class ExplorersSpec:
+    """The explorers scoring frontiers with a learned gain predictor: ``policy`` with each shipped predictor of
+    ``runs``, read from ``<predictors>/<arch>/seed<k>/`` (the folders ``symnav predictor train`` writes), on every
+    Table 2 test set beside ``baseline``. The must-hold rule (docs/experiments.md, "Benchmarking the explorers")
+    judges the ``default`` architecture over its seeds: within the sum of the standard deviations of ``baseline``
+    or above, and no seed's mean below ``worst_ratio`` of the baseline's."""
+
+    policy: str = "frontier-gain"
+    predictors: str = "checkpoints/predictor"
+    runs: tuple[PredictorRun, ...] = ()
+    default: str = "p4-unet"
+    baseline: str = "frontier"
+    worst_ratio: float = 0.95
+
+    def folder(self, arch: str, seed: int) -> Path:
+        """The folder of the shipped predictor of ``arch`` trained with ``seed``."""
+        return Path(self.predictors) / arch / f"seed{seed}"
+
+    def check(self, benchmark: str) -> None:
+        """SymnavError for an explorer, baseline or architecture that does not exist, or a default not run."""
+        where = f"benchmark '{benchmark}'"
+        if self.policy not in WEIGHTS_OPTIONS:
+            raise SymnavError(f"{where} names explorers.policy '{self.policy}', which scores with no gain "
+                              f"predictor; use one of {sorted(WEIGHTS_OPTIONS)}.")
+        if self.baseline not in POLICIES or self.baseline in LEARNED or self.baseline in PRIVILEGED:
+            raise SymnavError(f"{where} names explorers.baseline '{self.baseline}', which is not a classical "
+                              f"policy that sees only its map; use one such as frontier or fbe.")
+        for run in self.runs:
+            if run.arch not in get_args(Arch):
+                raise SymnavError(f"{where} names explorers run arch '{run.arch}', which is not a predictor "
+                                  f"architecture; use one of {list(get_args(Arch))}.")
+            if not run.seeds:
+                raise SymnavError(f"{where}: explorers run {run.arch} has no seeds; give seeds such as [0, 1, 2].")
+        if self.runs and self.default not in {run.arch for run in self.runs}:
+            raise SymnavError(f"{where}: explorers.default '{self.default}' is not among the architectures of "
+                              f"explorers.runs; name one of {[run.arch for run in self.runs]}.")
+        if not 0 < self.worst_ratio <= 1:
+            raise SymnavError(f"{where}: explorers.worst_ratio {self.worst_ratio} must be in (0, 1] (e.g. 0.95).")
+
+    def check_shipped(self, benchmark: str) -> None:
+        """SymnavError naming the first predictor of ``runs`` that is not shipped, and how to train it."""
+        for run in self.runs:
+            for seed in run.seeds:
+                folder = self.folder(run.arch, seed)
+                if not (folder / PREDICTOR_CONFIG).is_file():
+                    raise SymnavError(
+                        f"benchmark '{benchmark}' evaluates {self.policy} with the predictor {run.arch} seed {seed}, "
+                        f"which is not shipped in '{folder}'; train it with `symnav predictor train --arch "
+                        f"{run.arch} --seed {seed} --dataset DIR --out {folder}` or ship its export there.")
+
+
+@dataclass(frozen=True)
 class BenchmarkSpec:
     """A whole ``symnav reproduce`` benchmark; ``steps`` (T), ``seeds`` (runs) and ``agent`` hold everywhere."""
 
@@ -221,10 +285,13 @@ class BenchmarkSpec:
     analysis: AnalysisSpec = field(default_factory=AnalysisSpec)
     paths: PathsSpec = field(default_factory=PathsSpec)
     orderings: tuple[OrderingSpec, ...] = ()
+    explorers: ExplorersSpec = field(default_factory=ExplorersSpec)
     compare: tuple[str, ...] = ()  # results folders of other benchmarks (recipes) the report shows beside this one
+    reuse: tuple[str, ...] = ()  # results folders of other benchmarks whose identical evaluations are copied
 
     def __post_init__(self) -> None:
         self.training.check(self.name)
+        self.explorers.check(self.name)
         if self.steps < 1 or self.seeds < 1:
             raise SymnavError(f"benchmark '{self.name}': steps {self.steps} and seeds {self.seeds} must be "
                               f"positive (the paper: steps 1000, seeds 5).")
@@ -270,6 +337,16 @@ class BenchmarkSpec:
                               f"section has no such run; add '{{policy: {policy}, domain: {domain}}}' to "
                               f"training.runs.")
         return seeds
+
+    def check_folders(self) -> None:
+        """SymnavError for a folder the benchmark reads that is missing: a shipped predictor of ``explorers`` or a
+        results folder of ``reuse``."""
+        self.explorers.check_shipped(self.name)
+        for folder in self.reuse:
+            if not (Path(folder) / "eval").is_dir():
+                raise SymnavError(f"benchmark '{self.name}' reuses evaluations of '{folder}', which holds no eval/ "
+                                  f"folder; give the results folder of another benchmark (results/paper-imitation) "
+                                  f"or drop it from reuse.")
 
 
 def load_benchmark(path: str | Path, overrides: list[str] | None = None) -> BenchmarkSpec:

@@ -192,3 +192,66 @@ def recipes_table(title: str, rows: list[tuple[str, list[Contender]]], tests: li
         body.append([name, *cells])
     return Table(title, columns, body, note="Each recipe's benchmark as its own results.json has it; a row over "
                                             "training seeds takes the seeds that benchmark trained.")
+
+
+def paired_ratio(results: Results, group: list[Contender], base: Contender, test: str) -> float | None:
+    """The sum of the final areas of each contender of ``group`` on ``test`` over ``base``'s on the same episodes
+    and runs (seed, index), averaged over the group; None where one of them was not evaluated there."""
+    def areas(c: Contender) -> dict[tuple[int, int], float]:
+        return {(r["seed"], r["index"]): r["final_area_m2"] for r in results[(c, test)]["episodes"]}
+
+    if any((c, test) not in results for c in [*group, base]):
+        return None
+    theirs = areas(base)
+    ratios = []
+    for c in group:
+        mine = areas(c)
+        both = mine.keys() & theirs.keys()
+        ratios.append(sum(mine[k] for k in both) / sum(theirs[k] for k in both))
+    return float(np.mean(ratios))
+
+
+def paired_table(title: str, rows: list[tuple[str, list[Contender]]], base: Contender, tests: list[str],
+                 results: Results) -> Table:
+    """Rows ``(name, contenders)``: the paired ratio over ``base`` on each test (:func:`paired_ratio`)."""
+    body = []
+    for name, group in rows:
+        ratios = [paired_ratio(results, group, base, test) for test in tests]
+        body.append([name, *(None if r is None else f"{r:.3f}" for r in ratios)])
+    return Table(title, ["policy", *tests], body, note=f"The sum of the areas at the end of the episodes over "
+                 f"{base.label}'s on the same episodes and runs; a row over training seeds: the mean of the seeds' "
+                 f"ratios. Above 1: more seen.")
+
+
+def must_hold(results: Results, group: list[Contender], base: Contender, test: str, worst_ratio: float) -> dict:
+    """The must-hold rule of an explorer over its predictor seeds ``group`` against ``base`` on ``test``
+    (docs/experiments.md, "Benchmarking the explorers"): *level* holds when the difference of the means (the
+    explorer's over its seeds' means) is at least minus the sum of the two standard deviations (the seeds' spread,
+    or one seed's run spread, plus the baseline's run spread); *worst seed* holds when the lowest seed's mean is at
+    least ``worst_ratio`` of the baseline's mean."""
+    mean, std = estimate(results, group, test)
+    base_mean, base_std = estimate(results, [base], test)
+    means = {c.label: results[(c, test)]["summary"]["mean"] for c in group}
+    worst = min(means, key=means.get)
+    difference, noise, ratio = mean - base_mean, std + base_std, means[worst] / base_mean
+    return {"mean": mean, "std": std, "baseline_mean": base_mean, "baseline_std": base_std,
+            "difference": difference, "noise": noise, "level": "holds" if difference >= -noise else "fails",
+            "worst_seed": worst, "worst_ratio": ratio, "worst": "holds" if ratio >= worst_ratio else "fails"}
+
+
+def must_hold_table(name: str, group: list[Contender], base: Contender, tests: list[str], results: Results,
+                    worst_ratio: float) -> Table:
+    """:func:`must_hold` of ``name`` (the explorer over ``group``) against ``base`` on each test, one row each."""
+    body = []
+    for test in tests:
+        v = must_hold(results, group, base, test, worst_ratio)
+        body.append([test, _pm(v["mean"], v["std"]), _pm(v["baseline_mean"], v["baseline_std"]),
+                     f"{v['difference']:+.1f}", f"{v['noise']:.1f}", v["level"],
+                     f"{v['worst_seed']}: {v['worst_ratio']:.3f}", v["worst"]])
+    columns = ["test", f"{name} (m2)", f"{base.label} (m2)", "difference", "sum of stds", "level",
+               "worst seed / baseline", f"worst seed (>= {worst_ratio:g})"]
+    return Table(f"Must hold: {name} against {base.label}", columns, body,
+                 note=f"Level holds when the difference of the means is at least minus the sum of the standard "
+                      f"deviations (the spread of the {len(group)} predictor seeds' means plus {base.label}'s over "
+                      f"its runs); the worst seed holds when its mean is at least {worst_ratio:g} of "
+                      f"{base.label}'s.")

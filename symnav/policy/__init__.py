@@ -27,6 +27,9 @@ LEARNED = POLICY_NAMES  # every network of the architecture table is a learned p
 # frontier choosing by a gain: with a learned predictor (its ``predictor`` option), and its privileged twin
 GAIN_POLICIES = {policy.name: policy for policy in (GainExplorer, GainOracle)}
 PREDICTOR_POLICIES = frozenset(name for name, policy in GAIN_POLICIES.items() if not policy.privileged)
+# the option of a policy that names the folder of its weights (beside ``checkpoint``): an evaluation's identity
+# records their SHA-256 instead of where they lie
+WEIGHTS_OPTIONS = MappingProxyType({name: "predictor" for name in sorted(PREDICTOR_POLICIES)})
 # the policies whose ``privileged`` flag is set see the true floor: upper reference rows, never baselines (the
 # teachers' flags, and the gain policies' class flags)
 PRIVILEGED = frozenset({*(name for name, teacher in TEACHERS.items() if teacher.privileged),
@@ -102,12 +105,12 @@ def _import(name: str, target: str):
 
 def weights_sha256(name: str, checkpoint: str | None = None, options: dict | None = None) -> str | None:
     """The SHA-256 of the weights policy ``name`` runs with (``checkpoint``, else the shipped ones; for a policy
-    scoring with a gain predictor, its ``predictor`` option, else the shipped predictor); None for a policy without
+    of :data:`WEIGHTS_OPTIONS`, the folder its option names, else the shipped predictor); None for a policy without
     weights. Evaluations record it, so that results of retrained weights never mix."""
-    if name in PREDICTOR_POLICIES:
+    if name in WEIGHTS_OPTIONS:
         from symnav.policy.predictor import predictor_digest
 
-        return predictor_digest((options or {}).get("predictor"))
+        return predictor_digest((options or {}).get(WEIGHTS_OPTIONS[name]))
     if name not in LEARNED:
         return None
     from symnav.policy.checkpoint import weights_digest
@@ -124,6 +127,6 @@ def __getattr__(name: str):
     raise AttributeError(f"module 'symnav.policy' has no attribute '{name}'")
 
 
-__all__ = ["DEFAULT_POLICY", "GRID", "LEARNED", "PLUGIN_GROUP", "POLICIES", "PRIVILEGED", "DecisionContext",
-           "GlobalPolicy", "NetConfig", "build_global_policy", "goal_cell", "make_policy", "net_config",
-           "plugin_policies", "weights_sha256"]
+__all__ = ["DEFAULT_POLICY", "GRID", "LEARNED", "PLUGIN_GROUP", "POLICIES", "PRIVILEGED", "WEIGHTS_OPTIONS",
+           "DecisionContext", "GlobalPolicy", "NetConfig", "build_global_policy", "goal_cell", "make_policy",
+           "net_config", "plugin_policies", "weights_sha256"]

@@ -416,7 +416,7 @@ def _sections(spec: BenchmarkSpec, path: Path, out: Path, results: tables.Result
     heatmaps = [Image(f"{label} on {test}", (out / "analysis" / test.replace(":", "_") /
                                              f"critic-{label.split('@')[0]}.png").read_bytes(),
                       figures.heatmap_caption(result["cosine_similarity"]))
-                for test in t2.tests for label, result in analysis["critic"][test].items()]
+                for test in analysis["critic"] for label, result in analysis["critic"][test].items()]
     critic = [Section("Critic invariance (the paper's appendix)", tables=tables.critic_tables(
         analysis["critic"], list(t2.tests)), images=heatmaps, columns=len(spec.analysis.critic_policies))
               ] if spec.analysis.critic_policies else []

@@ -75,6 +75,33 @@ def test_refuses_a_folder_of_other_weights(tmp_path):
         evaluate(cfg, tmp_path / "out", workers=1, progress=False)
 
 
+def test_an_explorers_predictor_moved_to_another_folder_resumes_and_other_weights_are_refused(tmp_path):
+    """The predictor's SHA-256, not its folder, is what an evaluation of frontier-gain depends on."""
+    torch = pytest.importorskip("torch")
+    import shutil
+
+    from symnav.policy.predictor import GainUNet, PredictorConfig, save_predictor
+
+    def save(folder, seed):
+        torch.manual_seed(seed)
+        save_predictor(folder, GainUNet(PredictorConfig("plain-unet", width=2)))
+
+    save(tmp_path / "a", 0)
+    cfg = config(policy="frontier-gain", options={"predictor": str(tmp_path / "a")}, seeds=1, steps=25,
+                 scenes="procedural:small:4")
+    first = evaluate(cfg, tmp_path / "out", workers=1, progress=False)
+    shutil.copytree(tmp_path / "a", tmp_path / "b")
+    moved = config(policy="frontier-gain", options={"predictor": str(tmp_path / "b")}, seeds=1, steps=25,
+                   scenes="procedural:small:4")
+    assert evaluate(moved, tmp_path / "out", workers=1, progress=False)["episodes"] == first["episodes"]
+    save(tmp_path / "b", 1)
+    with pytest.raises(SymnavError, match="other weights of this policy"):
+        evaluate(moved, tmp_path / "out", workers=1, progress=False)
+    with pytest.raises(SymnavError, match="different evaluation"):  # the folder is no setting but for the weights
+        evaluate(config(policy="frontier-gain", options={"predictor": str(tmp_path / "a"), "c_m": 2.0}, seeds=1,
+                        steps=25, scenes="procedural:small:4"), tmp_path / "out", workers=1, progress=False)
+
+
 def test_a_learned_policy_gives_the_same_records_in_process_and_in_workers(tmp_path, monkeypatch):
     """In this process the episodes run on one torch thread, as in the workers, and the caller's setting returns."""
     torch = pytest.importorskip("torch")

@@ -1,4 +1,5 @@
-"""A headless Chromium for the report tests (Debian's chromium and chromedriver through Selenium)."""
+"""A headless Chromium for the report tests (Debian's chromium and chromedriver through Selenium), and tiny gain
+predictors for the explorer benchmarks."""
 
 from __future__ import annotations
 
@@ -42,3 +43,19 @@ def chromium_driver():
         yield driver
     finally:
         driver.quit()
+
+
+@pytest.fixture(scope="session")
+def tiny_predictors(tmp_path_factory) -> Path:
+    """A folder of shipped predictors, ``<folder>/<arch>/seed<k>/``: both architectures, seeds 0 and 1, width 2
+    (untrained, each seed its own initialisation)."""
+    import torch
+
+    from symnav.policy.predictor import GainUNet, PredictorConfig, save_predictor
+
+    folder = tmp_path_factory.mktemp("predictors")
+    for arch in ("p4-unet", "plain-unet"):
+        for seed in (0, 1):
+            torch.manual_seed(seed)
+            save_predictor(folder / arch / f"seed{seed}", GainUNet(PredictorConfig(arch, width=2)))
+    return folder

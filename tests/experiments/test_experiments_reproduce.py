@@ -373,3 +373,62 @@ def test_reproduce_says_what_each_stage_does(tiny_report, capsys):
     assert len(said) == 5 and said[0].startswith("reproduce tiny: checking the SHA-256 of the shipped ")
     assert said[1].endswith(f"done in {root / 'out'}: nothing left to evaluate")
     assert [line.split(": ", 1)[1].split(" ")[0] for line in said[2:]] == ["analysing", "drawing", "writing"]
+
+
+EXPLORERS = """\
+name: {name}
+steps: 60
+seeds: 2
+table2: {{policies: [frontier, random], tests: ["procedural:small:0", "procedural:small:1"]}}
+explorers:
+  predictors: {predictors}
+  runs: [{{arch: p4-unet, seeds: [0, 1]}}, {{arch: plain-unet, seeds: [0]}}]
+ablation: {{policies: []}}
+appendix: {{policies: []}}
+analysis: {{critic_policies: [], symmetry_policies: []}}
+paths: {{policies: [], layouts: []}}
+reuse: [{reuse}]
+compare: [{reuse}]
+"""
+
+
+def test_an_explorers_benchmark_tables_each_predictor_and_the_must_hold_rule_and_reuses_what_another_ran(
+        tmp_path, tiny_predictors, capsys):
+    """No training, analysis, ablation or paths: only the evaluations, their tables, and a second benchmark that
+    copies the first one's identical evaluations instead of running them."""
+    first = tmp_path / "first.yaml"
+    first.write_text(EXPLORERS.format(name="first", predictors=tiny_predictors, reuse=""))
+    report = reproduce(first, tmp_path / "a", workers=1, progress=False)
+    markdown = (tmp_path / "a" / "tables.md").read_text()
+    for row in ("frontier-gain[p4-unet#0]", "frontier-gain[p4-unet#1]", "frontier-gain[p4-unet] (seeds 0, 1)",
+                "frontier-gain[plain-unet#0]"):
+        assert f"| {row} | " in markdown
+    assert "**Explorers: paired ratio over frontier**" in markdown
+    rule = markdown[markdown.index("**Must hold: frontier-gain[p4-unet] against frontier**"):].splitlines()
+    assert rule[2].startswith("| test | frontier-gain[p4-unet] (m2) | frontier (m2) | difference | sum of stds |")
+    assert [line.split(" | ")[0] for line in rule[4:6]] == ["| procedural:small:0", "| procedural:small:1"]
+    assert all(line.split(" | ")[5] in ("holds", "fails") for line in rule[4:6])
+    html = report.read_text()
+    assert "Ablation" not in markdown and not any(
+        title in html for title in ("Critic invariance", "Symmetries measured", "Paths and layouts", "orderings"))
+    assert not (tmp_path / "a" / "analysis").exists() and not (tmp_path / "a" / "figures").exists()
+    records = json.loads((tmp_path / "a" / "results.json").read_text())
+    assert {(r["label"], r["predictor"], r["training_seed"]) for r in records if r["predictor"]} == {
+        ("frontier-gain[p4-unet#0]", "p4-unet", 0), ("frontier-gain[p4-unet#1]", "p4-unet", 1),
+        ("frontier-gain[plain-unet#0]", "plain-unet", 0)}
+
+    second = tmp_path / "second.yaml"
+    second.write_text(EXPLORERS.format(name="second", predictors=tiny_predictors, reuse=tmp_path / "a"))
+    capsys.readouterr()
+    reproduce(second, tmp_path / "b", workers=1, progress=True)
+    assert "reproduce second: copied 10 identical evaluations from " in capsys.readouterr().err
+    logs = sorted((tmp_path / "a" / "eval").rglob("episodes.jsonl"))
+    assert len(logs) == 10 and all(
+        log.read_bytes() == (tmp_path / "b" / log.relative_to(tmp_path / "a")).read_bytes() for log in logs)
+    assert (tmp_path / "b" / "tables.md").read_text().startswith(markdown.rstrip())  # then the side-by-side table
+    from symnav.experiments.reproduce import compared_results
+    from symnav.experiments.runs import Contender
+    from symnav.experiments.spec import load_benchmark
+
+    (_, compared), = compared_results(load_benchmark(second), tmp_path / "b")
+    assert (Contender("frontier-gain", seed=1, predictor="p4-unet"), "procedural:small:1") in compared

@@ -3,6 +3,7 @@ before anything is trained or written."""
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -13,6 +14,11 @@ from symnav.experiments.spec import load_benchmark
 
 PAPER = Path(__file__).resolve().parents[2] / "benchmarks" / "paper.yaml"
 IMITATION = PAPER.with_name("paper-imitation.yaml")
+EXPLORERS = PAPER.with_name("frontier-gain.yaml")
+# a benchmark of classical policies only, with no ablation, appendix, analysis or paths
+CLASSICAL = ("name: x\ntable2: {policies: [frontier], tests: [procedural-small/test]}\nablation: {policies: []}\n"
+             "appendix: {policies: []}\nanalysis: {critic_policies: [], symmetry_policies: []}\n"
+             "paths: {policies: []}\n")
 
 
 def test_the_committed_benchmark_is_the_papers_protocol():
@@ -63,7 +69,33 @@ def test_orderings_come_from_the_benchmark_file_and_are_evaluated(tmp_path):
         "Table 2, in distribution", "Table 2, out of distribution", "the ablation"]
 
 
+def test_the_explorers_benchmark_judges_both_predictors_beside_table_2_reusing_the_imitation_evaluations():
+    spec, imitation = load_benchmark(EXPLORERS), load_benchmark(IMITATION)
+    assert (spec.name, spec.steps, spec.seeds, spec.agent, spec.table2.tests) == (
+        "frontier-gain", 1000, 5, imitation.agent, imitation.table2.tests)
+    assert replace(spec.training, runs=()) == replace(imitation.training, runs=())  # the shipped weights' recipe
+    assert {c.label for c, _ in training_runs(spec)} == {f"{p}@procedural-small#{k}" for p in ("s-ans", "s-ans-fc")
+                                                         for k in range(3)}
+    e = spec.explorers
+    assert (e.policy, e.predictors, e.default, e.baseline) == ("frontier-gain", "checkpoints/predictor", "p4-unet",
+                                                               "frontier")
+    assert [(r.arch, r.seeds) for r in e.runs] == [("p4-unet", (0, 1, 2)), ("plain-unet", (0, 1, 2))]
+    assert spec.reuse == ("results/paper-imitation",) and not spec.orderings
+    assert not (spec.ablation.policies or spec.appendix.policies or spec.analysis.critic_policies
+                or spec.analysis.symmetry_policies or spec.paths.policies)
+    pairs = {(c.label, test) for c, test in evaluations(spec)}
+    assert len(pairs) == 4 * (3 + 2 * 3 + 2 * 3) == len(evaluations(spec))  # classical, learned, explorers
+    assert ("frontier-gain[plain-unet#2]", "s3dis/all") in pairs and ("s-ans@procedural-small#2", "mp3d/test") in pairs
+
+
 @pytest.mark.parametrize("text, words", [
+    ("name: x\nexplorers: {runs: [{arch: resnet}]}\n", "explorers run arch 'resnet'"),
+    ("name: x\nexplorers: {policy: frontier}\n", "explorers.policy 'frontier'"),
+    ("name: x\nexplorers: {baseline: frontier-gain-oracle}\n", "explorers.baseline 'frontier-gain-oracle'"),
+    ("name: x\nexplorers: {runs: [{arch: plain-unet}]}\n", "explorers.default 'p4-unet'"),
+    (CLASSICAL + "explorers: {predictors: no/such/folder, runs: [{arch: p4-unet, seeds: [2]}]}\n",
+     "not shipped in 'no/such/folder/p4-unet/seed2'; train it with `symnav predictor train --arch p4-unet --seed 2"),
+    (CLASSICAL + "reuse: [no/such/results]\n", "reuses evaluations of 'no/such/results'"),
     ("name: x\ntabel2: {}\n", "tabel2"),
     ("name: x\ntable2: {policies: [teleport]}\n", "teleport"),
     ("name: x\ntable2: {policies: [fbe], tests: [nowhere/test]}\nablation: {policies: []}\n"

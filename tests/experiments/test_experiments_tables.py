@@ -1,11 +1,22 @@
-"""The report's area estimates and the verdicts on the paper's orderings."""
+"""The report's area estimates, the verdicts on the paper's orderings, and the explorers' paired ratio and must-hold
+rule."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from symnav.experiments.runs import Contender
-from symnav.experiments.tables import area_table, estimate, ordering, orderings_table, recipes_table
+from symnav.experiments.tables import (
+    area_table,
+    estimate,
+    must_hold,
+    must_hold_table,
+    ordering,
+    orderings_table,
+    paired_ratio,
+    recipes_table,
+)
 
 TEST = "mp3d/test"
 
@@ -71,3 +82,44 @@ def test_the_recipes_table_puts_each_recipes_cell_beside_the_others():
     table = recipes_table("t", [("ans (training seeds 0, 1, 2)", ANS)], [TEST], [("ppo", ppo), ("im", imitation)])
     assert table.columns == ["policy", f"{TEST}, ppo", f"{TEST}, im"]
     assert table.rows == [["ans (training seeds 0, 1, 2)", "82.0 ± 2.0 (41.0 ± 1.0%)", "95.0 ± 1.0 (47.5 ± 0.5%)"]]
+
+
+GAIN = [Contender("frontier-gain", seed=k, predictor="p4-unet") for k in range(3)]
+FRONTIER = Contender("frontier")
+
+
+@pytest.mark.parametrize(("seeds", "expected"), [
+    ((100.0, 102.0, 104.0), (+1.0, 2.0 + 2.5, "holds", 0.990, "holds")),
+    ((96.0, 97.0, 98.0), (-4.0, 1.0 + 2.5, "fails", 0.950, "holds")),     # -4 below -(1 + 2.5)
+    ((108.0, 110.0, 89.0), (+1.3, 11.6 + 2.5, "holds", 0.881, "fails")),  # the seeds' spread hides a bad seed
+])
+def test_must_hold_judges_the_seeds_mean_within_the_sum_of_stds_and_the_worst_seeds_ratio(seeds, expected):
+    results = _results({FRONTIER: (101.0, 2.5), **{c: (m, 1.0) for c, m in zip(GAIN, seeds, strict=True)}})
+    v = must_hold(results, GAIN, FRONTIER, TEST, 0.95)
+    difference, noise, level, ratio, worst = expected
+    assert (v["difference"], v["noise"]) == pytest.approx((difference, noise), abs=0.05)
+    assert (v["level"], round(v["worst_ratio"], 3), v["worst"]) == (level, ratio, worst)
+    assert v["worst_seed"] == GAIN[int(np.argmin(seeds))].label
+
+
+def test_must_hold_fails_a_mean_below_the_sum_of_stds_and_says_so_in_its_table():
+    results = _results({FRONTIER: (101.0, 1.0), GAIN[0]: (95.0, 1.0), GAIN[1]: (96.0, 1.0), GAIN[2]: (97.0, 1.0)})
+    v = must_hold(results, GAIN, FRONTIER, TEST, 0.95)
+    assert (v["level"], v["worst"]) == ("fails", "fails")  # -5 < -(1 + 1); 95 / 101 = 0.941
+    table = must_hold_table("frontier-gain[p4-unet]", GAIN, FRONTIER, [TEST], results, 0.95)
+    assert table.rows == [[TEST, "96.0 ± 1.0", "101.0 ± 1.0", "-5.0", "2.0", "fails",
+                           "frontier-gain[p4-unet#0]: 0.941", "fails"]]
+    one = must_hold(results, GAIN[2:], FRONTIER, TEST, 0.95)  # one seed: its run spread
+    assert (one["noise"], one["level"], one["worst"]) == (2.0, "fails", "holds")
+
+
+def test_the_paired_ratio_sums_the_areas_of_the_same_episodes():
+    def episodes(areas):
+        return {"episodes": [{"seed": s, "index": i, "final_area_m2": a} for (s, i), a in areas.items()]}
+
+    results = {(FRONTIER, TEST): episodes({(0, 0): 10.0, (0, 1): 30.0, (1, 0): 20.0}),
+               (GAIN[0], TEST): episodes({(0, 0): 12.0, (0, 1): 30.0, (1, 0): 24.0}),
+               (GAIN[1], TEST): episodes({(0, 0): 10.0, (0, 1): 26.0})}  # the episodes both ran: 36 / 40
+    assert paired_ratio(results, GAIN[:1], FRONTIER, TEST) == pytest.approx(66 / 60)
+    assert paired_ratio(results, GAIN[:2], FRONTIER, TEST) == pytest.approx((66 / 60 + 36 / 40) / 2)
+    assert paired_ratio(results, GAIN, FRONTIER, TEST) is None

@@ -127,6 +127,6 @@ def __getattr__(name: str):
     raise AttributeError(f"module 'symnav.policy' has no attribute '{name}'")
 
 
-__all__ = ["DEFAULT_POLICY", "GRID", "LEARNED", "PLUGIN_GROUP", "POLICIES", "PRIVILEGED", "WEIGHTS_OPTIONS",
-           "DecisionContext", "GlobalPolicy", "NetConfig", "build_global_policy", "goal_cell", "make_policy",
-           "net_config", "plugin_policies", "weights_sha256"]
+__all__ = ["DEFAULT_POLICY", "GRID", "LEARNED", "PLUGIN_GROUP", "POLICIES", "PRIVILEGED", "DecisionContext",
+           "GlobalPolicy", "NetConfig", "build_global_policy", "goal_cell", "make_policy", "net_config",
+           "plugin_policies", "weights_sha256"]

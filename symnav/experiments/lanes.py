@@ -32,6 +32,7 @@ from symnav.experiments.runs import (
     eval_folder,
     evaluations,
     is_shipped,
+    reuse_evaluations,
     train_runs,
     training_runs,
 )
@@ -60,10 +61,13 @@ def train_lane(spec: BenchmarkSpec, progress: bool = True) -> list[str]:
 
 def evaluate_ready(spec: BenchmarkSpec, out: str | Path, workers: int = 1, wait_s: float = 300) -> None:
     """Run every evaluation of the benchmark whose policy is ready (classical, or its run shipped), ``workers``
-    at a time while runs are missing and one per core once none is, until all are done."""
+    at a time while runs are missing and one per core once none is, until all are done; the identical ones of the
+    ``reuse`` folders are copied instead (:func:`~symnav.experiments.runs.reuse_evaluations`)."""
+    spec.check_folders()
     folder = claim(out, spec)
     waiting = evaluations(spec)
     while waiting:
+        reuse_evaluations(spec, folder)
         ready = [(c, test) for c, test in waiting if is_shipped(spec, c)]
         for contender, test in ready:
             training = not all(is_shipped(spec, run) for run, _ in training_runs(spec))

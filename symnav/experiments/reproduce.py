@@ -413,17 +413,19 @@ def _sections(spec: BenchmarkSpec, path: Path, out: Path, results: tables.Result
         paper={f"{p} trained on {ap.trained_on}": str(v) for p, v in tables.PAPER_MP3D_TRAINED.items()},
         note="paper: trained on MP3D, tested on MP3D.")])
 
-    heatmaps = [Image(f"{label} on {test}", (out / "analysis" / test.replace(":", "_") /
-                                             f"critic-{label.split('@')[0]}.png").read_bytes(),
-                      figures.heatmap_caption(result["cosine_similarity"]))
-                for test in analysis["critic"] for label, result in analysis["critic"][test].items()]
-    critic = [Section("Critic invariance (the paper's appendix)", tables=tables.critic_tables(
-        analysis["critic"], list(t2.tests)), images=heatmaps, columns=len(spec.analysis.critic_policies))
-              ] if spec.analysis.critic_policies else []
-    symmetry = [Section("Symmetries measured (the paper's Table 1)", tables=[
-        tables.symmetry_table(analysis["symmetry"][test], test, spec.analysis.angle_deg) for test in t2.tests]),
-                Section("What the actors learned to choose", tables=[
-        tables.goal_choice_table(analysis["goals"][test], test) for test in t2.tests])] if analysis["symmetry"] else []
+    critic, symmetry = [], []
+    if spec.analysis.critic_policies:
+        heatmaps = [Image(f"{label} on {test}", (out / "analysis" / test.replace(":", "_") /
+                                                 f"critic-{label.split('@')[0]}.png").read_bytes(),
+                          figures.heatmap_caption(result["cosine_similarity"]))
+                    for test in t2.tests for label, result in analysis["critic"][test].items()]
+        critic = [Section("Critic invariance (the paper's appendix)", tables=tables.critic_tables(
+            analysis["critic"], list(t2.tests)), images=heatmaps, columns=len(spec.analysis.critic_policies))]
+    if spec.analysis.symmetry_policies:
+        symmetry = [Section("Symmetries measured (the paper's Table 1)", tables=[
+            tables.symmetry_table(analysis["symmetry"][test], test, spec.analysis.angle_deg) for test in t2.tests]),
+                    Section("What the actors learned to choose", tables=[
+            tables.goal_choice_table(analysis["goals"][test], test) for test in t2.tests])]
 
     images = [_save_png(out, "paths.png", _paths(spec, out), f"Paths on {spec.paths.scenes}",
                         "explored map (blue), obstacles, true trajectory (red), start (green), area in the corner")

@@ -266,8 +266,8 @@ class ExplorersSpec:
                 if not (folder / PREDICTOR_CONFIG).is_file():
                     raise SymnavError(
                         f"benchmark '{benchmark}' evaluates {self.policy} with the predictor {run.arch} seed {seed}, "
-                        f"which is not shipped in '{folder}'; train it with `symnav predictor train --arch "
-                        f"{run.arch} --seed {seed} --dataset DIR --out {folder}` or ship its export there.")
+                        f"which is not shipped in '{folder}'; train a {run.arch} predictor with seed {seed} into that "
+                        f"folder with `symnav predictor train`, or ship its export there.")
 
 
 @dataclass(frozen=True)

@@ -94,7 +94,7 @@ def test_the_explorers_benchmark_judges_both_predictors_beside_table_2_reusing_t
     ("name: x\nexplorers: {baseline: frontier-gain-oracle}\n", "explorers.baseline 'frontier-gain-oracle'"),
     ("name: x\nexplorers: {runs: [{arch: plain-unet}]}\n", "explorers.default 'p4-unet'"),
     (CLASSICAL + "explorers: {predictors: no/such/folder, runs: [{arch: p4-unet, seeds: [2]}]}\n",
-     "not shipped in 'no/such/folder/p4-unet/seed2'; train it with `symnav predictor train --arch p4-unet --seed 2"),
+     "not shipped in 'no/such/folder/p4-unet/seed2'; train a p4-unet predictor with seed 2 into that folder"),
     (CLASSICAL + "reuse: [no/such/results]\n", "reuses evaluations of 'no/such/results'"),
     ("name: x\ntabel2: {}\n", "tabel2"),
     ("name: x\ntable2: {policies: [teleport]}\n", "teleport"),

@@ -3,13 +3,14 @@ before anything is trained or written."""
 
 from __future__ import annotations
 
+import json
 from dataclasses import replace
 from pathlib import Path
 
 import pytest
 
 from symnav.cli import main
-from symnav.experiments.runs import evaluations, training_runs
+from symnav.experiments.runs import evaluations, shipped_digests, training_runs
 from symnav.experiments.spec import load_benchmark
 
 PAPER = Path(__file__).resolve().parents[2] / "benchmarks" / "paper.yaml"
@@ -69,7 +70,8 @@ def test_orderings_come_from_the_benchmark_file_and_are_evaluated(tmp_path):
         "Table 2, in distribution", "Table 2, out of distribution", "the ablation"]
 
 
-def test_the_explorers_benchmark_judges_both_predictors_beside_table_2_reusing_the_imitation_evaluations():
+def test_the_explorers_benchmark_judges_both_predictors_beside_table_2_reusing_the_imitation_evaluations(monkeypatch):
+    monkeypatch.chdir(PAPER.parents[1])  # the checkpoints and results folders it names are the repository's
     spec, imitation = load_benchmark(EXPLORERS), load_benchmark(IMITATION)
     assert (spec.name, spec.steps, spec.seeds, spec.agent, spec.table2.tests) == (
         "frontier-gain", 1000, 5, imitation.agent, imitation.table2.tests)
@@ -86,6 +88,10 @@ def test_the_explorers_benchmark_judges_both_predictors_beside_table_2_reusing_t
     pairs = {(c.label, test) for c, test in evaluations(spec)}
     assert len(pairs) == 4 * (3 + 2 * 3 + 2 * 3) == len(evaluations(spec))  # classical, learned, explorers
     assert ("frontier-gain[plain-unet#2]", "s3dis/all") in pairs and ("s-ans@procedural-small#2", "mp3d/test") in pairs
+    # reproduce checks the shipped networks against the benchmark's weights.json: paper-imitation's weights
+    recorded = json.loads(Path("results/frontier-gain/weights.json").read_text())
+    imitation_weights = json.loads(Path("results/paper-imitation/weights.json").read_text())
+    assert recorded == shipped_digests(spec) == {label: imitation_weights[label] for label in recorded}
 
 
 @pytest.mark.parametrize("text, words", [

@@ -29,7 +29,7 @@ from typing import ClassVar, Literal, Protocol, get_args
 import numpy as np
 
 from symnav.errors import SymnavError
-from symnav.planning import Window
+from symnav.planning import PlannerConfig, Window
 from symnav.policy.base import Cell, DecisionContext
 from symnav.policy.classical import NearestFrontierPolicy
 from symnav.policy.unseen import GAIN_RADIUS_M, Target, box_gain, padded_window, unseen_label
@@ -161,9 +161,10 @@ class GainExplorer(GainFrontierPolicy):
     name: ClassVar[str] = "frontier-gain"
 
     def __init__(self, predictor: str | None = None, utility: Utility = "ratio", c_m: float = 3.0,
-                 beta: float = 0.5, min_margin: float = 0.0, scale_m2: float = 20.0):
+                 beta: float = 0.5, min_margin: float = 0.0, scale_m2: float = 20.0,
+                 planner: PlannerConfig | None = None):
         from symnav.policy.predictor import PredictedGain, load_predictor, predictor_folder
 
         model, _ = load_predictor(predictor_folder(predictor))
-        super().__init__(source=PredictedGain(model),
+        super().__init__(planner=planner or PlannerConfig(), source=PredictedGain(model),
                          utility=GainUtility(utility, c_m, beta, min_margin, scale_m2))

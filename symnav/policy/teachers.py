@@ -9,6 +9,8 @@ every output row of a student's actor gets a target from every sample.
 - ``frontier``: the target of the classical nearest-frontier explorer from where the agent stands, a target it
   was sent to in vain being barred (:meth:`~symnav.policy.classical.NearestFrontierPolicy.teacher_target`); its
   logits fall off with the grid distance from the hard label, ``-d / FRONTIER_TEMPERATURE`` cells.
+- ``frontier-gain``: the same for the target of ``frontier-gain``, the explorer choosing its frontier cells by
+  the gain its shipped predictor estimates (:mod:`symnav.policy.gain`).
 - ``oracle``: the privileged :class:`~symnav.policy.oracle.OracleScorer` (it sees the true floor through
   :class:`~symnav.policy.base.GroundTruth`); its logits are its scores over ``ORACLE_TEMPERATURE`` times the
   best score, ``-inf`` on cells the agent's map cannot reach.
@@ -17,8 +19,8 @@ every output row of a student's actor gets a target from every sample.
   that cell's logit is taken from the far viewpoint's score, the others keeping the window oracle's.
 
 :class:`TeacherPolicy` runs a teacher's labels as a global policy: the policies ``oracle`` and ``oracle-map``
-(privileged: upper reference rows, never baselines) and ``frontier-labels`` (what a student can copy of
-``frontier``).
+(privileged: upper reference rows, never baselines), ``frontier-labels`` and ``frontier-gain-labels`` (what
+a student can copy of ``frontier`` and ``frontier-gain``).
 """
 
 from __future__ import annotations
@@ -61,7 +63,10 @@ class FrontierTeacher(Teacher):
     planner: PlannerConfig = field(default_factory=PlannerConfig)
 
     def __post_init__(self) -> None:
-        self.explorer = NearestFrontierPolicy(planner=self.planner)
+        self.explorer = self._explorer()
+
+    def _explorer(self) -> NearestFrontierPolicy:
+        return NearestFrontierPolicy(planner=self.planner)
 
     def reset(self, rng: np.random.Generator) -> None:
         self.explorer.reset(rng)
@@ -73,6 +78,18 @@ class FrontierTeacher(Teacher):
         action = window_action(ctx, target, self.planner)
         self._sent = ctx.goal_cell(action)
         return Label(action, grid_distance_logits(action))
+
+
+@dataclass(eq=False)
+class FrontierGainTeacher(FrontierTeacher):
+    """The target of ``frontier-gain`` with the shipped gain predictor (:mod:`symnav.policy.gain`) as a label."""
+
+    name = "frontier-gain"
+
+    def _explorer(self) -> NearestFrontierPolicy:
+        from symnav.policy.gain import GainExplorer  # loads the predictor (torch)
+
+        return GainExplorer(planner=self.planner)
 
 
 @dataclass(eq=False)
@@ -112,6 +129,7 @@ class OracleMapTeacher(OracleTeacher):
 # privileged (an upper reference row) and ``<name>-labels`` otherwise (what a student can copy).
 TEACHERS = MappingProxyType({
     "frontier": FrontierTeacher,
+    "frontier-gain": FrontierGainTeacher,
     "oracle": OracleTeacher,
     "oracle-map": OracleMapTeacher,
 })

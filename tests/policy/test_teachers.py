@@ -178,11 +178,12 @@ def test_the_oracle_needs_the_ground_truth_and_unknown_teachers_are_refused():
     obstacle, explored, _ = two_rooms()
     with pytest.raises(SymnavError, match="sees the true floor"):
         OracleTeacher().label(context(obstacle, explored, (150, 100)))
-    with pytest.raises(SymnavError, match="unknown teacher 'sage'; choose one of: frontier, oracle, oracle-map"):
+    with pytest.raises(SymnavError, match="unknown teacher 'sage'; choose one of: frontier, frontier-gain, oracle, oracle-map"):
         make_teacher("sage")
     with pytest.raises(SymnavError, match="unknown oracle scope 'room'; choose one of: window, map"):
         OracleScorer(scope="room")
     assert make_policy("oracle").privileged and not make_policy("frontier-labels").privileged
+    assert not make_policy("frontier-gain-labels").privileged
     assert make_policy("oracle-map").privileged and make_policy("oracle-map").name == "oracle-map"
 
 
@@ -227,3 +228,19 @@ def test_the_whole_map_oracles_bounded_search_finds_the_best_lattice_viewpoint(a
         assert scores.beyond is None
     else:
         assert scores.beyond.cell == best_cell and scores.beyond.score == pytest.approx(best)
+
+
+def test_the_frontier_gain_teacher_labels_the_gain_explorers_target_and_needs_no_ground_truth():
+    """Room A seen, room B behind the door unknown: the label is the window cell of the target ``frontier-gain``
+    (the shipped predictor) chooses there, from the agent's map alone."""
+    from symnav.policy.gain import GainExplorer
+
+    obstacle, explored, _ = two_rooms()
+    ctx = context(obstacle, explored, (150, 100))  # no truth: a privileged teacher would refuse
+    explorer = GainExplorer()
+    explorer.reset(np.random.default_rng(0))
+    teacher = make_teacher("frontier-gain")
+    teacher.reset(np.random.default_rng(0))
+    label = teacher.label(ctx)
+    assert label.action == window_action(ctx, explorer.teacher_target(ctx, False), PlannerConfig())
+    assert not teacher.privileged and label.logits[label.action] == label.logits.max()

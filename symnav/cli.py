@@ -462,7 +462,8 @@ def _imitate_parser(sub) -> None:
     p = _command(sub, "imitate", "train a global-policy network by DAgger on a teacher's labels", cmd_imitate)
     _training_options(p)
     p.add_argument("--teacher", required=True,
-                   help="frontier, frontier-gain, oracle or oracle-map (the oracles are privileged: they see the true floor)")
+                   help="frontier, frontier-gain, oracle or oracle-map (the oracles are privileged: they see the "
+                        "true floor)")
 
 
 def _evaluate_parser(sub) -> None:

@@ -21,6 +21,7 @@ from __future__ import annotations
 import json
 import math
 import shutil
+import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -106,15 +107,16 @@ def _train(cfg: TrainConfig, out: Path, ranks: Ranks, progress: bool) -> dict:
     torch.manual_seed(cfg.seed)
     model = GainUNet(cfg.predictor)
     optimizer = torch.optim.Adam(model.parameters(), lr=cfg.lr)
-    state = {"epoch": 0, "updates": 0, "train_loss": math.nan, "val_loss": math.nan}
+    state = {"epoch": 0, "updates": 0, "train_loss": math.nan, "val_loss": math.nan, "wall_s": 0.0}
     if (out / "checkpoint" / "state.json").exists():
-        state = _resume(out / "checkpoint", model, optimizer)
+        state = {**state, **_resume(out / "checkpoint", model, optimizer)}
     train_index, val_index = split_states(data, cfg)
     x, y = tensors(data, cfg, train_index)
     vx, vy = tensors(data, cfg, val_index)
     writer = _writer(out) if ranks.is_main else None
     bar = tqdm(total=cfg.epochs, initial=state["epoch"], disable=not progress, unit="epoch", desc=cfg.arch)
     while state["epoch"] < cfg.epochs:
+        start_s = time.perf_counter()
         order = torch.randperm(len(x), generator=torch.Generator().manual_seed(cfg.seed * 1000 + state["epoch"]))
         losses = []
         for start in range(0, len(order) - cfg.batch + 1, cfg.batch):
@@ -125,6 +127,7 @@ def _train(cfg: TrainConfig, out: Path, ranks: Ranks, progress: bool) -> dict:
         state["epoch"] += 1
         state["train_loss"] = float(np.mean(losses)) if losses else math.nan
         state["val_loss"] = held_out_loss(model, vx, vy)
+        state["wall_s"] += time.perf_counter() - start_s
         if ranks.is_main:
             writer.add_scalar("loss/train", state["train_loss"], state["epoch"])
             writer.add_scalar("loss/val", state["val_loss"], state["epoch"])
@@ -135,7 +138,8 @@ def _train(cfg: TrainConfig, out: Path, ranks: Ranks, progress: bool) -> dict:
     if ranks.is_main:
         writer.close()
         save_predictor(out, model, extra={"epochs": state["epoch"], "updates": state["updates"],
-                                          "val_loss": state["val_loss"], "seed": cfg.seed})
+                                          "val_loss": state["val_loss"], "seed": cfg.seed,
+                                          "wall_s": round(state["wall_s"], 1)})
     return state
 
 

@@ -178,7 +178,8 @@ def test_the_oracle_needs_the_ground_truth_and_unknown_teachers_are_refused():
     obstacle, explored, _ = two_rooms()
     with pytest.raises(SymnavError, match="sees the true floor"):
         OracleTeacher().label(context(obstacle, explored, (150, 100)))
-    with pytest.raises(SymnavError, match="unknown teacher 'sage'; choose one of: frontier, frontier-gain, oracle, oracle-map"):
+    with pytest.raises(SymnavError, match="unknown teacher 'sage'; choose one of: frontier, frontier-gain, oracle, "
+                                          "oracle-map"):
         make_teacher("sage")
     with pytest.raises(SymnavError, match="unknown oracle scope 'room'; choose one of: window, map"):
         OracleScorer(scope="room")

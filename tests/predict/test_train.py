@@ -31,7 +31,8 @@ def test_a_resumed_training_run_equals_an_uninterrupted_one(tmp_path, dataset):
     train_predictor(first, tmp_path / "part", progress=False)
     (tmp_path / "part" / "run.json").unlink()  # the same run asked for more epochs: its identity is the longer one
     resumed = train_predictor(cfg, tmp_path / "part", progress=False)
-    assert resumed == whole and whole["epoch"] == 3
+    assert whole["epoch"] == 3 and resumed.pop("wall_s") > 0 and whole.pop("wall_s") > 0
+    assert resumed == whole  # every counter and loss; only the wall time differs
     a, b = (load_file(tmp_path / run / "model.safetensors") for run in ("whole", "part"))
     assert all(torch.equal(a[k], b[k]) for k in a)
 

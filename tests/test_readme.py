@@ -54,7 +54,9 @@ def test_a_quick_start_command_prints_the_readmes_figure(command, figure, tmp_pa
 def test_the_results_table_has_a_row_per_policy_each_a_row_of_the_committed_tables():
     table = README.split("<!-- results table")[1].split("<!-- end of the results table -->")[0]
     rows = [line for line in table.splitlines() if line.startswith("| ") and not line.startswith("| policy")]
-    committed = (ROOT / "results" / "paper-imitation" / "tables.md").read_text().splitlines()
+    sources = re.findall(r"results/[\w-]+/tables\.md", table.splitlines()[0])  # the tables its comment names
+    assert "results/paper-imitation/tables.md" in sources
+    committed = [line for source in sources for line in (ROOT / source).read_text().splitlines()]
     header = next(line for line in table.splitlines() if line.startswith("| policy"))
     assert header in committed
     assert rows and all(row in committed for row in rows)

@@ -220,12 +220,13 @@ def missing_sentence(spec: BenchmarkSpec, missing: list[Contender]) -> str:
 
     hours = {run.label: training_hours(spec, run.policy) for run in missing}
     named = ", ".join(f"{label} ({about(h) if h is not None else 'time unknown'})" for label, h in hours.items())
-    total = sum(h for h in hours.values() if h is not None)
+    known = [h for h in hours.values() if h is not None]
+    total = (f"{about(sum(known))} of training here in all (the shipped runs' wall time per step)" if known
+             else "no shipped run of the recipe to time them by")
     t = spec.training
     return (f"benchmark '{spec.name}' evaluates {len(missing)} training runs whose weights are not shipped in "
-            f"{Path(t.checkpoints) / t.recipe_name}/: {named}, {about(total)} of training here in all (the shipped "
-            f"runs' wall time per step); pass --train-missing to train only those (resumable, into "
-            f"{t.train_dir}/), or ship their policy/ exports as <domain>/<policy>/seed<k>/ there")
+            f"{Path(t.checkpoints) / t.recipe_name}/: {named}, {total}; pass --train-missing to train only those "
+            f"(resumable, into {t.train_dir}/), or ship their policy/ exports as <domain>/<policy>/seed<k>/ there")
 
 
 def train_runs(spec: BenchmarkSpec, runs: list[tuple[Contender, str]], progress: bool = True) -> None:

@@ -16,6 +16,7 @@ from symnav.experiments.spec import load_benchmark
 PAPER = Path(__file__).resolve().parents[2] / "benchmarks" / "paper.yaml"
 IMITATION = PAPER.with_name("paper-imitation.yaml")
 EXPLORERS = PAPER.with_name("frontier-gain.yaml")
+TEACHER = PAPER.with_name("imitation-gain.yaml")
 # a benchmark of classical policies only, with no ablation, appendix, analysis or paths
 CLASSICAL = ("name: x\ntable2: {policies: [frontier], tests: [procedural-small/test]}\nablation: {policies: []}\n"
              "appendix: {policies: []}\nanalysis: {critic_policies: [], symmetry_policies: []}\n"
@@ -92,6 +93,21 @@ def test_the_explorers_benchmark_judges_both_predictors_beside_table_2_reusing_t
     recorded = json.loads(Path("results/frontier-gain/weights.json").read_text())
     imitation_weights = json.loads(Path("results/paper-imitation/weights.json").read_text())
     assert recorded == shipped_digests(spec) == {label: imitation_weights[label] for label in recorded}
+
+
+def test_the_teacher_benchmark_is_the_imitation_recipe_with_the_gain_explorer_as_teacher(monkeypatch):
+    monkeypatch.chdir(PAPER.parents[1])
+    spec, imitation = load_benchmark(TEACHER), load_benchmark(IMITATION)
+    t, o = spec.training, imitation.training
+    assert (t.teacher, o.teacher) == ("frontier-gain", "oracle")
+    assert replace(t, teacher="oracle", runs=(), train_dir="", checkpoints="") == replace(
+        o, runs=(), train_dir="", checkpoints="")  # the same recipe and budgets, another teacher
+    assert t.checkpoints != o.checkpoints and t.train_dir != o.train_dir  # never the oracle-taught runs' folders
+    runs = [c for c, _ in training_runs(spec)]
+    assert {c.label for c in runs} == {"s-ans-fc@procedural-small#0", "s-ans@procedural-small#0"}
+    assert not shipped_digests(spec)  # not trained yet: reproduce names them with --train-missing
+    assert spec.reuse == spec.compare == ("results/paper-imitation",)
+    assert {c.label for c, _ in evaluations(spec)} == {"frontier", "frontier-gain", *(c.label for c in runs)}
 
 
 @pytest.mark.parametrize("text, words", [

@@ -300,10 +300,10 @@ def evaluate(
         wanted = {**wanted, "shard": list(shard)}
     config_path, log_path = out / "config.json", out / "episodes.jsonl"
     if config_path.exists():
-        stored = comparable(json.loads(config_path.read_text()))
-        if stored != comparable(wanted):
+        stored, expected = comparable(json.loads(config_path.read_text())), comparable(wanted)
+        if stored != expected:
             what = ("an evaluation of other weights of this policy (retrained since?)"
-                    if {**stored, "weights_sha256": None} == {**comparable(wanted), "weights_sha256": None}
+                    if {**stored, "weights_sha256": None} == {**expected, "weights_sha256": None}
                     else "a different evaluation (its config.json differs)")
             raise SymnavError(f"output folder '{out}' holds {what}; choose another output folder or delete that one.")
     else:

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import io
 from collections.abc import Iterator
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -25,7 +25,7 @@ from symnav.errors import SymnavError
 from symnav.eval.figures import MAP_LEGEND, EpisodeFigure, Panel, crop_box
 from symnav.io import atomic_write_bytes, atomic_write_json, claim_output_dir
 from symnav.mapping import MapperConfig
-from symnav.robot import AgentConfig, ExplorationAgent, load_recording
+from symnav.robot import AgentConfig, AgentMap, ExplorationAgent, load_recording
 from symnav.robot.agent import PUBLIC_POSE_MODES
 from symnav.robot.bagstream import BagOptions, open_bag_stream
 from symnav.robot.recording import FILE_NAME
@@ -85,6 +85,12 @@ def replay(recording: str | Path, out: str | Path, pose_mode: str | None = None,
         return _replay(stream, recording, mapper, out)
 
 
+def _base_map(m: AgentMap, mount: np.ndarray) -> AgentMap:
+    """The agent's map (in the camera's start-pose frame) placed in base_link's start-pose frame: the camera starts
+    ``mount`` (forward, left) from base_link, looking the same way."""
+    return replace(m, origin_m=(m.origin_m[0] + float(mount[0]), m.origin_m[1] + float(mount[1])))
+
+
 def _replay(stream: Stream, recording: str | Path, mapper: MapperConfig, out: Path) -> dict:
     """Map every frame of ``stream`` with ``mapper``'s settings and write the results into ``out``."""
     agent = ExplorationAgent.from_config(AgentConfig(sim=SimConfig(camera=stream.camera), mapper=mapper))
@@ -99,10 +105,10 @@ def _replay(stream: Stream, recording: str | Path, mapper: MapperConfig, out: Pa
             except SymnavError as err:
                 raise SymnavError(f"recording '{recording}' at frame {k}: {err}") from None
             base = compose(compose(mount, agent.pose), back)  # the estimate of base_link, start-pose frame
-            result_bag.frame(ns, base, odom, agent.map if result_bag.wants_map() else None)
+            result_bag.frame(ns, base, odom, _base_map(agent.map, mount) if result_bag.wants_map() else None)
             poses.append(agent.pose)
             rows.append([k, ns * 1e-9, *base])
-        result_bag.save(out / "run.mcap", ns, agent.map)
+        result_bag.save(out / "run.mcap", ns, _base_map(agent.map, mount))
     except BaseException:
         result_bag.discard()
         raise
@@ -114,8 +120,7 @@ def _replay(stream: Stream, recording: str | Path, mapper: MapperConfig, out: Pa
                 f"replay of {recording}: {len(rows)} frames, {m.explored_m2:.1f} m2 marked explored on the "
                 f"agent's map ({mapper.pose_mode})")
     figure.save_png(out / "map.png")
-    origin = (m.origin_m[0] + float(mount[0]), m.origin_m[1] + float(mount[1]))
-    save_rosmap(out, m.explored & ~m.obstacle, m.obstacle, m.resolution_m, origin, "map")
+    save_rosmap(out, m.explored & ~m.obstacle, m.obstacle, m.resolution_m, _base_map(m, mount).origin_m, "map")
     text = io.StringIO()
     np.savetxt(text, np.array(rows), fmt=["%d", "%.6f", "%.6f", "%.6f", "%.6f"], delimiter=",",
                header="frame,timestamp_s,x_m,y_m,theta_rad", comments="")

@@ -2,12 +2,15 @@
 poses as TF lining up with the robot's own frames."""
 
 import numpy as np
-from conftest import ROS2_MSGS, fields, schemas_of
+import yaml
+from conftest import ROS2_MSGS, fields, schemas_of, write_rosbags_bag
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
 from symnav.eval.replay import replay
+from symnav.robot.bagstream import BagOptions
 from symnav.sim.motion import compose
+from symnav.world.rosmap import load_rosmap
 
 
 def read(path) -> dict:
@@ -48,6 +51,21 @@ def test_replay_writes_the_map_over_time_the_path_and_tf(live, tmp_path):
     (_, static), = topics["/tf_static"]
     assert static.transforms[0].child_frame_id == "camera_depth_optical_frame"
     assert [ns for ns, _ in tf] == sorted(ns for ns, _ in tf)  # the depth frames' own stamps
+
+
+def test_the_map_lies_where_the_ros_map_puts_it_with_the_camera_ahead_of_the_base(live, tmp_path):
+    """The agent maps in the camera's frame; /map, like map.yaml and the path, is in base_link's start pose."""
+    bag = write_rosbags_bag(tmp_path / "robot", live, mount=(0.2, -0.05, 0.0))
+    out = tmp_path / "out"
+    replay(bag, out, bag=BagOptions(max_depth_m=6.0))
+    (_, grid) = read(out / "run.mcap")["/map"][-1]
+    res = 0.05
+    origin = yaml.safe_load((out / "map.yaml").read_text())["origin"]
+    i0 = round((grid.info.origin.position.y - origin[1]) / res)
+    j0 = round((grid.info.origin.position.x - origin[0]) / res)
+    free = np.asarray(grid.data, dtype=np.int8).reshape(grid.info.height, grid.info.width) == 0
+    ros_free = ~load_rosmap(out / "map.yaml").obstacle[i0:i0 + grid.info.height, j0:j0 + grid.info.width]
+    assert free.any() and np.array_equal(free, ros_free)
 
 
 def test_the_results_message_definitions_are_ros2s_field_for_field(live, tmp_path):

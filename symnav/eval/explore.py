@@ -18,6 +18,7 @@ from typing import TextIO
 import numpy as np
 from tqdm import tqdm
 
+import symnav.robot.rosmsg as rosmsg
 from symnav.config import to_dict
 from symnav.env import AgentConfig, EpisodeRun, Explorer
 from symnav.errors import SymnavError
@@ -110,7 +111,7 @@ def _run(req: ExploreRequest, explorer: Explorer, policy: GlobalPolicy, episode:
          recorder: BagRecorder | None, source: dict, out: Path) -> dict:
     """The episode of :func:`explore`, and its files."""
     scene = explorer.scene
-    result_bag = ResultBag((0.0, 0.0, req.agent.sim.camera.height_m), tmp_dir=out)
+    result_bag = ResultBag([rosmsg.level_camera(req.agent.sim.camera.height_m)], tmp_dir=out)
     clock = _Clock(recorder)
     odom = np.zeros(3)
 

@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+import symnav.robot.rosmsg as rosmsg
 from symnav.config import from_dict
 from symnav.errors import SymnavError
 from symnav.eval.figures import MAP_LEGEND, EpisodeFigure, Panel, crop_box
@@ -37,13 +38,17 @@ from symnav.world.rosmap import save_rosmap
 
 @dataclass
 class Stream:
-    """What replay maps: the camera, its mounting on ``base_link``, the recording's settings and its frames."""
+    """What replay maps: the camera, its mounting on ``base_link``, the recording's settings and its frames, and
+    the robot's frames that the result joins (:class:`~symnav.robot.resultbag.ResultBag`)."""
 
     camera: CameraConfig
     mount: np.ndarray  # (forward, left, 0) of the camera from base_link
     meta: dict
     frames: Iterator[tuple]  # (index, stamp ns, depth m, camera motion, odometry's pose of base_link)
     summary: dict
+    links: list[rosmsg.StaticLink]  # the mounting as /tf_static has it
+    odom_frame: str = rosmsg.ODOM_FRAME
+    base_frame: str = rosmsg.BASE_FRAME
 
 
 def open_stream(source: str | Path, bag: BagOptions | None = None) -> Stream:
@@ -54,9 +59,10 @@ def open_stream(source: str | Path, bag: BagOptions | None = None) -> Stream:
         frames = _npz_frames(rec)
         summary = {"format": "recording.npz", "frames_read": rec.frames, "frames_used": rec.frames,
                    "frames_skipped": {}}
-        return Stream(rec.camera, np.zeros(3), rec.meta, frames, summary)
+        return Stream(rec.camera, np.zeros(3), rec.meta, frames, summary, [rosmsg.level_camera(rec.camera.height_m)])
     stream = open_bag_stream(source, bag)
-    return Stream(stream.camera, stream.mount, stream.meta, stream.frames(), {"format": "ros2 bag", **stream.summary})
+    return Stream(stream.camera, stream.mount, stream.meta, stream.frames(), {"format": "ros2 bag", **stream.summary},
+                  stream.links, stream.odom_frame, stream.odom_child)
 
 
 def _npz_frames(rec) -> Iterator[tuple]:
@@ -96,7 +102,7 @@ def _replay(stream: Stream, recording: str | Path, mapper: MapperConfig, out: Pa
     agent = ExplorationAgent.from_config(AgentConfig(sim=SimConfig(camera=stream.camera), mapper=mapper))
     agent.reset()
     mount, back = stream.mount, -stream.mount
-    result_bag = ResultBag(tuple(mount + [0.0, 0.0, stream.camera.height_m]))
+    result_bag = ResultBag(stream.links, stream.odom_frame, stream.base_frame)
     poses, rows = [], []
     try:
         for k, ns, depth, motion, odom in stream.frames:

@@ -61,6 +61,9 @@ class BagStream:
     stamps_ns: np.ndarray  # of every depth frame read
     odom_index: np.ndarray  # per depth frame: its odometry message, -1 for none within the tolerance
     odom: np.ndarray  # (M, 3) base_link poses (x, y, theta) in the odometry's frame
+    links: list[rosmsg.StaticLink]  # the mounting as /tf_static has it: the chain to the depth image's frame
+    odom_frame: str = rosmsg.ODOM_FRAME  # the odometry's frame_id and
+    odom_child: str = rosmsg.BASE_FRAME  # child_frame_id, the robot's frame it gives the pose of
     summary: dict = field(default_factory=dict)
 
     @property
@@ -103,31 +106,37 @@ def _pick(kind: str, option: str, named: str | None, candidates: list[str], path
                       f"to use with the {option} option.")
 
 
-def _matrix(t) -> np.ndarray:
+def _link(t) -> rosmsg.StaticLink:
+    v, r = t.transform.translation, t.transform.rotation
+    return rosmsg.StaticLink(str(t.header.frame_id), str(t.child_frame_id), (float(v.x), float(v.y), float(v.z)),
+                             (float(r.x), float(r.y), float(r.z), float(r.w)))
+
+
+def _matrix(link: rosmsg.StaticLink) -> np.ndarray:
     m = np.eye(4)
-    r = t.transform.rotation
-    m[:3, :3] = Rotation.from_quat([r.x, r.y, r.z, r.w]).as_matrix()
-    v = t.transform.translation
-    m[:3, 3] = (v.x, v.y, v.z)
+    m[:3, :3] = Rotation.from_quat(link.quaternion).as_matrix()
+    m[:3, 3] = link.xyz
     return m
 
 
-def _mounting(static: dict[str, tuple[str, np.ndarray]], base: str, frame: str, path: Path,
-              height_option: float | None) -> tuple[float, np.ndarray, str]:
-    """(camera height, (forward, left, 0) offset, where they came from) of the depth frame ``frame``."""
-    chain, m, node = [frame], np.eye(4), frame
-    while node != base and node in static and len(chain) < 32:
-        parent, t = static[node]
-        m = t @ m
-        node = parent
-        chain.append(parent)
+def _mounting(static: dict[str, rosmsg.StaticLink], base: str, frame: str, path: Path,
+              height_option: float | None) -> tuple[float, np.ndarray, str, list[rosmsg.StaticLink]]:
+    """(camera height, (forward, left, 0) offset, where they came from, the links from ``base``) of the depth
+    frame ``frame``."""
+    links, m, node = [], np.eye(4), frame
+    while node != base and node in static and len(links) < 32:
+        link = static[node]
+        m = _matrix(link) @ m
+        node = link.parent
+        links.insert(0, link)
     if node != base:
         if height_option is None:
             raise SymnavError(
                 f"bag '{path}' has no /tf_static chain from '{base}' to the depth frame '{frame}'; give the camera's "
                 "height above the floor with the camera_height_m option (metres), or record /tf_static."
             )
-        return height_option, np.zeros(3), "the camera_height_m option"
+        return height_option, np.zeros(3), "the camera_height_m option", [
+            rosmsg.level_camera(height_option, base=base, camera=frame)]
     level = Rotation.from_quat(rosmsg.OPTICAL_ROTATION).as_matrix()
     yaw, pitch, roll = Rotation.from_matrix(m[:3, :3] @ level.T).as_euler("ZYX", degrees=True)
     worst = max(("pitch", pitch), ("roll", roll), ("yaw", yaw), key=lambda a: abs(a[1]))
@@ -138,7 +147,7 @@ def _mounting(static: dict[str, tuple[str, np.ndarray]], base: str, frame: str, 
             f"{MOUNT_TOLERANCE_DEG:g} degrees): mount it so, or fix /tf_static."
         )
     height = height_option if height_option is not None else float(m[2, 3])
-    return height, np.array([m[0, 3], m[1, 3], 0.0]), " -> ".join(reversed(chain))
+    return height, np.array([m[0, 3], m[1, 3], 0.0]), " -> ".join([base, *(link.child for link in links)]), links
 
 
 def open_bag_stream(path: str | Path, options: BagOptions | None = None) -> BagStream:
@@ -153,8 +162,8 @@ def open_bag_stream(path: str | Path, options: BagOptions | None = None) -> BagS
     depth: dict[str, list] = defaultdict(list)  # topic -> [(stamp_ns, encoding, height, width, frame_id)]
     infos: dict[str, object] = {}
     odom: dict[str, list] = defaultdict(list)  # topic -> [(stamp_ns, x, y, theta)]
-    odom_child: dict[str, str] = {}  # topic -> its first message's child_frame_id
-    static: dict[str, tuple[str, np.ndarray]] = {}
+    odom_frames: dict[str, tuple[str, str]] = {}  # topic -> its first message's frame_id and child_frame_id
+    static: dict[str, rosmsg.StaticLink] = {}  # child frame -> its transform
     meta: dict = {}
     for raw in bag.messages():
         types.setdefault(raw.topic, raw.msgtype)
@@ -167,10 +176,10 @@ def open_bag_stream(path: str | Path, options: BagOptions | None = None) -> BagS
         elif raw.msgtype == rosmsg.ODOMETRY:
             msg = rosmsg.deserialize(raw.data, raw.msgtype)
             odom[raw.topic].append((rosmsg.stamp_ns(msg), *rosmsg.odometry_pose(msg)))
-            odom_child.setdefault(raw.topic, str(msg.child_frame_id))
+            odom_frames.setdefault(raw.topic, (str(msg.header.frame_id), str(msg.child_frame_id)))
         elif raw.msgtype == rosmsg.TF and raw.topic == rosmsg.TF_STATIC_TOPIC:
             for t in rosmsg.deserialize(raw.data, raw.msgtype).transforms:
-                static[str(t.child_frame_id)] = (str(t.header.frame_id), _matrix(t))
+                static[str(t.child_frame_id)] = _link(t)
         elif raw.topic == rosmsg.META_TOPIC and raw.msgtype == rosmsg.STRING and not meta:
             meta = _json(rosmsg.deserialize(raw.data, raw.msgtype).data, f"{rosmsg.META_TOPIC} of bag '{path}'")
     meta = {**meta, **_json(bag.custom_data.get(META_KEY, "{}"), f"metadata.yaml's custom_data of bag '{path}'")}
@@ -237,9 +246,10 @@ def open_bag_stream(path: str | Path, options: BagOptions | None = None) -> BagS
             "streams together, on one clock."
         )
 
-    base = options.base_frame or odom_child[odom_topic] or rosmsg.BASE_FRAME
-    cam_height, mount, mount_source = _mounting(static, base, frames[0][4], path,
-                                                options.camera_height_m)
+    odom_frame, odom_child = (name or default for name, default in
+                              zip(odom_frames[odom_topic], (rosmsg.ODOM_FRAME, rosmsg.BASE_FRAME), strict=True))
+    base = options.base_frame or odom_child
+    cam_height, mount, mount_source, links = _mounting(static, base, frames[0][4], path, options.camera_height_m)
     max_depth = options.max_depth_m or meta.get("max_depth_m") or DEFAULT_MAX_DEPTH_M
     try:
         camera = CameraConfig(height_m=cam_height, width=width, height=height, max_depth_m=float(max_depth),
@@ -266,7 +276,8 @@ def open_bag_stream(path: str | Path, options: BagOptions | None = None) -> BagS
     if not bag.finished:
         summary["recovered"] = (f"the bag ends before its footer (a recording that was cut short): recovered "
                                 f"{len(frames)} depth frames, every one up to its last complete chunk")
-    return BagStream(bag, topic, camera, mount, meta, stamps, index, poses[:, 1:], summary)
+    return BagStream(bag, topic, camera, mount, meta, stamps, index, poses[:, 1:], links, odom_frame, odom_child,
+                     summary)
 
 
 def _json(text: str, where: str) -> dict:

@@ -104,8 +104,7 @@ class BagRecorder:
         ns = max(time.time_ns(), self.stamp_ns + 1)
         if self._writer is None:
             self._open()
-            mount = rosmsg.transform(ns, rosmsg.BASE_FRAME, rosmsg.CAMERA_FRAME, (0.0, 0.0, self.camera.height_m),
-                                     rosmsg.OPTICAL_ROTATION)
+            mount = rosmsg.transform(ns, *rosmsg.level_camera(self.camera.height_m))
             self._write(rosmsg.TF_STATIC_TOPIC, rosmsg.tf_message([mount]), ns)
             meta = {**self.meta, "max_depth_m": self.camera.max_depth_m}
             self._write(rosmsg.META_TOPIC, rosmsg.T[rosmsg.STRING](data=json.dumps(meta)), ns)

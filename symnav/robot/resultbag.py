@@ -1,12 +1,14 @@
 """A run's result as MCAP that Foxglove and RViz open (docs/robot.md, "Results as MCAP").
 
 :class:`ResultBag` streams, with the ``mcap`` library's writer (zstd chunks), the ROS 2 messages of what the agent
-made of its stream, in frames that line up with the robot's own bag (REP 105):
+made of its stream, in frames that join the robot's own (REP 105): those of its odometry, ``odom`` ->
+``base_link`` by default, and its mounting as its ``/tf_static`` has it, so that a viewer given the robot's bag
+too finds one tree:
 
 - ``/map``: ``nav_msgs/msg/OccupancyGrid`` of the agent's map every ``map_every`` frames and at the end, in frame
   ``map`` (the start pose), cropped to the explored part: 100 obstacle, 0 explored and free, -1 unknown;
 - ``/tf``: per frame ``map`` -> ``odom`` (the pose estimate's correction of the odometry) and ``odom`` ->
-  ``base_link`` (the odometry), ``/tf_static`` ``base_link`` -> the camera's frame;
+  ``base_link`` (the odometry), ``/tf_static`` the chain from ``base_link`` to the camera's frame;
 - ``/symnav/goal``: ``geometry_msgs/msg/PoseStamped`` at each change of the long-term goal;
 - ``/symnav/path``: ``nav_msgs/msg/Path``, the estimated path of ``base_link`` in ``map``, once at the end.
 
@@ -41,9 +43,12 @@ MAP_MARGIN = 10  # cells of unknown kept around the explored part
 
 
 class ResultBag:
-    """Streams one run's result (module docstring) into a temporary file in ``tmp_dir`` (default: the system's)."""
+    """Streams one run's result (module docstring) into a temporary file in ``tmp_dir`` (default: the system's):
+    ``links`` is the camera's mounting (``/tf_static``), ``odom_frame`` and ``base_frame`` the frames of the
+    odometry's poses."""
 
-    def __init__(self, camera_mount: tuple[float, float, float], map_every: int = 25, tmp_dir: Path | None = None):
+    def __init__(self, links: list[rosmsg.StaticLink], odom_frame: str = rosmsg.ODOM_FRAME,
+                 base_frame: str = rosmsg.BASE_FRAME, map_every: int = 25, tmp_dir: Path | None = None):
         fd, tmp = tempfile.mkstemp(dir=tmp_dir, prefix=".run.", suffix=".mcap")
         self._file = os.fdopen(fd, "wb")
         self._tmp = Path(tmp)
@@ -55,7 +60,8 @@ class ResultBag:
                                                   rosmsg.TYPESTORE.generate_msgdef(msgtype, ros_version=2)[0].encode())
             self._channels[topic] = (self._writer.register_channel(topic, "cdr", schema), msgtype)
         self.map_every = map_every
-        self.mount = camera_mount
+        self.links = list(links)
+        self.odom_frame, self.base_frame = odom_frame, base_frame
         self.frames = 0
         self._path: list[tuple[int, np.ndarray]] = []
 
@@ -64,15 +70,15 @@ class ResultBag:
         self._writer.add_message(channel, log_time=ns, publish_time=ns, data=rosmsg.serialize(msg, msgtype))
 
     def frame(self, ns: int, estimate: np.ndarray, odom_pose: np.ndarray, agent_map: AgentMap | None) -> None:
-        """One frame: the estimated pose of ``base_link`` (x, y, theta in ``map``), the odometry's pose (in
-        ``odom``) and the agent's map, written every ``map_every`` frames (``None``: not needed now)."""
+        """One frame: the estimated pose of the base frame (x, y, theta in ``map``), the odometry's pose (in the
+        odometry's frame) and the agent's map, written every ``map_every`` frames (``None``: not needed now)."""
         if not self.frames:
-            mount = rosmsg.transform(ns, rosmsg.BASE_FRAME, rosmsg.CAMERA_FRAME, self.mount, rosmsg.OPTICAL_ROTATION)
-            self._write(rosmsg.TF_STATIC_TOPIC, rosmsg.tf_message([mount]), ns)
+            self._write(rosmsg.TF_STATIC_TOPIC, rosmsg.tf_message([rosmsg.transform(ns, *link) for link in self.links]),
+                        ns)
         correction = compose(estimate, _inverse(odom_pose))
         self._write(rosmsg.TF_TOPIC, rosmsg.tf_message([
-            rosmsg.planar_transform(ns, rosmsg.MAP_FRAME, rosmsg.ODOM_FRAME, correction),
-            rosmsg.planar_transform(ns, rosmsg.ODOM_FRAME, rosmsg.BASE_FRAME, odom_pose),
+            rosmsg.planar_transform(ns, rosmsg.MAP_FRAME, self.odom_frame, correction),
+            rosmsg.planar_transform(ns, self.odom_frame, self.base_frame, odom_pose),
         ]), ns)
         if agent_map is not None:
             self.grid(ns, agent_map)

@@ -10,6 +10,7 @@ z up) -> ``camera_depth_optical_frame`` (x right, y down, z along the optical ax
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from rosbags.typesys import Stores, get_typestore
@@ -43,6 +44,22 @@ MAP_FRAME, ODOM_FRAME, BASE_FRAME, CAMERA_FRAME = "map", "odom", "base_link", "c
 OPTICAL_ROTATION = (-0.5, 0.5, -0.5, 0.5)
 DEPTH_ENCODINGS = ("32FC1", "16UC1")  # float metres; uint16 millimetres (0 = no reading)
 MILLIMETRE_MAX = 65535
+
+
+class StaticLink(NamedTuple):
+    """One transform of ``/tf_static``: ``child`` in ``parent``, translation (x, y, z) metres, quaternion
+    (x, y, z, w)."""
+
+    parent: str
+    child: str
+    xyz: tuple[float, float, float]
+    quaternion: tuple[float, float, float, float]
+
+
+def level_camera(height_m: float, forward_m: float = 0.0, left_m: float = 0.0, base: str = BASE_FRAME,
+                 camera: str = CAMERA_FRAME) -> StaticLink:
+    """The mounting of a level camera looking ahead, ``height_m`` above ``base`` and offset (forward, left)."""
+    return StaticLink(base, camera, (float(forward_m), float(left_m), float(height_m)), OPTICAL_ROTATION)
 
 
 def stamp(ns: int):

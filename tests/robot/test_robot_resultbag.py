@@ -68,6 +68,28 @@ def test_the_map_lies_where_the_ros_map_puts_it_with_the_camera_ahead_of_the_bas
     assert free.any() and np.array_equal(free, ros_free)
 
 
+def test_the_tf_joins_the_robots_own_frames_into_one_tree(live, tmp_path):
+    """The robot's bag (odometry of base_footprint; /tf_static base_footprint -> base_link -> camera_link ->
+    camera_depth_optical_frame) and run.mcap opened together: every frame has one parent, the mounting is the
+    robot's own."""
+    bag = write_rosbags_bag(tmp_path / "robot", live, footprint_m=0.3)
+    replay(bag, tmp_path / "out", bag=BagOptions(max_depth_m=6.0))
+    robot = read(next(bag.glob("*.mcap")))
+    result = read(tmp_path / "out" / "run.mcap")
+
+    def links(topics, topic):
+        return {(t.header.frame_id, t.child_frame_id, t.transform.translation.z) for _, m in topics.get(topic, [])
+                for t in m.transforms}
+
+    assert links(result, "/tf_static") == links(robot, "/tf_static")
+    edges = links(robot, "/tf_static") | links(result, "/tf_static") | links(result, "/tf")
+    parents = {}
+    for parent, child, _ in edges:
+        parents.setdefault(child, set()).add(parent)
+    assert parents == {"odom": {"map"}, "base_footprint": {"odom"}, "base_link": {"base_footprint"},
+                       "camera_link": {"base_link"}, "camera_depth_optical_frame": {"camera_link"}}
+
+
 def test_the_results_message_definitions_are_ros2s_field_for_field(live, tmp_path):
     replay(live.bag, tmp_path / "out")
     written = fields(schemas_of(tmp_path / "out" / "run.mcap"))

@@ -6,7 +6,7 @@ import json
 
 import numpy as np
 import pytest
-from conftest import PERIOD_NS, write_rosbags_bag
+from conftest import CAMERA, PERIOD_NS, write_rosbags_bag
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from scipy.spatial.transform import Rotation
 
@@ -104,10 +104,41 @@ def test_frames_without_odometry_are_skipped_and_counted(live, tmp_path, capsys)
 
 def test_a_bag_without_tf_static_takes_the_camera_height_option(live, tmp_path):
     bag = write_rosbags_bag(tmp_path / "robot", live, tf_static=False)
-    with pytest.raises(SymnavError, match="camera_height_m option"):
+    with pytest.raises(SymnavError, match="with --camera-height"):
         open_bag_stream(bag, RANGE)
     result = replay(bag, tmp_path / "out", bag=BagOptions(max_depth_m=6.0, camera_height_m=0.8))
-    assert result["explored_m2"] == live.explored_m2 and result["mounting"]["from"] == "the camera_height_m option"
+    assert result["explored_m2"] == live.explored_m2 and result["mounting"]["from"] == "the --camera-height option"
+
+
+def test_the_topic_options_name_one_of_two_candidates(live, tmp_path, capsys):
+    """A second camera (depth + camera_info) and a second odometry, which stands still: the options pick the
+    topics, and the CameraInfo beside the named depth topic is found by its namespace."""
+    def info(ns, depth):
+        return rosmsg.camera_info(ns, CAMERA)
+
+    def still(ns, depth):
+        return rosmsg.odometry(ns, (0.0, 0.0, 0.0))
+
+    bag = write_rosbags_bag(tmp_path / "robot", live, extra={
+        ("/camera2/depth/image_rect_raw", rosmsg.IMAGE): _second_depth,
+        ("/camera2/depth/camera_info", rosmsg.CAMERA_INFO): info,
+        ("/odom_still", rosmsg.ODOMETRY): still,
+    })
+    args = ["replay", str(bag), "--out", str(tmp_path / "out"), "--max-depth", "6"]
+    assert main([*args, "--depth-topic", "/camera2/depth/image_rect_raw"]) == 2
+    assert "has 2 odometry topics (/odom, /odom_still); name the one to use with the --odom-topic option" in \
+        capsys.readouterr().err
+    assert main([*args, "--depth-topic", "/camera2/depth/image_rect_raw", "--odom-topic", "/odom"]) == 0
+    result = json.loads((tmp_path / "out" / "replay.json").read_text())
+    assert (result["depth_topic"], result["info_topic"], result["odom_topic"]) == (
+        "/camera2/depth/image_rect_raw", "/camera2/depth/camera_info", "/odom")
+    assert result["explored_m2"] == live.explored_m2
+    named = replay(bag, tmp_path / "still", bag=BagOptions(max_depth_m=6.0, depth_topic=rosmsg.DEPTH_TOPIC,
+                                                          info_topic=rosmsg.INFO_TOPIC, odom_topic="/odom_still"))
+    assert named["odom_topic"] == "/odom_still" and named["explored_m2"] < live.explored_m2  # it never moved
+    assert main([*args, "--depth-topic", rosmsg.DEPTH_TOPIC, "--odom-topic", "/odom", "--info-topic", "/camera/info",
+                 "--force"]) == 2
+    assert "has no CameraInfo topic '/camera/info'" in capsys.readouterr().err
 
 
 def tilted(degrees: float) -> tuple:
@@ -199,7 +230,7 @@ def spoil(case: str, live, path):
     [
         ("no depth topic", "has no depth topic"),
         ("two depth topics", "has 2 depth topics (/camera/depth/image_rect_raw, /camera2/depth); name the one to use "
-                             "with the depth_topic option"),
+                             "with the --depth-topic option"),
         ("rgb8 on the depth topic", "has encoding 'rgb8', which is not depth"),
         ("no CameraInfo", "has no sensor_msgs/msg/CameraInfo topic"),
         ("odometry never overlaps", "never overlaps the depth stream in time"),

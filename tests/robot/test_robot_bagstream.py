@@ -141,11 +141,11 @@ def test_the_topic_options_name_one_of_two_candidates(live, tmp_path, capsys):
     assert "has no CameraInfo topic '/camera/info'" in capsys.readouterr().err
 
 
-def tilted(degrees: float) -> tuple:
-    """The optical frame's rotation on a camera pitched down by ``degrees`` (about base_link's y)."""
-    half = np.radians(degrees) / 2
-    r = Rotation.from_quat([0, np.sin(half), 0, np.cos(half)]) * Rotation.from_quat(rosmsg.OPTICAL_ROTATION)
-    return tuple(r.as_quat())
+def tilted(degrees: float, axis: str = "y") -> tuple:
+    """The optical frame's rotation on a camera pitched down (about base_link's y) or rolled (about its x) by
+    ``degrees``."""
+    return tuple((Rotation.from_euler(axis, degrees, degrees=True) * Rotation.from_quat(rosmsg.OPTICAL_ROTATION))
+                 .as_quat())
 
 
 def test_a_pitched_camera_is_refused_beyond_the_tolerance(live, tmp_path):
@@ -153,6 +153,8 @@ def test_a_pitched_camera_is_refused_beyond_the_tolerance(live, tmp_path):
                   bag=RANGE)["frames"] == len(live.depth)
     with pytest.raises(SymnavError, match="with a pitch of 5.0 degrees on 'base_link'"):
         open_bag_stream(write_rosbags_bag(tmp_path / "b", live, mount_quaternion=tilted(5.0)), RANGE)
+    with pytest.raises(SymnavError, match="with a roll of -3.0 degrees on 'base_link'"):
+        open_bag_stream(write_rosbags_bag(tmp_path / "c", live, mount_quaternion=tilted(-3.0, "x")), RANGE)
 
 
 def _color(ns, depth):

@@ -35,6 +35,7 @@ AGENT_SCENES = ("procedural:small:0", "procedural:small:1", "procedural:small:2"
 RECORD_STEPS = (1000, 10000)
 RECORD_MAX_GROWTH = 0.2
 RECORD_NOISE = "sim.camera.depth_noise_std=0.01"  # noisy frames compress as little as a real camera's
+RECORD_POLICY = "fbe"  # named, so that the figure is the recorder's and not whatever the default policy loads
 
 
 def _side_by_side(spec: str, seed: int, steps: int) -> tuple[float, float]:
@@ -111,8 +112,9 @@ def bench_recording(steps: tuple[int, ...] = RECORD_STEPS, scene: str = "procedu
     with tempfile.TemporaryDirectory() as tmp:
         for n in steps:
             bag = Path(tmp) / f"bag-{n}"
-            peaks.append(_peak_rss_mib(["explore", "--scene", scene, "--steps", str(n), "--out",
-                                        str(Path(tmp) / f"run-{n}"), "--record", str(bag), "--set", RECORD_NOISE]))
+            peaks.append(_peak_rss_mib(["explore", "--scene", scene, "--policy", RECORD_POLICY, "--steps", str(n),
+                                        "--out", str(Path(tmp) / f"run-{n}"), "--record", str(bag),
+                                        "--set", RECORD_NOISE]))
             sizes.append(sum(f.stat().st_size for f in bag.iterdir()) / 2**20)
     return {"steps": list(steps), "peak_mib": peaks, "bag_mib": sizes, "peak_ratio": peaks[-1] / peaks[0],
             "scene": scene}

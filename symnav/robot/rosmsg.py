@@ -159,7 +159,12 @@ def camera_info(ns: int, camera: CameraConfig, frame_id: str = CAMERA_FRAME):
 
 
 def info_intrinsics(msg) -> tuple[int, int, float, float, float, float]:
-    """(width, height, fx, fy, cx, cy) of a ``sensor_msgs/CameraInfo``."""
+    """(width, height, fx, fy, cx, cy) of the rectified image of a ``sensor_msgs/CameraInfo``: the projection
+    matrix ``p`` (ROS's ``image_geometry`` convention; ``k`` is the raw image's), or ``k`` where a driver leaves ``p``
+    zero."""
+    p = np.asarray(msg.p, dtype=np.float64)
+    if p[0] > 0 and p[5] > 0:
+        return int(msg.width), int(msg.height), float(p[0]), float(p[5]), float(p[2]), float(p[6])
     k = np.asarray(msg.k, dtype=np.float64)
     return int(msg.width), int(msg.height), float(k[0]), float(k[4]), float(k[2]), float(k[5])
 

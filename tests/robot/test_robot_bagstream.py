@@ -102,6 +102,25 @@ def test_frames_without_odometry_are_skipped_and_counted(live, tmp_path, capsys)
     assert poses[0, 0] == 10 and np.allclose(poses[0, 2:], 0.0)  # the first frame used is the start pose
 
 
+def test_the_intrinsics_are_the_rectified_images(live, tmp_path):
+    """CameraInfo's p holds the rectified image's intrinsics and k the raw image's: a driver whose raw lens
+    differs (k) replays as the live run; one that leaves p zero gives k."""
+    bag = write_rosbags_bag(tmp_path / "robot", live)
+    out = tmp_path / "raw-k"
+    with Reader(bag) as r, Writer(out, version=9, storage_plugin=StoragePlugin.MCAP) as w:
+        conns = {c.id: w.add_connection(c.topic, c.msgtype, typestore=rosmsg.TYPESTORE) for c in r.connections}
+        for c, ns, data in r.messages():
+            if c.msgtype == rosmsg.CAMERA_INFO:
+                msg = rosmsg.deserialize(data, c.msgtype)
+                msg.k = msg.k * np.array([1.1, 1, 1.1, 1, 1.1, 1.1, 1, 1, 1])  # the raw image: another lens
+                data = rosmsg.serialize(msg, c.msgtype)
+            w.write(conns[c.id], ns, data)
+    assert replay(out, tmp_path / "out", bag=RANGE)["explored_m2"] == live.explored_m2
+    info = rosmsg.camera_info(0, CAMERA)
+    info.p = np.zeros(12)
+    assert rosmsg.info_intrinsics(info)[2:] == CAMERA.intrinsics()
+
+
 def test_a_bag_without_tf_static_takes_the_camera_height_option(live, tmp_path):
     bag = write_rosbags_bag(tmp_path / "robot", live, tf_static=False)
     with pytest.raises(SymnavError, match="with --camera-height"):

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 import textwrap
 from pathlib import Path
@@ -95,7 +96,23 @@ def cmd_explore(args: argparse.Namespace) -> int:
     return 0
 
 
+REPLAY_FLAGS = {"depth_topic": "--depth-topic", "info_topic": "--info-topic", "odom_topic": "--odom-topic",
+                "base_frame": "--base-frame", "camera_height_m": "--camera-height", "max_depth_m": "--max-depth"}
+"""The :class:`~symnav.robot.bagstream.BagOptions` field behind each flag of ``replay``: a sentence of the library
+that names "the depth_topic option" names "the --depth-topic option" on the command line."""
+
+
 def cmd_replay(args: argparse.Namespace) -> int:
+    try:
+        return _replay(args)
+    except SymnavError as err:
+        if type(err) is not SymnavError:
+            raise
+        named = re.sub(r"\bthe (\w+) option\b", lambda m: f"the {REPLAY_FLAGS.get(m[1], m[1])} option", str(err))
+        raise SymnavError(named) from None
+
+
+def _replay(args: argparse.Namespace) -> int:
     from symnav.eval.replay import replay
     from symnav.robot.bagstream import BagOptions
 

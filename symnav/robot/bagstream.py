@@ -38,8 +38,8 @@ MOUNT_TOLERANCE_DEG = 2.0  # of the camera's pitch, roll and yaw against a level
 
 @dataclass
 class BagOptions:
-    """How to read a bag: the ``replay`` command's ``--depth-topic`` ... options (its sentences on a bad bag name
-    each by its flag: ``depth_topic`` is ``--depth-topic``, ``camera_height_m`` ``--camera-height``)."""
+    """How to read a bag. A bad bag's sentence names the field to set ("the depth_topic option"); ``symnav
+    replay`` names it by its flag instead (:data:`symnav.cli.REPLAY_FLAGS`)."""
 
     depth_topic: str | None = None
     info_topic: str | None = None
@@ -134,10 +134,10 @@ def _mounting(static: dict[str, rosmsg.StaticLink], base: str, frame: str, path:
         if height_option is None:
             raise SymnavError(
                 f"bag '{path}' has no /tf_static chain from '{base}' to the depth frame '{frame}'; give the camera's "
-                "height above the floor with --camera-height (metres), name the chain's first frame with --base-frame, "
-                "or record /tf_static."
+                "height above the floor with the camera_height_m option (metres), name the chain's first frame with "
+                "the base_frame option, or record /tf_static."
             )
-        return height_option, np.zeros(3), "the --camera-height option", [
+        return height_option, np.zeros(3), "the camera_height_m option", [
             rosmsg.level_camera(height_option, base=base, camera=frame)]
     level = Rotation.from_quat(rosmsg.OPTICAL_ROTATION).as_matrix()
     yaw, pitch, roll = Rotation.from_matrix(m[:3, :3] @ level.T).as_euler("ZYX", degrees=True)
@@ -194,7 +194,7 @@ def open_bag_stream(path: str | Path, options: BagOptions | None = None) -> BagS
         raise SymnavError(f"bag '{path}' has no depth topic (no sensor_msgs/msg/Image message); record the depth "
                           f"camera's topic, e.g. {rosmsg.DEPTH_TOPIC}.")
     depth_like = [t for t in images if depth[t][0][1] in rosmsg.DEPTH_ENCODINGS]
-    topic = _pick("depth", "--depth-topic", options.depth_topic,
+    topic = _pick("depth", "depth_topic", options.depth_topic,
                   images if options.depth_topic else depth_like or images, path)
     frames = depth[topic]
     encodings = sorted({f[1] for f in frames})
@@ -202,7 +202,7 @@ def open_bag_stream(path: str | Path, options: BagOptions | None = None) -> BagS
     if bad:
         raise SymnavError(f"depth topic '{topic}' of bag '{path}' has encoding '{bad[0]}', which is not depth; "
                           "symnav reads 32FC1 (metres) or 16UC1 (millimetres): name the depth topic with the "
-                          "--depth-topic option.")
+                          "depth_topic option.")
     if len(encodings) > 1:
         raise SymnavError(f"depth topic '{topic}' of bag '{path}' mixes the encodings {' and '.join(encodings)}; "
                           "record the depth camera in one encoding.")
@@ -218,7 +218,7 @@ def open_bag_stream(path: str | Path, options: BagOptions | None = None) -> BagS
     if not info_topics:
         raise SymnavError(f"bag '{path}' has no sensor_msgs/msg/CameraInfo topic, so the depth camera's intrinsics "
                           "are unknown; record the camera_info topic beside the depth image.")
-    info_topic = _pick("CameraInfo", "--info-topic", options.info_topic, info_topics, path, prefer=topic)
+    info_topic = _pick("CameraInfo", "info_topic", options.info_topic, info_topics, path, prefer=topic)
     width, height, fx, fy, cx, cy = rosmsg.info_intrinsics(infos[info_topic])
     sizes = {(f[3], f[2]) for f in frames}
     if sizes != {(width, height)}:
@@ -230,7 +230,7 @@ def open_bag_stream(path: str | Path, options: BagOptions | None = None) -> BagS
     if not odom_topics:
         raise SymnavError(f"bag '{path}' has no nav_msgs/msg/Odometry topic; record the robot's odometry (e.g. "
                           f"{rosmsg.ODOM_TOPIC}).")
-    odom_topic = _pick("odometry", "--odom-topic", options.odom_topic, odom_topics, path)
+    odom_topic = _pick("odometry", "odom_topic", options.odom_topic, odom_topics, path)
     poses = np.array(odom[odom_topic], dtype=np.float64).reshape(-1, 4)
     odom_stamps = np.array([o[0] for o in odom[odom_topic]], dtype=np.int64)
     back = np.flatnonzero(np.diff(odom_stamps) < 0)

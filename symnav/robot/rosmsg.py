@@ -131,7 +131,7 @@ def image_depth_m(msg, topic: str) -> np.ndarray:
     if encoding not in DEPTH_ENCODINGS:
         raise SymnavError(
             f"depth topic '{topic}' has encoding '{encoding}', which is not depth; symnav reads 32FC1 (metres) or "
-            "16UC1 (millimetres): name the depth topic with the --depth-topic option."
+            "16UC1 (millimetres): name the depth topic with the depth_topic option."
         )
     dtype = np.dtype(np.float32 if encoding == "32FC1" else np.uint16).newbyteorder(">" if msg.is_bigendian else "<")
     h, w, step = int(msg.height), int(msg.width), int(msg.step)

@@ -123,10 +123,10 @@ def test_the_intrinsics_are_the_rectified_images(live, tmp_path):
 
 def test_a_bag_without_tf_static_takes_the_camera_height_option(live, tmp_path):
     bag = write_rosbags_bag(tmp_path / "robot", live, tf_static=False)
-    with pytest.raises(SymnavError, match="with --camera-height"):
+    with pytest.raises(SymnavError, match="with the camera_height_m option"):
         open_bag_stream(bag, RANGE)
     result = replay(bag, tmp_path / "out", bag=BagOptions(max_depth_m=6.0, camera_height_m=0.8))
-    assert result["explored_m2"] == live.explored_m2 and result["mounting"]["from"] == "the --camera-height option"
+    assert result["explored_m2"] == live.explored_m2 and result["mounting"]["from"] == "the camera_height_m option"
 
 
 def test_the_topic_options_name_one_of_two_candidates(live, tmp_path, capsys):

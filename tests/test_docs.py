@@ -16,7 +16,9 @@ def headings(path: Path) -> list[str]:
 
 
 def sources() -> list[Path]:
-    return sorted([*(ROOT / "symnav").rglob("*.py"), *(ROOT / "tests").rglob("*.py")])
+    """The package, the tests, the scripts and the examples (their shell scripts too)."""
+    scripts = [p for folder in ("scripts", "examples") for p in (ROOT / folder).iterdir() if p.suffix in (".py", ".sh")]
+    return sorted([*(ROOT / "symnav").rglob("*.py"), *(ROOT / "tests").rglob("*.py"), *scripts])
 
 
 def test_every_cited_section_exists_in_the_cited_document():

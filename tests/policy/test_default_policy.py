@@ -25,11 +25,11 @@ EVIDENCE = {
 }
 
 
-def rule_figures() -> dict[str, float]:
-    """Each policy's mean area over the rule's two splits, from its committed results."""
-    figures = {}
+def rule_means() -> dict[str, tuple[float, ...]]:
+    """Each policy's mean area on each of the rule's two splits, from its committed results."""
+    means = {}
     for policy, folders in EVIDENCE.items():
-        means = []
+        means[policy] = []
         for split, folder in zip(RULE_SPLITS, folders, strict=True):
             results = json.loads((ROOT / folder / "results.json").read_text())
             cfg = results["config"]
@@ -39,9 +39,14 @@ def rule_figures() -> dict[str, float]:
                 assert cfg["weights_sha256"] == weights_digest(ROOT / "checkpoints" / default_checkpoints()[policy])
             if policy in PREDICTOR_POLICIES:  # with the gain predictor shipped today
                 assert cfg["weights_sha256"] == predictor_digest() and not cfg["options"], folder
-            means.append(results["summary"]["mean"])
-        figures[policy] = sum(means) / len(means)
-    return figures
+            means[policy].append(results["summary"]["mean"])
+        means[policy] = tuple(means[policy])
+    return means
+
+
+def rule_figures() -> dict[str, float]:
+    """Each policy's mean area over the rule's two splits (the mean of the two splits' means)."""
+    return {policy: sum(means) / len(means) for policy, means in rule_means().items()}
 
 
 def test_the_default_wins_the_rule_over_every_shipped_non_privileged_policy():
@@ -63,3 +68,17 @@ def test_the_command_line_the_agent_the_makefile_and_the_docs_name_the_same_defa
     for doc in ("README.md", "docs/robot.md", "docs/policies.md"):
         named = re.findall(r"default (?:policy|explorer) (?:is )?`([\w-]+)`", (ROOT / doc).read_text())
         assert named and set(named) == {DEFAULT_POLICY}, doc
+
+
+def test_the_rules_table_in_the_docs_is_the_committed_evaluations():
+    """docs/policies.md, "The default policy": one row per policy of the rule, best first, its figures (m2, to
+    0.1) those of the committed results, rounded."""
+    section = (ROOT / "docs" / "policies.md").read_text().split("## The default policy")[1].split("\n## ")[0]
+    rows = [[cell.strip() for cell in line.strip("|").split("|")] for line in section.splitlines()
+            if line.startswith("| ") and not line.startswith("| policy")]
+    table = {row[0].split(" (")[0]: tuple(float(cell) for cell in row[1:]) for row in rows}
+    means, figures = rule_means(), rule_figures()
+    assert list(table) == sorted(figures, key=figures.get, reverse=True)
+    for policy, printed in table.items():
+        committed = (*means[policy], figures[policy])
+        assert all(abs(a - b) <= 0.05 + 1e-6 for a, b in zip(printed, committed, strict=True)), (policy, committed)

@@ -63,9 +63,9 @@ def claim_output_dir(path: str | Path, run: dict, *, force: bool = False, role: 
     overwrite the old run's of the same name; with ``fresh`` the folder is emptied before the block (for a writer
     that starts its folder itself, as the ROS 2 bag writer does). When the block ends, ``run`` is kept in
     ``out/.symnav-run.json``; when it raises, a folder it made is removed again if it is still empty, so that a
-    failed run leaves nothing. Every command that writes an output folder (``explore --out`` and ``--record``,
-    ``replay``, ``data export-rosmap``) claims it with this function, before it
-    computes anything.
+    failed run leaves nothing, and a folder it wrote into is kept as its run's, so that the same command again
+    redoes it. Every command that writes an output folder (``explore --out`` and ``--record``, ``replay``, ``data
+    export-rosmap``) claims it with this function, before it computes anything.
     """
     path = Path(path)
     if path.exists() and not path.is_dir():
@@ -85,8 +85,10 @@ def claim_output_dir(path: str | Path, run: dict, *, force: bool = False, role: 
     try:
         yield path
     except BaseException:
-        if made and not any(path.iterdir()):
+        if path.is_dir() and made and not any(path.iterdir()):
             path.rmdir()
+        elif path.is_dir() and any(not p.name.startswith(".") for p in path.iterdir()):
+            atomic_write_json(marker, run)  # what the failed run left (a recording up to its last chunk) is its own
         raise
     atomic_write_json(marker, run)  # also when the block started the folder afresh
 

@@ -56,3 +56,20 @@ def test_a_folder_of_foreign_files_is_refused_and_a_failed_run_leaves_no_folder(
     with pytest.raises(RuntimeError), claim_output_dir(tmp_path / "new", {"command": "replay"}):
         raise RuntimeError("the run failed")
     assert not (tmp_path / "new").exists()
+
+
+def test_a_folder_that_a_failed_run_wrote_into_is_that_runs_own(tmp_path):
+    """An interrupted ``explore --record`` keeps its bag up to the last chunk: the same command again redoes it,
+    another run is refused and told whose it is."""
+    from symnav.io import FolderHeld, claim_output_dir
+
+    rec, run = tmp_path / "rec", {"command": "explore", "seed": 0}
+    with pytest.raises(KeyboardInterrupt), claim_output_dir(rec, run, role="record", fresh=True) as folder:
+        (folder / "rec_0.mcap").write_text("the first chunks")
+        raise KeyboardInterrupt
+    assert (rec / "rec_0.mcap").is_file()
+    with pytest.raises(FolderHeld, match="holds another run \\(explore, seed 0\\)"), \
+            claim_output_dir(rec, {"command": "explore", "seed": 1}, role="record"):
+        pass
+    with claim_output_dir(rec, run, role="record", fresh=True) as folder:  # the same run again: redone afresh
+        assert list(folder.iterdir()) == []

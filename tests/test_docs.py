@@ -1,5 +1,5 @@
-"""Every document the code cites is in the repository, with the section it names; the reference (README, docs/,
-docstrings) carries no history; the API reference builds."""
+"""Every document that the code, the README and docs/ cite is in the repository, with the section it names; the
+reference (README, docs/, docstrings) carries no history; the API reference builds."""
 
 import re
 from pathlib import Path
@@ -9,6 +9,9 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 # a document and its sections: docs/X.md and a heading in quotes (or a NOTES.md beside results, results/NAME/NOTES.md)
 CITATION = re.compile(r'((?:docs/\w+|results/[\w-]+/NOTES)\.md),?\s+((?:"[^"]+"(?:,?\s+(?:and\s+)?)?)+)')
+# the same in Markdown: the document may be a link ([docs/X.md](docs/X.md)) or a page beside the citing one (X.md)
+MD_CITATION = re.compile(r'\[?((?:docs/)?\w+\.md|results/[\w-]+/NOTES\.md)\]?(?:\([^)\s]*\))?,?\s+'
+                         r'((?:"[^"]+"(?:,?\s+(?:and\s+)?)?)+)')
 
 
 def headings(path: Path) -> list[str]:
@@ -21,16 +24,25 @@ def sources() -> list[Path]:
     return sorted([*(ROOT / "symnav").rglob("*.py"), *(ROOT / "tests").rglob("*.py"), *scripts])
 
 
-def test_every_cited_section_exists_in_the_cited_document():
+def missing_sections(source: Path, citation: re.Pattern) -> list[str]:
+    """The sections that ``source`` cites and its documents (from the root, or beside ``source``) lack."""
     missing = []
-    for source in sources():
-        text = " ".join(source.read_text().split())
-        for document, names in CITATION.findall(text):
-            titles = headings(ROOT / document) if (ROOT / document).is_file() else []
-            for name in re.findall(r'"([^"]+)"', names):
-                if not any(title == name or title.startswith(f"{name} (") for title in titles):
-                    missing.append(f"{source.relative_to(ROOT)}: {document}, {name!r}")
-    assert missing == []
+    for document, names in citation.findall(" ".join(source.read_text().split())):
+        path = ROOT / document if (ROOT / document).is_file() else source.parent / document
+        titles = headings(path) if path.is_file() else []
+        for name in re.findall(r'"([^"]+)"', names):
+            if not any(title == name or title.startswith(f"{name} (") for title in titles):
+                missing.append(f"{source.relative_to(ROOT)}: {document}, {name!r}")
+    return missing
+
+
+def test_every_cited_section_exists_in_the_cited_document():
+    assert [m for source in sources() for m in missing_sections(source, CITATION)] == []
+
+
+def test_every_section_the_readme_and_the_docs_cite_exists():
+    pages = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+    assert [m for page in pages for m in missing_sections(page, MD_CITATION)] == []
 
 
 def test_the_code_cites_no_document_outside_the_repository():

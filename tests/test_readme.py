@@ -1,5 +1,6 @@
 """The README's promises: its quick-start commands print the figures it gives (run here at their README sizes,
-each a few seconds), and its results table is the committed tables.md's, row for row."""
+each a few seconds), its results table is the committed tables.md's, row for row, and the figures of the
+paragraphs below it are committed evaluations' and the table's."""
 
 from __future__ import annotations
 
@@ -63,3 +64,32 @@ def test_the_results_table_has_a_row_per_policy_each_a_row_of_the_committed_tabl
     policies = [row.split(" | ")[0].lstrip("| ").split(" (")[0] for row in rows]
     assert len(policies) == len(set(policies))  # one row per policy
     assert {"frontier", "fbe", "random", "s-ans-fc"} <= set(policies)
+
+
+def committed_evaluations() -> list[tuple[float, float]]:
+    """The mean and standard deviation (m2) of every committed evaluation, ``results/**/results.json``."""
+    import json
+
+    summaries = [json.loads(path.read_text()) for path in (ROOT / "results").rglob("results.json")]
+    return [(s["summary"]["mean"], s["summary"]["std"]) for s in summaries if isinstance(s, dict) and "summary" in s]
+
+
+def test_the_results_paragraphs_figures_are_committed_evaluations_and_the_tables_ratios():
+    """Every 'mean ± std' below the table is a committed evaluation's (to 0.1 m2), and the networks' share of what
+    `frontier` sees, in distribution (`procedural-small/test`) and out of it (the other tests), is the table's."""
+    section = README.split("## Results")[1].split("\n## ")[0]
+    table, prose = section.split("<!-- end of the results table -->")
+    evaluations = committed_evaluations()
+    figures = [(float(m), float(s)) for m, s in re.findall(r"(\d+\.\d) ± (\d+\.\d)", prose)]
+    assert figures
+    for figure in figures:
+        assert any(all(abs(a - b) <= 0.05 + 1e-6 for a, b in zip(figure, e, strict=True)) for e in evaluations), figure
+    header, *rows = [[c.strip() for c in line.strip("|").split("|")] for line in table.splitlines()
+                     if line.startswith("| ") and not line.startswith("|---")]
+    area = {row[0]: [float(cell.split()[0]) for cell in row[1:-1]] for row in rows}  # each test's mean, m2
+    shares = [[100 * a / f for a, f in zip(areas, area["frontier"], strict=True)]
+              for policy, areas in area.items() if "training seeds" in policy]  # the networks'
+    assert header[1] == "procedural-small/test" and len(shares) >= 3
+    inside, outside = [s[0] for s in shares], [x for s in shares for x in s[1:]]
+    ranges = [(int(lo), int(hi)) for lo, hi in re.findall(r"(\d+)-(\d+)%", prose)]
+    assert ranges[:2] == [(round(min(inside)), round(max(inside))), (round(min(outside)), round(max(outside)))]

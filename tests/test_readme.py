@@ -67,10 +67,15 @@ def test_the_results_table_has_a_row_per_policy_each_a_row_of_the_committed_tabl
 
 
 def committed_evaluations() -> list[tuple[float, float]]:
-    """The mean and standard deviation (m2) of every committed evaluation, ``results/**/results.json``."""
+    """The mean and standard deviation (m2) of every committed evaluation, ``results/**/results.json`` (those that
+    git tracks, in a clone: not the logs of a benchmark still running)."""
     import json
 
-    summaries = [json.loads(path.read_text()) for path in (ROOT / "results").rglob("results.json")]
+    paths = list((ROOT / "results").rglob("results.json"))
+    if (ROOT / ".git").exists():
+        tracked = subprocess.run(["git", "ls-files", "-z", "results"], cwd=ROOT, capture_output=True, text=True)
+        paths = [ROOT / name for name in tracked.stdout.split("\0") if name.endswith("/results.json")]
+    summaries = [json.loads(path.read_text()) for path in paths]
     return [(s["summary"]["mean"], s["summary"]["std"]) for s in summaries if isinstance(s, dict) and "summary" in s]
 
 

@@ -681,7 +681,7 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:  # output piped into a reader that stopped (e.g. `| head`)
         return 0
     except KeyboardInterrupt:
-        print("error: interrupted; nothing was written for the unfinished run.", file=sys.stderr)
+        print("error: interrupted; the same command again resumes or redoes its run.", file=sys.stderr)
         return 130
 
 

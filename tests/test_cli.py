@@ -314,6 +314,28 @@ def test_explore_replay_and_export_refuse_an_out_folder_of_another_run_unless_fo
     assert main(["replay", str(rec), "--out", str(out), "--force"]) == 0
 
 
+def test_an_interrupted_recording_is_redone_by_the_same_command(tmp_path, capsys, monkeypatch):
+    from symnav.robot.bagwriter import BagRecorder
+
+    add_frame, frames = BagRecorder.add_frame, []
+
+    def interrupted(recorder, depth_m, odometry):  # Ctrl-C at the 11th frame, with the bag begun
+        frames.append(1)
+        if len(frames) == 11:
+            raise KeyboardInterrupt
+        add_frame(recorder, depth_m, odometry)
+
+    explore = ["explore", "--scene", "procedural:small:1", "--policy", "frontier", "--steps", "20", "--no-noise",
+               "--out", str(tmp_path / "a"), "--record", str(tmp_path / "rec")]
+    monkeypatch.setattr(BagRecorder, "add_frame", interrupted)
+    assert main(explore) == 130
+    assert capsys.readouterr().err == "error: interrupted; the same command again resumes or redoes its run.\n"
+    assert any((tmp_path / "rec").iterdir())  # the bag up to the interruption
+    monkeypatch.setattr(BagRecorder, "add_frame", add_frame)
+    assert main(explore) == 0, capsys.readouterr().err
+    assert json.loads((tmp_path / "a" / "metrics.json").read_text())["steps"] == 20
+
+
 def test_explore_names_its_two_area_figures(tmp_path, capsys):
     assert main(["explore", "--scene", "procedural:small:1", "--steps", "30", "--out", str(tmp_path / "o")]) == 0
     printed = capsys.readouterr().out

@@ -27,6 +27,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from symnav.task import task_value
+
 LOOP_SCENES = ("procedural:small:0", "procedural:small:1", "procedural:small:2")
 STEADY_EPISODE = ("procedural-small/val", 3)
 STEADY_MIN_RATIO = 0.7
@@ -41,13 +43,15 @@ def _one_core() -> None:
     numba.set_num_threads(1)
 
 
-def bench_loop(steps: int = 1000, scenes: tuple[str, ...] = LOOP_SCENES) -> dict:
-    """Steps per second of the full low-level loop, and the share of each stage."""
+def bench_loop(steps: int | None = None, scenes: tuple[str, ...] = LOOP_SCENES) -> dict:
+    """Steps per second of the full low-level loop over episodes of ``steps`` (default: the task's T), and the
+    share of each stage."""
     from symnav.env import AgentConfig, Explorer, run_episode
     from symnav.policy import make_policy
     from symnav.world import episodes, load_scene
 
     _one_core()
+    steps = task_value("episode_steps", steps)
     cfg = AgentConfig()
     warm = episodes(scenes[0])[0]
     run_episode(Explorer(load_scene(warm.scene), warm, cfg, 0), make_policy("fbe"), np.random.default_rng(0), 50)
@@ -71,14 +75,16 @@ def bench_loop(steps: int = 1000, scenes: tuple[str, ...] = LOOP_SCENES) -> dict
     }
 
 
-def bench_eval(steps: int = 1000, episode: tuple[str, int, str] = EVAL_EPISODE) -> dict:
-    """Seconds of one evaluation episode (after a short one that loads and compiles), wall and CPU, and the share
-    of its wall time outside planning, simulation and mapping: the policy's decisions."""
+def bench_eval(steps: int | None = None, episode: tuple[str, int, str] = EVAL_EPISODE) -> dict:
+    """Seconds of one evaluation episode of ``steps`` (default: the task's T), after a short one that loads and
+    compiles, wall and CPU, and the share of its wall time outside planning, simulation and mapping: the policy's
+    decisions."""
     from symnav.env import AgentConfig, Explorer, run_episode
     from symnav.policy import make_policy
     from symnav.world import episodes, load_scene
 
     _one_core()
+    steps = task_value("episode_steps", steps)
     split, index, name = episode
     spec = episodes(split)[index]
     scene, cfg, policy = load_scene(spec.scene), AgentConfig(), make_policy(name)
@@ -135,13 +141,15 @@ def bench_steady(steps: int = 3000, split_at: int = 1000, policy: str = "frontie
     }
 
 
-def bench_eval_batch(steps: int = 1000, episodes: int = 8, episode: tuple[str, int, str] = EVAL_EPISODE) -> dict:
+def bench_eval_batch(steps: int | None = None, episodes: int = 8,
+                     episode: tuple[str, int, str] = EVAL_EPISODE) -> dict:
     """CPU seconds per episode of ``episodes`` evaluation episodes run alone and stepped together (module
-    docstring), and alone over together."""
+    docstring), and alone over together; ``steps`` per episode, by default the task's T."""
     from symnav.config import to_dict
     from symnav.eval.evaluate import EvalConfig, run_group
 
     _one_core()
+    steps = task_value("episode_steps", steps)
     split, _, name = episode
     cfg = to_dict(EvalConfig(policy=name, scenes=split, seeds=1, steps=steps))
     keys = [(0, i) for i in range(episodes)]
@@ -157,9 +165,10 @@ def bench_eval_batch(steps: int = 1000, episodes: int = 8, episode: tuple[str, i
             "eval_batched_cpu_s": together, "eval_batch_ratio": alone / together}
 
 
-def run(nets: bool = False, train: bool = False, steps: int = 1000, batch: bool = False,
+def run(nets: bool = False, train: bool = False, steps: int | None = None, batch: bool = False,
         record: bool = False, gain: bool = False) -> dict:
-    """All requested figures as one JSON-ready dict."""
+    """All requested figures as one JSON-ready dict; ``steps`` per measured episode, by default the task's T."""
+    steps = task_value("episode_steps", steps)
     from symnav.env.bench import bench_agent, bench_recording
 
     figures = {**bench_loop(steps), **bench_steady(), **bench_eval(steps)}

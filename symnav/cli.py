@@ -626,7 +626,8 @@ def _bench_parser(sub) -> None:
     p.add_argument("--gain", action="store_true", help="also time the frontier-gain explorer against frontier")
     p.add_argument("--record", action="store_true",
                    help="also measure the peak memory of 1,000- and 10,000-step explore --record runs")
-    p.add_argument("--steps", type=_count(1), default=1000, help="low-level steps per loop measurement")
+    p.add_argument("--steps", type=_count(1), default=task_value("episode_steps"),
+                   help="low-level steps per loop measurement (T)")
 
 
 # one parser function per subcommand, in --help order

@@ -35,7 +35,8 @@ def test_one_change_reaches_the_agent_the_env_the_networks_and_the_command_line(
     assert AgentConfig().local_size == WINDOW
     assert (EnvConfig().decision_period, EnvConfig().episode_steps) == (PERIOD, STEPS)
     assert EvalConfig("fbe", "mp3d/test").steps == STEPS
-    assert build_parser().parse_args(["explore"]).steps == STEPS
+    parser = build_parser()
+    assert [parser.parse_args(command).steps for command in (["explore"], ["bench"])] == [STEPS, STEPS]
 
     episode = episodes("procedural:small:0")[0]
     explorer = Explorer(load_scene(episode.scene), episode, AgentConfig(), 0)

@@ -29,6 +29,7 @@ from symnav.env.agent import Explorer
 from symnav.policy import make_policy
 from symnav.robot.agent import AgentConfig, ExplorationAgent, GoalSchedule
 from symnav.sim import Simulator
+from symnav.task import task_value
 from symnav.world import episodes, load_scene
 
 AGENT_SCENES = ("procedural:small:0", "procedural:small:1", "procedural:small:2")
@@ -62,8 +63,10 @@ def _side_by_side(spec: str, seed: int, steps: int) -> tuple[float, float]:
     return loop / steps, act / steps
 
 
-def bench_agent(steps: int = 1000, scenes: tuple[str, ...] = AGENT_SCENES) -> dict:
-    """Milliseconds per ``act`` and per loop step without the simulator, and their ratio (median over scenes)."""
+def bench_agent(steps: int | None = None, scenes: tuple[str, ...] = AGENT_SCENES) -> dict:
+    """Milliseconds per ``act`` and per loop step without the simulator over ``steps`` steps (default: the task's
+    T), and their ratio (median over scenes)."""
+    steps = task_value("episode_steps", steps)
     _side_by_side(scenes[0], 0, 30)  # compiles what is not compiled yet
     loop_ms, act_ms, ratios = [], [], []
     for k, spec in enumerate(scenes):

@@ -40,6 +40,7 @@ from symnav.experiments.spec import BenchmarkSpec
 from symnav.policy import LEARNED
 from symnav.policy.checkpoint import CONFIG, WEIGHTS
 from symnav.policy.learned import checkpoint_folder
+from symnav.task import task_value
 
 MODES = {"sample": "", "argmax": "-argmax"}  # validation modes and the suffix of their folders
 
@@ -159,9 +160,10 @@ def summary_table(folder: str | Path, against: str | None = None) -> str:
             continue
         ratio = completed(res)["summary"]["coverage"]
         rows.append((cfg["scenes"], str(path.parent.relative_to(folder)), summary["mean"], summary["std"], ratio,
-                     len(summary["per_seed_mean"]), len(res["episodes"]), cfg.get("steps", 1000)))
+                     len(summary["per_seed_mean"]), len(res["episodes"]),
+                     cfg.get("steps", task_value("episode_steps"))))
     base = {split: (mean, std) for split, policy, mean, std, *_ in rows if policy == against}
-    steps = rows[0][-1] if rows else 1000
+    steps = rows[0][-1] if rows else task_value("episode_steps")
     lines = [f"| split | policy | area at T={steps} (m2), mean +- std over seeds | coverage ratio (%) | seeds "
              f"| episodes{f' | beats {against} by > sum of stds' if against else ''} |",
              "|---|---|---|---|---|---|" + ("---|" if against else "")]

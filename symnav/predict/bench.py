@@ -14,6 +14,7 @@ from symnav.eval.evaluate import EvalConfig, replay
 from symnav.policy import make_policy
 from symnav.policy.gain import GainFrontierPolicy
 from symnav.policy.predictor import GainUNet
+from symnav.task import task_value
 from symnav.timing import median_seconds
 
 EPISODES = (("procedural-small/val", 0), ("mp3d/val", 0))  # mp3d/val is skipped when the floors are not fetched
@@ -31,11 +32,13 @@ def _timed(method: Callable, seconds: list[float]) -> Callable:
     return run
 
 
-def bench_gain(predictor: str | None = None, steps: int = 1000, episodes=EPISODES) -> dict:
-    """The figures of the module docstring (CPU seconds, one torch thread, as evaluation workers run)."""
+def bench_gain(predictor: str | None = None, steps: int | None = None, episodes=EPISODES) -> dict:
+    """The figures of the module docstring (CPU seconds, one torch thread, as evaluation workers run), on episodes
+    of ``steps`` (default: the task's T)."""
     from symnav.world.gibson import data_status
 
     torch.set_num_threads(1)
+    steps = task_value("episode_steps", steps)
     policy = make_policy("frontier-gain", predictor=predictor)
     model: GainUNet = policy.source.model
     x = torch.zeros(1, 2, FORWARD_SIDE, FORWARD_SIDE)

@@ -12,7 +12,7 @@ def bench_training(
 ) -> dict:
     """Run a real, short training (rollouts, PPO updates, checkpoints) into a temporary folder and time it.
 
-    ``steps`` is rounded up to whole episode rounds (envs x 1000). ``steps_per_s`` counts the low-level steps
+    ``steps`` is rounded up to whole episode rounds (envs x T). ``steps_per_s`` counts the low-level steps
     of all environments over ``loop_s``, the time spent collecting rollouts (resets, simulation, mapping,
     planning, policy forward), in PPO updates and writing checkpoints (environment start-up excluded); the
     ``*_share`` figures split ``loop_s`` between those three.

@@ -17,6 +17,7 @@ from pathlib import Path
 from symnav.errors import SymnavError, did_you_mean
 from symnav.io import FolderHeld
 from symnav.policy import DEFAULT_POLICY, LEARNED, POLICIES
+from symnav.policy.teachers import TEACHERS
 from symnav.task import task_value
 
 DEFAULT_OUT = Path("runs/explore")
@@ -478,9 +479,9 @@ def _train_parser(sub) -> None:
 def _imitate_parser(sub) -> None:
     p = _command(sub, "imitate", "train a global-policy network by DAgger on a teacher's labels", cmd_imitate)
     _training_options(p)
+    privileged = [name for name, teacher in TEACHERS.items() if teacher.privileged]
     p.add_argument("--teacher", required=True,
-                   help="frontier, frontier-gain, oracle or oracle-map (the oracles are privileged: they see the "
-                        "true floor)")
+                   help=f"{', '.join(TEACHERS)} (privileged, seeing the true floor: {', '.join(privileged)})")
 
 
 def _evaluate_parser(sub) -> None:

@@ -170,6 +170,18 @@ def test_help_gives_every_option_a_text_and_its_default_and_names_every_command(
                     assert f"default: {action.default}" in text, f"{option} does not show its default"
 
 
+def test_imitate_names_its_teachers_from_the_one_table(monkeypatch):
+    from symnav.policy.teachers import TEACHERS, Teacher
+
+    class Sighted(Teacher):
+        privileged = True
+
+    monkeypatch.setattr("symnav.cli.TEACHERS", {**TEACHERS, "sighted": Sighted})
+    help_text = " ".join(build_parser().commands["imitate"].format_help().split())
+    assert ("frontier, frontier-gain, oracle, oracle-map, sighted (privileged, seeing the true floor: oracle, "
+            "oracle-map, sighted)") in help_text
+
+
 @pytest.mark.parametrize(
     ("argv", "hint"),
     [

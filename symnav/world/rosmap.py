@@ -15,6 +15,7 @@ map_saver's trinary grey values (free 254, occupied 0, unknown 205) with ``negat
 
 from __future__ import annotations
 
+import hashlib
 from pathlib import Path
 
 import imageio.v3 as iio
@@ -190,3 +191,11 @@ def load_rosmap(yaml_path: str | Path) -> Scene:
         obstacle=obstacle,
         origin=(float(origin[0]), float(origin[1])),
     )
+
+
+def start_key(spec: str, scene: Scene) -> str:
+    """What seeds the start of a ROS map's one episode: the map's grid and resolution, not its path, so that the
+    episode does not depend on how the path is written (relative or absolute, with or without ``./``) or where
+    the map lies."""
+    grid = np.packbits(scene.obstacle, axis=None).tobytes()
+    return f"rosmap:{scene.shape}:{scene.res}:{hashlib.sha256(grid).hexdigest()}"

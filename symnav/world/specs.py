@@ -5,7 +5,8 @@ A scene spec names one floor: ``procedural:small:SEED``, ``procedural:large:SEED
 split names a committed episode list,
 ``symnav/world/splits/<domain>/<split>.json`` (written by ``python -m symnav.world.make_splits``). A scene spec
 given where episodes are wanted is a split of one episode whose start is drawn with a seed derived from the spec
-(:func:`stable_seed`, the same in every process), or for a ROS map from the map itself (:func:`start_seed`).
+(:func:`stable_seed`, the same in every process), or for a ROS map from the map itself (:func:`start_seed`, the
+kind's ``start_key``).
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from symnav.errors import SymnavError, did_you_mean
 from symnav.world.gibson import DATASETS, catalogue, load_floor
 from symnav.world.procedural import PRESETS, generate_scene
 from symnav.world.rosmap import load_rosmap
+from symnav.world.rosmap import start_key as rosmap_start_key
 from symnav.world.scene import Episode, Scene
 
 
@@ -32,13 +34,16 @@ class SceneKind:
     """A kind of scene spec, ``<kind>:<rest>``, as :data:`SCENE_KINDS` holds it: ``form``, how its specs are
     written (for messages); ``parse(rest)``, the arguments of ``load`` (SymnavError naming the form for a bad
     ``rest``); ``load(*arguments)``, the scene; ``names()``, the specs it offers (its floors; none where any
-    argument goes); ``splits``, its committed episode splits (``symnav/world/splits/<split>.json``)."""
+    argument goes); ``splits``, its committed episode splits (``symnav/world/splits/<split>.json``);
+    ``start_key(spec, scene)``, the text whose :func:`stable_seed` draws the start of a spec's one episode (the
+    spec itself by default)."""
 
     form: str
     parse: Callable[[str], tuple]
     load: Callable[..., Scene]
     names: Callable[[], list[str]] = list
     splits: tuple[str, ...] = ()
+    start_key: Callable[[str, Scene], str] = lambda spec, scene: spec
 
 
 def _procedural_arguments(rest: str) -> tuple:
@@ -66,7 +71,7 @@ _KINDS: dict[str, SceneKind] = {
                                     "procedural-large/val", "procedural-large/test")),
     DATASETS[0]: _floor_kind(DATASETS[0], ("mp3d/train", "mp3d/val", "mp3d/test")),
     DATASETS[1]: _floor_kind(DATASETS[1], ("s3dis/all",)),
-    "rosmap": SceneKind("rosmap:PATH.yaml", lambda rest: (rest,), load_rosmap),
+    "rosmap": SceneKind("rosmap:PATH.yaml", lambda rest: (rest,), load_rosmap, start_key=rosmap_start_key),
 }
 SCENE_KINDS = MappingProxyType(_KINDS)
 SPLITS = tuple(split for kind in _KINDS.values() for split in kind.splits)
@@ -118,10 +123,5 @@ def episodes(spec: str) -> list[Episode]:
 
 
 def start_seed(spec: str, scene: Scene) -> int:
-    """The seed of a single-scene spec's start: of the spec itself, except for a ROS map, whose seed is of the map's
-    grid and resolution, so that its episode does not depend on how its path is written (relative or absolute,
-    with or without ``./``) or where the map lies."""
-    if not spec.startswith("rosmap:"):
-        return stable_seed(spec)
-    grid = np.packbits(scene.obstacle, axis=None).tobytes()
-    return stable_seed(f"rosmap:{scene.shape}:{scene.res}:{hashlib.sha256(grid).hexdigest()}")
+    """The seed of a single-scene spec's start: of its kind's ``start_key`` (the spec itself; a ROS map's grid)."""
+    return stable_seed(_KINDS[spec.partition(":")[0]].start_key(spec, scene))

@@ -43,6 +43,14 @@ def test_a_registered_kind_is_explored_like_any_scene(room_kind, tmp_path):
     assert metrics["scene"] == "room:6" and metrics["area_seen_m2"][-1][1] > 5
 
 
+def test_a_kind_seeds_its_episode_start_from_its_start_key(room_kind):
+    if "lobby" not in SCENE_KINDS:  # the room again, its start drawn from the scene, not from how SIZE is written
+        register_scene_kind("lobby", SceneKind("lobby:SIZE", room_size, ring_room,
+                                              start_key=lambda spec, scene: f"lobby:{scene.shape}"))
+    assert episodes("lobby:6")[0].start == episodes("lobby:06")[0].start
+    assert episodes("room:6")[0].start != episodes("room:06")[0].start  # by default the spec itself seeds it
+
+
 def test_its_bad_specs_and_a_taken_name_are_one_sentence(room_kind):
     with pytest.raises(SymnavError, match="is not room:SIZE"):
         load_scene("room:big")

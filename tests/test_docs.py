@@ -52,16 +52,21 @@ def test_the_code_cites_no_document_outside_the_repository():
 
 
 def symnav_imports() -> dict[str, set[str]]:
-    """Every module's imports of symnav modules, at the top, inside functions or under ``TYPE_CHECKING``."""
+    """Every module's imports of symnav modules, at the top, inside functions or under ``TYPE_CHECKING``; ``from
+    package import module`` imports both."""
     import ast
 
+    paths = list((ROOT / "symnav").rglob("*.py"))
+    modules = {".".join(p.relative_to(ROOT).with_suffix("").parts).removesuffix(".__init__") for p in paths}
     imports = {}
-    for path in (ROOT / "symnav").rglob("*.py"):
+    for path in paths:
         module = ".".join(path.relative_to(ROOT).with_suffix("").parts).removesuffix(".__init__")
         names = set()
         for node in ast.walk(ast.parse(path.read_text())):
-            if isinstance(node, ast.ImportFrom) and node.level == 0:
+            if isinstance(node, ast.ImportFrom):
+                assert node.level == 0, f"{module} imports relatively; name the module in full"
                 names.add(node.module or "")
+                names.update(f"{node.module}.{a.name}" for a in node.names if f"{node.module}.{a.name}" in modules)
             elif isinstance(node, ast.Import):
                 names.update(a.name for a in node.names)
         imports[module] = {name for name in names if name.split(".")[0] == "symnav"}

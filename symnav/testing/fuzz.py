@@ -45,12 +45,14 @@ from symnav.env import AgentConfig, Explorer, run_episode
 from symnav.errors import SymnavError
 from symnav.io import atomic_write_bytes, atomic_write_json, ensure_writable_dir
 from symnav.mapping import MapperConfig
+from symnav.mapping.pose import POSE_MODES
 from symnav.planning import NavStatus
 from symnav.policy import LEARNED, POLICIES, make_policy
 from symnav.policy.base import Cell, DecisionContext, GlobalPolicy
 from symnav.sim import SimConfig
 from symnav.sim.collision import clearance
 from symnav.sim.motion import compose, relative
+from symnav.task import TASK
 from symnav.world import Episode, Scene, load_rosmap
 from symnav.world.procedural import SMALL, LayoutPreset, generate_scene
 from symnav.world.rosmap import save_rosmap
@@ -58,8 +60,8 @@ from symnav.world.rosmap import save_rosmap
 RASTERS = ("speckle", "thin", "unknown", "hall", "maze", "islands")
 FLOORS = (*RASTERS, "procedural")
 STARTS = ("uniform", "wall", "corner")
-POSE_MODES = ("oracle", "odometry", "scanmatch")
-MAP_SIZES = (241, 481, 961)  # >= 240: the learned policies need the whole 240 x 240 local window
+# odd sizes of 1, 2 and 4 windows: the smallest still holds the whole local window the learned policies need
+MAP_SIZES = tuple(k * TASK.window + 1 for k in (1, 2, 4))
 RESOLUTIONS = (0.05, 0.025, 0.1)
 AWKWARD = "awkward-goals"
 # the order hypothesis shrinks toward: the simplest policy first, the networks last

@@ -31,7 +31,8 @@ import symnav
 
 class NoDevTools:  # a plain install: none of the dev extra's packages
     def find_spec(self, name, path=None, target=None):
-        if name.split(".")[0] in {"hypothesis", "pytest", "selenium", "skfmm", "xdist"}:
+        if name.split(".")[0] in {"hypothesis", "pytest", "xdist", "selenium", "skfmm", "networkx", "mcap_ros2",
+                                  "mkdocs", "mkdocstrings"}:
             raise ImportError(f"{name} is a dev tool")
 
 sys.meta_path.insert(0, NoDevTools())

@@ -53,6 +53,7 @@ from symnav.experiments.symmetry import symmetry_table
 from symnav.io import atomic_write_bytes, atomic_write_json, ensure_writable_dir
 from symnav.policy import PRIVILEGED
 from symnav.policy.checkpoint import load_policy
+from symnav.rl.algorithm import LEGACY_ALGORITHM
 from symnav.world import episodes, load_scene
 
 DEPARTURES = """\
@@ -359,7 +360,7 @@ def _sections(spec: BenchmarkSpec, path: Path, out: Path, results: tables.Result
     budgets = []
     for run, scenes in training_runs(spec):
         stages = export_stages(run.shipped(spec))
-        steps = " + ".join(f"{stage['steps']:,} {stage['run'].get('algorithm', 'ppo')}" for stage in stages)
+        steps = " + ".join(f"{stage['steps']:,} {stage['run'].get('algorithm', LEGACY_ALGORITHM)}" for stage in stages)
         hours = sum(stage.get("wall_s", float("nan")) for stage in stages) / 3600
         budgets.append([run.label, scenes, steps, f"{hours:.2f}", str(stages[-1]["run"]["envs"])])
     setup = Section("Set-up", text=f"Command, run on {_machine()}.\n\nEvery area is the mean over a split's "

@@ -34,7 +34,7 @@ from symnav.config import to_dict
 from symnav.errors import SymnavError
 from symnav.policy.checkpoint import load_policy, save_policy, weights_digest
 from symnav.policy.networks import NetConfig, build_global_policy
-from symnav.rl.algorithm import LEGACY_ALGORITHM, Algorithm
+from symnav.rl.algorithm import LEGACY_ALGORITHM, Algorithm, make_algorithm
 from symnav.rl.checkpoint import (
     Checkpoint,
     TrainingState,
@@ -45,7 +45,6 @@ from symnav.rl.checkpoint import (
 )
 from symnav.rl.curve import write_curve
 from symnav.rl.distributed import Ranks, close_ranks, init_ranks
-from symnav.rl.ppo import PPO
 from symnav.rl.sampler import RolloutSampler
 
 if TYPE_CHECKING:
@@ -61,7 +60,7 @@ class TrainRun:
     net: NetConfig | None = None  # None: the network's default preset
     envs: int = 4  # environments per rank
     seed: int = 0
-    algorithm: Algorithm = field(default_factory=PPO)
+    algorithm: Algorithm = field(default_factory=lambda: make_algorithm(LEGACY_ALGORITHM))  # PPO's defaults
     init: str | None = None  # start from this exported policy's weights (same architecture)
 
     @property

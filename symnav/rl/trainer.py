@@ -18,10 +18,10 @@ from pathlib import Path
 from symnav.config import to_dict
 from symnav.env import EnvConfig, make_vector_env
 from symnav.policy.networks import NetConfig
-from symnav.rl.algorithm import Algorithm
-from symnav.rl.imitation import DAgger, ImitationConfig
+from symnav.rl.algorithm import Algorithm, make_algorithm
+from symnav.rl.imitation import ImitationConfig
 from symnav.rl.loop import TrainResult, TrainRun, run_training
-from symnav.rl.ppo import PPO, PPOConfig
+from symnav.rl.ppo import PPOConfig
 
 
 @dataclass
@@ -72,14 +72,15 @@ def train_stage(
 
 def train(policy: str, scenes: str, steps: int, *, ppo: PPOConfig | None = None, out: str | Path = "runs/train",
           **options) -> TrainResult:
-    """``symnav train``: :func:`train_stage` with PPO (``ppo`` its settings); ``options`` are
+    """``symnav train``: :func:`train_stage` with the registry's ``ppo`` (``ppo`` its settings); ``options`` are
     :func:`train_stage`'s (``envs``, ``seed``, ``net``, ``env``, ``init``, ``progress``, ``threads``, ``device``)."""
-    return train_stage(PPO(ppo), policy, scenes, steps, out=out, **options)
+    algorithm = make_algorithm("ppo", {} if ppo is None else to_dict(ppo))
+    return train_stage(algorithm, policy, scenes, steps, out=out, **options)
 
 
 def imitate(policy: str, teacher: str, scenes: str, steps: int, *, imitation: ImitationConfig | None = None,
             out: str | Path = "runs/imitate", **options) -> TrainResult:
-    """``symnav imitate``: :func:`train_stage` with DAgger on ``teacher``'s labels (:mod:`symnav.rl.imitation`),
-    from no ``init``; ``options`` as :func:`train`'s."""
-    algorithm = DAgger.from_settings({"teacher": teacher, **({} if imitation is None else to_dict(imitation))})
+    """``symnav imitate``: :func:`train_stage` with the registry's ``imitation``, DAgger on ``teacher``'s labels
+    (:mod:`symnav.rl.imitation`), from no ``init``; ``options`` as :func:`train`'s."""
+    algorithm = make_algorithm("imitation", {"teacher": teacher, **({} if imitation is None else to_dict(imitation))})
     return train_stage(algorithm, policy, scenes, steps, out=out, **options)

@@ -18,6 +18,8 @@ from symnav.policy.base import Cell, DecisionContext, GlobalPolicy
 from symnav.robot import GoalSchedule
 from symnav.task import task_value
 
+RECORD_EVERY = 25  # steps between two points of the area curve
+
 
 @dataclass
 class EpisodeRecord:
@@ -46,7 +48,7 @@ class EpisodeRun:
         rng: np.random.Generator,
         steps: int | None = None,
         decision_period: int | None = None,
-        record_every: int = 25,
+        record_every: int = RECORD_EVERY,
         on_step: Callable[[Explorer], None] | None = None,
     ):
         self.explorer, self.policy, self.steps = explorer, policy, task_value("episode_steps", steps)

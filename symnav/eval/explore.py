@@ -21,6 +21,7 @@ from tqdm import tqdm
 import symnav.robot.rosmsg as rosmsg
 from symnav.config import to_dict
 from symnav.env import AgentConfig, EpisodeRun, Explorer
+from symnav.env.episode import RECORD_EVERY
 from symnav.errors import SymnavError
 from symnav.eval.figures import Box, EpisodeFigure, Panel, crop_box, map_grid_in_scene, map_to_scene, save_gif
 from symnav.io import atomic_write_json, claim_output_dir
@@ -60,7 +61,6 @@ class ExploreRequest:
                 "checkpoint": self.checkpoint, "options": self.options, "agent": to_dict(self.agent)}
 
 
-RECORD_EVERY = 25  # steps between two points of the area curve (and of the progress bar's area)
 MAP_NAMES = ["ground truth", "agent's map, in the ground truth's frame (placed by the true start pose)"]
 
 
@@ -136,13 +136,12 @@ def _run(req: ExploreRequest, explorer: Explorer, policy: GlobalPolicy, episode:
                                                 f"{ex.area_seen_m2():.1f} m2 seen")
             frames.append(video.rgb())
         bar.update()
-        if ex.steps % RECORD_EVERY == 0:
+        if ex.steps % RECORD_EVERY == 0:  # the area curve's steps
             bar.set_postfix_str(f"{ex.area_seen_m2():.1f} m2 seen", refresh=False)
 
     try:
         with bar:
-            run = EpisodeRun(explorer, policy, np.random.default_rng(req.seed), steps=req.steps,
-                             record_every=RECORD_EVERY, on_step=on_step)
+            run = EpisodeRun(explorer, policy, np.random.default_rng(req.seed), steps=req.steps, on_step=on_step)
             on_frame(explorer)
             record = run.finish()
     except BaseException:

@@ -6,7 +6,7 @@ probability mass on goal cells more than half explored (beside the share of such
 there), the mean total-variation distance between the goal distributions of different states, and the mean
 probability of the overall favourite cell.
 
-    .venv/bin/python scripts/probe_goals.py runs/train/procedural-small/ans-seed0/policy ans
+    .venv/bin/python scripts/probe_goals.py checkpoints/imitation-ppo/procedural-small/ans/seed0 ans
 """
 
 import argparse
@@ -19,13 +19,13 @@ from symnav.experiments.states import sample_states
 from symnav.policy.checkpoint import load_policy
 
 parser = argparse.ArgumentParser()
-parser.add_argument("checkpoint", help="a policy/ export or checkpoints/<domain>/<policy> folder")
+parser.add_argument("checkpoint", help="a policy/ export or checkpoints/<recipe>/<domain>/<policy>/seed<k> folder")
 parser.add_argument("policy", help="the network name the checkpoint must hold, e.g. s-ans")
 args = parser.parse_args()
 
 torch.set_num_threads(1)
 model, _, _ = load_policy(args.checkpoint, expected_name=args.policy)
-states = sample_states(EvalConfig(policy="random", scenes="procedural-small/val", steps=1000), [0, 1, 2], 24)
+states = sample_states(EvalConfig(policy="random", scenes="procedural-small/val"), [0, 1, 2], 24)
 stats = goal_statistics(model, states["states"], states["frontiers"])
 print(f"entropy {stats['entropy']:.2f} | mass on explored cells {stats['mass_explored']:.3f} "
       f"(uniform {stats['share_explored']:.3f}) | TV between states {stats['state_tv']:.3f} | "

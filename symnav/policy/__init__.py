@@ -30,10 +30,6 @@ PREDICTOR_POLICIES = frozenset(name for name, policy in GAIN_POLICIES.items() if
 # the option of a policy that names the folder of its weights (beside ``checkpoint``): an evaluation's identity
 # records their SHA-256 instead of where they lie
 WEIGHTS_OPTIONS = MappingProxyType({name: "predictor" for name in sorted(PREDICTOR_POLICIES)})
-# the policies whose ``privileged`` flag is set see the true floor: upper reference rows, never baselines (the
-# teachers' flags, and the gain policies' class flags)
-PRIVILEGED = frozenset({*(name for name, teacher in TEACHERS.items() if teacher.privileged),
-                        *(name for name, policy in GAIN_POLICIES.items() if policy.privileged)})
 # The default explorer of `symnav explore`, `make explore` and ExplorationAgent: the strongest shipped
 # non-privileged policy by the rule of docs/policies.md, "The default policy". When another policy wins the rule,
 # this line is the one to change (tests/policy/test_default_policy.py checks the rule and every place that names it).
@@ -101,6 +97,12 @@ def _import(name: str, target: str):
     except AttributeError:
         raise SymnavError(f"policy '{name}': module '{module}' has no '{attribute}'; give module:Class of a "
                           "GlobalPolicy it defines.") from None
+
+
+# the registered policies whose ``privileged`` flag is set see the true floor: upper reference rows, never
+# baselines (read from each line's class, GlobalPolicy.privileged_with; the networks never are)
+PRIVILEGED = frozenset(name for name, (target, leading) in POLICIES.items()
+                       if name not in LEARNED and _import(name, target).privileged_with(*leading))
 
 
 def weights_sha256(name: str, checkpoint: str | None = None, options: dict | None = None) -> str | None:

@@ -134,6 +134,12 @@ class GlobalPolicy(ABC):
     name: ClassVar[str]
     privileged: ClassVar[bool] = False  # it needs ``ctx.truth`` (the oracle): an upper reference, not a baseline
 
+    @classmethod
+    def privileged_with(cls, *leading) -> bool:
+        """Whether the policy this class makes from a registry line's leading arguments is privileged: the class
+        flag (a class whose instances take the flag from an argument says so from the same argument)."""
+        return cls.privileged
+
     def reset(self, rng: np.random.Generator) -> None:
         """Start an episode; ``rng`` is the policy's only source of randomness."""
         self.rng = rng

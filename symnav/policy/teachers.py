@@ -158,6 +158,10 @@ class TeacherPolicy(GlobalPolicy):
         self.privileged = self.teacher.privileged
         self.early = early
 
+    @classmethod
+    def privileged_with(cls, teacher: str) -> bool:
+        return TEACHERS[teacher].privileged
+
     def reset(self, rng: np.random.Generator) -> None:
         super().reset(rng)
         self.teacher.reset(rng)

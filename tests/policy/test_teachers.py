@@ -188,6 +188,14 @@ def test_the_oracle_needs_the_ground_truth_and_unknown_teachers_are_refused():
     assert make_policy("oracle-map").privileged and make_policy("oracle-map").name == "oracle-map"
 
 
+def test_the_privileged_policies_are_those_whose_own_flag_is_set():
+    from symnav.policy import LEARNED, POLICIES, PRIVILEGED
+
+    flags = {name: make_policy(name).privileged for name in POLICIES if name not in LEARNED}
+    assert PRIVILEGED == {name for name, flag in flags.items() if flag} == {"oracle", "oracle-map",
+                                                                             "frontier-gain-oracle"}
+
+
 def test_beyond_an_explored_window_the_whole_map_oracle_heads_for_the_unseen_room():
     ctx = room_beyond_the_window()
     assert OracleScorer().score(ctx).scores.max() == 0  # nothing new from any window cell

@@ -40,16 +40,6 @@ class TaskConfig:
             raise SymnavError(f"task window {self.window} is not an even multiple of the {self.goal_grid} x "
                               f"{self.goal_grid} goal grid; pass an even multiple of it (the paper's: 240).")
 
-    @property
-    def goal_cell_size(self) -> int:
-        """Window pixels per goal-grid cell (15 for the paper's task)."""
-        return self.window // self.goal_grid
-
-    @property
-    def actions(self) -> int:
-        """The number of goal cells, ``goal_grid ** 2`` (256)."""
-        return self.goal_grid**2
-
 
 TASK = TaskConfig()
 

@@ -443,8 +443,8 @@ def _sections(spec: BenchmarkSpec, path: Path, out: Path, results: tables.Result
 
 def _explorer_sections(spec: BenchmarkSpec, results: tables.Results) -> list[Section]:
     """The explorer with each predictor seed, and over the seeds of each architecture, beside the baseline on the
-    Table 2 tests; their paired ratios; and the must-hold rule of the default architecture (docs/experiments.md,
-    "Benchmarking the explorers"). Nothing without ``explorers.runs``."""
+    Table 2 tests, in Table 2's columns; their paired ratios; and the must-hold rule of the default architecture
+    (docs/experiments.md, "Benchmarking the explorers"). Nothing without ``explorers.runs``."""
     e, tests = spec.explorers, list(spec.table2.tests)
     if not e.runs:
         return []
@@ -455,8 +455,9 @@ def _explorer_sections(spec: BenchmarkSpec, results: tables.Results) -> list[Sec
         if len(group) > 1:
             rows.append((f"{e.policy}[{arch}] (seeds {', '.join(str(c.seed) for c in group)})", group))
     area = tables.area_table(tables.area_title(f"{e.policy} with each gain predictor", spec.steps, "Explorers"), rows,
-                             tests, results, note="POLICY[ARCH#K]: the predictor of architecture ARCH trained with "
-                             "seed K. A row over seeds gives the mean ± std of the seeds' means.")
+                             tests, results, paper=tables.paper_table2_column([name for name, _ in rows]),
+                             note="POLICY[ARCH#K]: the predictor of architecture ARCH trained with seed K. A row over "
+                             "seeds gives the mean ± std of the seeds' means.")
     paired = tables.paired_table(f"Explorers: paired ratio over {base.label}", rows, base, tests, results)
     rule = tables.must_hold_table(f"{e.policy}[{e.default}]", groups[e.default], base, tests, results, e.worst_ratio)
     return [Section("Explorers", tables=[area, paired]), Section("Must hold", tables=[rule])]

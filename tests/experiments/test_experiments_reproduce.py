@@ -404,6 +404,8 @@ def test_an_explorers_benchmark_tables_each_predictor_and_the_must_hold_rule_and
                 "frontier-gain[plain-unet#0]"):
         assert f"| {row} | " in markdown
     assert "**Explorers: paired ratio over frontier**" in markdown
+    table2, explorers = [line for line in markdown.splitlines() if line.startswith("| policy | ")][:2]
+    assert explorers == table2 and table2.endswith(" | paper |")  # an explorer's row reads as Table 2's
     rule = markdown[markdown.index("**Must hold: frontier-gain[p4-unet] against frontier**"):].splitlines()
     assert rule[2].startswith("| test | frontier-gain[p4-unet] (m2) | frontier (m2) | difference | sum of stds |")
     assert [line.split(" | ")[0] for line in rule[4:6]] == ["| procedural:small:0", "| procedural:small:1"]

@@ -20,12 +20,13 @@ from types import MappingProxyType
 from symnav.errors import SymnavError, did_you_mean
 from symnav.policy.architectures import POLICY_NAMES
 from symnav.policy.base import GRID, DecisionContext, GlobalPolicy, goal_cell
-from symnav.policy.gain import GainExplorer, GainOracle
+from symnav.policy.gain import GainCastOracle, GainExplorer, GainOracle
 from symnav.policy.teachers import TEACHERS, teacher_policy_name
 
 LEARNED = POLICY_NAMES  # every network of the architecture table is a learned policy
-# frontier choosing by a gain: with a learned predictor (its ``predictor`` option), and its privileged twin
-GAIN_POLICIES = {policy.name: policy for policy in (GainExplorer, GainOracle)}
+# frontier choosing by a gain: with a learned predictor (its ``predictor`` option), its privileged twin, and the
+# twin of the exact (ray-cast) gain
+GAIN_POLICIES = {policy.name: policy for policy in (GainExplorer, GainOracle, GainCastOracle)}
 PREDICTOR_POLICIES = frozenset(name for name, policy in GAIN_POLICIES.items() if not policy.privileged)
 # the option of a policy that names the folder of its weights (beside ``checkpoint``): an evaluation's identity
 # records their SHA-256 instead of where they lie

@@ -32,7 +32,7 @@ from symnav.errors import SymnavError
 from symnav.planning import PlannerConfig, Window
 from symnav.policy.base import Cell, DecisionContext
 from symnav.policy.classical import NearestFrontierPolicy
-from symnav.policy.unseen import GAIN_RADIUS_M, Target, box_gain, padded_window, unseen_label
+from symnav.policy.unseen import GAIN_RADIUS_M, Target, box_gain, cast_gain, padded_window, unseen_label
 
 Utility = Literal["off", "ratio", "linear", "adaptive"]
 
@@ -42,8 +42,8 @@ class GainSource(Protocol):
 
     privileged: bool
 
-    def gain(self, ctx: DecisionContext, area: Window, radius_m: float, res: float) -> np.ndarray:
-        """The gain field (m2) over the map cells of ``area``."""
+    def gain(self, ctx: DecisionContext, area: Window, radius_m: float, res: float) -> np.ndarray | CastField:
+        """The gain field (m2) over the map cells of ``area``, read at the candidates as ``field[mask]``."""
 
 
 @dataclass(eq=False)
@@ -62,6 +62,27 @@ class TrueGain:
         padded = padded_window(area, radius, ctx.map_size)
         field_ = box_gain(unseen_label(ctx, padded, self.target, res), radius, res * res)
         return field_[area.i0 - padded.i0 : area.i1 - padded.i0, area.j0 - padded.j0 : area.j1 - padded.j0]
+
+
+class CastField:
+    """The exact gain over ``area``, cast only where it is read: ``field[mask]`` gives the gains of the cells of the
+    bool ``mask`` over ``area``, in the order of ``np.argwhere(mask)`` (:func:`~symnav.policy.unseen.cast_gain`)."""
+
+    def __init__(self, ctx: DecisionContext, area: Window, radius_m: float, res: float):
+        self.ctx, self.area, self.radius_m, self.res = ctx, area, radius_m, res
+
+    def __getitem__(self, mask: np.ndarray) -> np.ndarray:
+        return cast_gain(self.ctx, self.area, np.argwhere(mask), self.radius_m, self.res)
+
+
+@dataclass(eq=False)
+class CastGain:
+    """The exact gain from the ground truth (ray casting): the twin of a gain that does not count through walls."""
+
+    privileged: ClassVar[bool] = True
+
+    def gain(self, ctx: DecisionContext, area: Window, radius_m: float, res: float) -> CastField:
+        return CastField(ctx, area, radius_m, res)
 
 
 @dataclass(frozen=True)
@@ -152,6 +173,18 @@ class GainOracle(GainFrontierPolicy):
     def __init__(self, target: Target = "visible", utility: Utility = "ratio", c_m: float = 3.0, beta: float = 0.5,
                  min_margin: float = 0.0, scale_m2: float = 20.0):
         super().__init__(source=TrueGain(target), utility=GainUtility(utility, c_m, beta, min_margin, scale_m2))
+
+
+class GainCastOracle(GainFrontierPolicy):
+    """``frontier-gain-cast-oracle``: the explorer scoring with the exact gain, ray cast on the true floor
+    (privileged: the ceiling of a gain that knows where the unseen walls are)."""
+
+    name: ClassVar[str] = "frontier-gain-cast-oracle"
+    privileged: ClassVar[bool] = True
+
+    def __init__(self, utility: Utility = "ratio", c_m: float = 3.0, beta: float = 0.5, min_margin: float = 0.0,
+                 scale_m2: float = 20.0):
+        super().__init__(source=CastGain(), utility=GainUtility(utility, c_m, beta, min_margin, scale_m2))
 
 
 class GainExplorer(GainFrontierPolicy):

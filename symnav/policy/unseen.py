@@ -3,7 +3,9 @@
 
 The label marks, in the agent's map frame, the true-floor cells not yet seen that are ``visible`` (free or next to
 a free cell) or ``free``; each map cell's centre is carried from the pose estimate to the true pose, as the oracle
-carries its viewpoints. The gain of a cell is the label's sum over the square around it (:func:`box_gain`).
+carries its viewpoints. The gain of a cell is the label's sum over the square around it (:func:`box_gain`), an
+upper bound that counts through walls, or its exact form, the unseen cells that rays from the cell reach before a
+true obstacle stops them (:func:`cast_gain`).
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ import math
 from typing import Literal
 
 import numpy as np
+from numba import njit
 from scipy import ndimage
 
 from symnav.errors import SymnavError
@@ -33,9 +36,9 @@ def truth_label(truth: GroundTruth, target: Target, rows: slice = slice(None), c
     return free[i0 : i0 + seen.shape[0], j0 : j0 + seen.shape[1]] & ~seen
 
 
-def unseen_label(ctx: DecisionContext, window: Window, target: Target, res: float) -> np.ndarray:
-    """The unseen-floor label (float32 0/1) of the map cells of ``window``: each cell's centre carried from the
-    pose estimate to the true pose and looked up on the true floor (outside it: 0)."""
+def true_cells(ctx: DecisionContext, window: Window, res: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The true-floor cell ``(i, j)`` of each map cell of ``window`` (its centre carried from the pose estimate to
+    the true pose), and whether it lies on the true floor's grid."""
     truth = _truth(ctx)
     rows = (np.arange(window.i0, window.i1) + 0.5) * res
     cols = (np.arange(window.j0, window.j1) + 0.5) * res
@@ -46,8 +49,15 @@ def unseen_label(ctx: DecisionContext, window: Window, target: Target, res: floa
     y = truth.pose[1] + s * dx + c * dy
     i, j = np.floor(y / truth.res).astype(np.int64), np.floor(x / truth.res).astype(np.int64)
     h, w = truth.obstacle.shape
+    return i, j, (i >= 0) & (i < h) & (j >= 0) & (j < w)
+
+
+def unseen_label(ctx: DecisionContext, window: Window, target: Target, res: float) -> np.ndarray:
+    """The unseen-floor label (float32 0/1) of the map cells of ``window``: each cell's centre carried from the
+    pose estimate to the true pose and looked up on the true floor (outside it: 0)."""
+    truth = _truth(ctx)
+    i, j, inside = true_cells(ctx, window, res)
     out = np.zeros(i.shape, dtype=np.float32)
-    inside = (i >= 0) & (i < h) & (j >= 0) & (j < w)
     if inside.any():  # the label on the box of the true-floor cells the window reaches
         r0, r1, c0, c1 = i[inside].min(), i[inside].max() + 1, j[inside].min(), j[inside].max() + 1
         label = truth_label(truth, target, slice(r0, r1), slice(c0, c1))
@@ -66,6 +76,52 @@ def box_gain(label: np.ndarray, radius: int, cell_m2: float) -> np.ndarray:
     left = np.clip(np.arange(w) - radius, 0, w)[None, :]
     right = np.clip(np.arange(w) + radius + 1, 0, w)[None, :]
     return (table[bottom, right] - table[top, right] - table[bottom, left] + table[top, left]) * cell_m2
+
+
+def cast_gain(ctx: DecisionContext, area: Window, cells: np.ndarray, radius_m: float, res: float,
+              rays: int = 120) -> np.ndarray:
+    """The exact gain (m2) of map cells ``area.i0 + cells[:, 0], area.j0 + cells[:, 1]``: the true-floor cells not
+    yet seen that ``rays`` rays from the cell reach within ``radius_m``, each ray stopping at the first true
+    obstacle (which counts when unseen: it touches the free cell before it), each cell counted once."""
+    truth = _truth(ctx)
+    radius = int(math.ceil(radius_m / res))
+    pad = padded_window(area, radius + 1)
+    i, j, inside = true_cells(ctx, pad, res)
+    h, w = truth.obstacle.shape
+    i, j = np.clip(i, 0, h - 1), np.clip(j, 0, w - 1)
+    blocked = np.where(inside, truth.obstacle[i, j], True)  # past the true floor: nothing to see
+    unseen = (inside & ~truth.seen[i, j]).astype(np.float64)
+    rows = (cells[:, 0] + area.i0 - pad.i0).astype(np.int64)
+    cols = (cells[:, 1] + area.j0 - pad.j0).astype(np.int64)
+    return _cast(blocked, unseen, rows, cols, radius, rays) * (res * res)
+
+
+@njit(cache=True)
+def _cast(blocked: np.ndarray, unseen: np.ndarray, rows: np.ndarray, cols: np.ndarray, radius: int,
+          rays: int) -> np.ndarray:
+    """Per source cell, the ``unseen`` cells its rays cross (half-cell steps) up to and with the first blocked one."""
+    h, w = blocked.shape
+    stamp = np.zeros((h, w), np.int64)
+    out = np.zeros(len(rows))
+    for k in range(len(rows)):
+        total = 0.0
+        for r in range(rays):
+            a = 2.0 * math.pi * r / rays
+            di, dj = 0.5 * math.sin(a), 0.5 * math.cos(a)
+            fi, fj = rows[k] + 0.5, cols[k] + 0.5
+            for _ in range(2 * radius):
+                fi += di
+                fj += dj
+                i, j = int(math.floor(fi)), int(math.floor(fj))
+                if i < 0 or j < 0 or i >= h or j >= w:
+                    break
+                if stamp[i, j] != k + 1:
+                    stamp[i, j] = k + 1
+                    total += unseen[i, j]
+                if blocked[i, j]:
+                    break
+        out[k] = total
+    return out
 
 
 def cut(plane: np.ndarray, window: Window) -> np.ndarray:

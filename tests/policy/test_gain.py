@@ -10,7 +10,7 @@ from symnav.planning import Window
 from symnav.policy import PRIVILEGED, make_policy
 from symnav.policy.base import DecisionContext, GroundTruth
 from symnav.policy.gain import GainUtility
-from symnav.policy.unseen import box_gain, truth_label, unseen_label
+from symnav.policy.unseen import box_gain, cast_gain, truth_label, unseen_label
 
 
 def test_box_gain_is_the_sum_over_the_square_around_each_cell():
@@ -65,6 +65,25 @@ def test_the_privileged_twin_is_privileged_and_needs_the_truth():
     assert policy.privileged and "frontier-gain-oracle" in PRIVILEGED and policy.name == "frontier-gain-oracle"
     with pytest.raises(SymnavError, match="unknown gain target 'walls'"):
         make_policy("frontier-gain-oracle", target="walls")
+
+
+def test_the_cast_gain_counts_what_rays_reach_before_a_wall_where_the_square_counts_through_it():
+    obstacle = np.zeros((60, 60), bool)
+    obstacle[20:25, 20:25] = True
+    obstacle[21:24, 21:24] = False  # a 3 x 3 room inside a ring of wall, 5 x 5 in all
+    seen = np.zeros((60, 60), bool)
+    truth = GroundTruth(obstacle=obstacle, navigable=~obstacle, seen=seen, res=0.05, pose=np.array([1.5, 1.5, 0.0]),
+                        near_m=1.0, range_m=3.25)
+    ctx = DecisionContext(maps=np.zeros((4, 60, 60), np.float32), pose=np.array([1.5, 1.5, 0.0]),
+                          agent_cell=(30, 30), local_size=16, truth=truth)
+    area, room = Window(0, 0, 60, 60), np.array([[22, 22]])
+    assert cast_gain(ctx, area, room, 1.0, 0.05) == pytest.approx(25 * 0.0025)  # the room and its wall, once each
+    square = box_gain(unseen_label(ctx, area, "visible", 0.05), 20, 0.0025)[22, 22]
+    assert square == pytest.approx(41 * 41 * 0.0025)  # the square of 1 m counts the floor beyond the wall
+    seen[21:24, 21:24] = True
+    assert cast_gain(ctx, area, room, 1.0, 0.05) == pytest.approx(16 * 0.0025)  # seen cells count no more
+    policy = make_policy("frontier-gain-cast-oracle")
+    assert policy.privileged and "frontier-gain-cast-oracle" in PRIVILEGED
 
 
 def test_with_the_gain_off_the_explorer_is_frontier_step_for_step():

@@ -192,8 +192,8 @@ def test_the_privileged_policies_are_those_whose_own_flag_is_set():
     from symnav.policy import LEARNED, POLICIES, PRIVILEGED
 
     flags = {name: make_policy(name).privileged for name in POLICIES if name not in LEARNED}
-    assert PRIVILEGED == {name for name, flag in flags.items() if flag} == {"oracle", "oracle-map",
-                                                                             "frontier-gain-oracle"}
+    assert PRIVILEGED == {name for name, flag in flags.items() if flag} == {
+        "oracle", "oracle-map", "frontier-gain-oracle", "frontier-gain-cast-oracle"}
 
 
 def test_beyond_an_explored_window_the_whole_map_oracle_heads_for_the_unseen_room():

@@ -12,6 +12,7 @@ that the grid does not divide is refused.
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from functools import cached_property
@@ -65,6 +66,16 @@ class GroundTruth:
     pose: np.ndarray  # the true pose (x, y, theta), scene frame
     near_m: float  # the nearest floor the camera sees (its lowest pixel row)
     range_m: float  # the vision range of the seen grid
+
+
+def carry(xy: np.ndarray, source: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """Points (N, 2) placed relative to pose ``source`` carried over to pose ``target``: from the map frame to the
+    world with ``(pose estimate, true pose)`` (where the agent reaches a map cell through its estimate), back
+    with ``(true pose, pose estimate)``."""
+    angle = target[2] - source[2]
+    c, s = math.cos(angle), math.sin(angle)
+    d = xy - source[:2]
+    return np.stack([target[0] + c * d[:, 0] - s * d[:, 1], target[1] + s * d[:, 0] + c * d[:, 1]], axis=1)
 
 
 @dataclass(frozen=True, eq=False)

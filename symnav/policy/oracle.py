@@ -42,7 +42,7 @@ from scipy import ndimage
 
 from symnav.errors import SymnavError
 from symnav.planning import DistanceField, PlannerConfig
-from symnav.policy.base import GRID, Cell, DecisionContext, GroundTruth, grid_step
+from symnav.policy.base import GRID, Cell, DecisionContext, GroundTruth, carry, grid_step
 from symnav.policy.labels import agent_field, window_action
 from symnav.sim.seen import NO_MASK, full_turn_view
 
@@ -68,16 +68,6 @@ class OracleScores:
     scores: np.ndarray
     field: DistanceField | None
     beyond: Viewpoint | None = None
-
-
-def carry(xy: np.ndarray, source: np.ndarray, target: np.ndarray) -> np.ndarray:
-    """Points (N, 2) placed relative to pose ``source`` carried over to pose ``target``: from the map frame to the
-    world with ``(pose estimate, true pose)`` (where the agent reaches a map cell through its estimate), back
-    with ``(true pose, pose estimate)``."""
-    angle = target[2] - source[2]
-    c, s = math.cos(angle), math.sin(angle)
-    d = xy - source[:2]
-    return np.stack([target[0] + c * d[:, 0] - s * d[:, 1], target[1] + s * d[:, 0] + c * d[:, 1]], axis=1)
 
 
 @dataclass(eq=False)

@@ -10,16 +10,15 @@ true obstacle stops them (:func:`cast_gain`).
 
 from __future__ import annotations
 
-import math
 from typing import Literal
 
 import numpy as np
-from numba import njit
 from scipy import ndimage
 
 from symnav.errors import SymnavError
 from symnav.planning import Window
-from symnav.policy.base import DecisionContext, GroundTruth
+from symnav.policy.base import DecisionContext, GroundTruth, carry
+from symnav.sim.seen import NO_MASK, full_turn_view
 
 Target = Literal["visible", "free"]
 GAIN_RADIUS_M = 3.25  # half-width of the gain's square: the seen grid's vision range (SimConfig.vision_range_m)
@@ -40,14 +39,10 @@ def true_cells(ctx: DecisionContext, window: Window, res: float) -> tuple[np.nda
     """The true-floor cell ``(i, j)`` of each map cell of ``window`` (its centre carried from the pose estimate to
     the true pose), and whether it lies on the true floor's grid."""
     truth = _truth(ctx)
-    rows = (np.arange(window.i0, window.i1) + 0.5) * res
-    cols = (np.arange(window.j0, window.j1) + 0.5) * res
-    angle = truth.pose[2] - ctx.pose[2]
-    c, s = math.cos(angle), math.sin(angle)
-    dx, dy = cols[None, :] - ctx.pose[0], rows[:, None] - ctx.pose[1]
-    x = truth.pose[0] + c * dx - s * dy
-    y = truth.pose[1] + s * dx + c * dy
-    i, j = np.floor(y / truth.res).astype(np.int64), np.floor(x / truth.res).astype(np.int64)
+    rows, cols = np.meshgrid(np.arange(window.i0, window.i1), np.arange(window.j0, window.j1), indexing="ij")
+    world = carry((np.stack([cols.ravel(), rows.ravel()], axis=1) + 0.5) * res, ctx.pose, truth.pose)
+    i = np.floor(world[:, 1] / truth.res).astype(np.int64).reshape(rows.shape)
+    j = np.floor(world[:, 0] / truth.res).astype(np.int64).reshape(rows.shape)
     h, w = truth.obstacle.shape
     return i, j, (i >= 0) & (i < h) & (j >= 0) & (j < w)
 
@@ -80,48 +75,15 @@ def box_gain(label: np.ndarray, radius: int, cell_m2: float) -> np.ndarray:
 
 def cast_gain(ctx: DecisionContext, area: Window, cells: np.ndarray, radius_m: float, res: float,
               rays: int = 120) -> np.ndarray:
-    """The exact gain (m2) of map cells ``area.i0 + cells[:, 0], area.j0 + cells[:, 1]``: the true-floor cells not
-    yet seen that ``rays`` rays from the cell reach within ``radius_m``, each ray stopping at the first true
-    obstacle (which counts when unseen: it touches the free cell before it), each cell counted once."""
+    """The exact gain (m2) of map cells ``area.i0 + cells[:, 0], area.j0 + cells[:, 1]``: the area not yet seen
+    that a full turn at the cell's centre, carried to the true pose, sees out to ``radius_m``
+    (:func:`~symnav.sim.seen.full_turn_view` from the cell itself, no near zone: the floor at the cell is seen on
+    the way there), each ray stopping at the first true obstacle."""
     truth = _truth(ctx)
-    radius = int(math.ceil(radius_m / res))
-    pad = padded_window(area, radius + 1)
-    i, j, inside = true_cells(ctx, pad, res)
-    h, w = truth.obstacle.shape
-    i, j = np.clip(i, 0, h - 1), np.clip(j, 0, w - 1)
-    blocked = np.where(inside, truth.obstacle[i, j], True)  # past the true floor: nothing to see
-    unseen = (inside & ~truth.seen[i, j]).astype(np.float64)
-    rows = (cells[:, 0] + area.i0 - pad.i0).astype(np.int64)
-    cols = (cells[:, 1] + area.j0 - pad.j0).astype(np.int64)
-    return _cast(blocked, unseen, rows, cols, radius, rays) * (res * res)
-
-
-@njit(cache=True)
-def _cast(blocked: np.ndarray, unseen: np.ndarray, rows: np.ndarray, cols: np.ndarray, radius: int,
-          rays: int) -> np.ndarray:
-    """Per source cell, the ``unseen`` cells its rays cross (half-cell steps) up to and with the first blocked one."""
-    h, w = blocked.shape
-    stamp = np.zeros((h, w), np.int64)
-    out = np.zeros(len(rows))
-    for k in range(len(rows)):
-        total = 0.0
-        for r in range(rays):
-            a = 2.0 * math.pi * r / rays
-            di, dj = 0.5 * math.sin(a), 0.5 * math.cos(a)
-            fi, fj = rows[k] + 0.5, cols[k] + 0.5
-            for _ in range(2 * radius):
-                fi += di
-                fj += dj
-                i, j = int(math.floor(fi)), int(math.floor(fj))
-                if i < 0 or j < 0 or i >= h or j >= w:
-                    break
-                if stamp[i, j] != k + 1:
-                    stamp[i, j] = k + 1
-                    total += unseen[i, j]
-                if blocked[i, j]:
-                    break
-        out[k] = total
-    return out
+    centres = (cells[:, ::-1].astype(np.float64) + [area.j0, area.i0] + 0.5) * res
+    world = carry(centres, ctx.pose, truth.pose)
+    return full_turn_view(truth.obstacle, truth.seen, truth.res, world[:, 0].copy(), world[:, 1].copy(), 0.0,
+                          radius_m, rays, NO_MASK)
 
 
 def cut(plane: np.ndarray, window: Window) -> np.ndarray:

@@ -270,7 +270,7 @@ def cmd_predictor(args: argparse.Namespace) -> int:
         from symnav.predict.quality import quality
 
         model, _ = load_predictor(args.predictor)
-        data = load_dataset(args.dataset, model.cfg.target)
+        data = load_dataset(args.dataset, model.cfg.target, factor=model.cfg.factor)
         figures = {split: quality(model, data, index) for split, index in data.by_split().items()}
         if args.json:
             print(json.dumps(figures))
@@ -587,8 +587,8 @@ def _predictor_parser(sub) -> None:
     defaults = DatasetConfig()
     p = _command(sub, "predictor", "build the gain predictor's dataset and train the predictor", cmd_predictor)
     predictor = _subcommands(p, "predictor_command")
-    data = _command(predictor, "dataset", "decision states of training floors with their unseen-floor labels",
-                    cmd_predictor)
+    data = _command(predictor, "dataset", "decision states of training floors with their unseen-floor labels and "
+                    "exact gains", cmd_predictor)
     data.add_argument("--splits", nargs="+", default=list(defaults.splits), help="training splits visited")
     data.add_argument("--visits", nargs="+", default=list(defaults.visits), help="explorers, in turn per episode")
     data.add_argument("--every", type=_count(1), default=defaults.every, help="keep every EVERY-th decision")
@@ -604,7 +604,8 @@ def _predictor_parser(sub) -> None:
     fit = _command(predictor, "train", "train a gain predictor on a dataset (resumable)", cmd_predictor)
     fit.add_argument("--arch", required=True, help="predictor architecture: p4-unet or plain-unet")
     fit.add_argument("--dataset", required=True, metavar="DIR", help="dataset folder (`predictor dataset`)")
-    fit.add_argument("--target", default="visible", help="label trained for: visible or free")
+    fit.add_argument("--target", default="visible", help="what it learns: the label visible or free, or the exact "
+                     "gain, cast")
     fit.add_argument("--seed", type=int, default=0, help="training seed")
     fit.add_argument("--epochs", type=_count(1), default=8, help="passes over the training states")
     fit.add_argument("--batch", type=_count(1), default=16, help="states per update")

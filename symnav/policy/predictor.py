@@ -1,10 +1,14 @@
-"""The gain predictors: encoder-decoders from the agent's map to the unseen-floor label, and the gain source that
-scores the explorer's frontier cells with one (docs/training.md, "Gain predictor").
+"""The gain predictors: encoder-decoders from the agent's map to the unseen-floor label or the exact gain, and the
+gain source that scores the explorer's frontier cells with one (docs/training.md, "Gain predictor").
 
 Input: the agent's map coarsened by ``factor`` (8: 40 cm cells), two planes: the fraction of each coarse cell that
-is obstacle and that is explored. Output: the logit of the fraction of each coarse cell that is unseen floor
-(:func:`~symnav.policy.gain.unseen_label`). Both architectures are U-Nets of three binomial-blur downsamplings
-(:class:`~symnav.nn.BlurPool`) and nearest-neighbour upsamplings with skip connections:
+is obstacle and that is explored. Output, by the predictor's ``target``: the logit of the fraction of each coarse
+cell that is unseen floor (``visible`` or ``free``: :func:`~symnav.policy.unseen.unseen_label`, box-summed into the
+gain), or (``cast``) the logit of each coarse cell's exact gain over its largest possible value,
+:data:`~symnav.policy.unseen.CAST_M2` (:func:`~symnav.policy.unseen.coarse_cast`), which is the gain itself.
+
+Both architectures are U-Nets of three binomial-blur downsamplings (:class:`~symnav.nn.BlurPool`) and
+nearest-neighbour upsamplings with skip connections:
 
 - ``p4-unet``: p4 group convolutions (``P4ConvZ2`` lifting, then ``P4ConvP4``), the orientations max-pooled
   (``GroupPool``) at the end, so that the output rotates with the input, exactly (paper Sec. 3.4: blur pooling
@@ -33,9 +37,10 @@ from symnav.io import atomic_write, atomic_write_json, ensure_writable_dir, sha2
 from symnav.nn import BlurPool, GroupPool, P4ConvP4, P4ConvZ2
 from symnav.planning import Window
 from symnav.policy.base import DecisionContext
-from symnav.policy.unseen import Target, cut, padded_window
+from symnav.policy.unseen import CAST_M2, coarsen, cut, padded_window
 
 Arch = Literal["p4-unet", "plain-unet"]
+Output = Literal["visible", "free", "cast"]  # what a predictor estimates: an unseen-floor label, or the exact gain
 LEVELS = 3  # downsamplings: the input side must be a multiple of 2**LEVELS coarse cells
 
 
@@ -46,9 +51,12 @@ class PredictorConfig:
     arch: Arch = "p4-unet"
     width: int = 8  # fields of the first level (p4), or half the channels (plain)
     factor: int = 8  # map cells per coarse cell (a side): 40 cm
-    target: Target = "visible"
+    target: Output = "visible"
 
     def __post_init__(self) -> None:
+        if self.target not in get_args(Output):
+            raise SymnavError(f"unknown predictor target '{self.target}'; choose one of: "
+                              f"{', '.join(get_args(Output))}.")
         if self.arch not in get_args(Arch):
             raise SymnavError(f"unknown predictor architecture '{self.arch}'; choose one of: "
                               f"{', '.join(get_args(Arch))}.")
@@ -102,13 +110,6 @@ class GainUNet(nn.Module):
         return self.group_pool(self.head(x))
 
 
-def coarsen(planes: np.ndarray, factor: int) -> np.ndarray:
-    """The mean of each ``factor`` x ``factor`` block of (..., H, W) planes (H, W multiples of ``factor``)."""
-    *lead, h, w = planes.shape
-    blocks = planes.reshape(*lead, h // factor, factor, w // factor, factor)
-    return blocks.mean(axis=(-3, -1), dtype=np.float32)
-
-
 def coarse_gain(prob: torch.Tensor, radius: int, cell_m2: float) -> torch.Tensor:
     """The gain field (m2) over coarse cells: the sum of the unseen-floor fractions ``prob`` (B, 1, N, N) over the
     (2 radius + 1)-cell square around each cell, times the area of a coarse cell ``cell_m2``."""
@@ -116,12 +117,20 @@ def coarse_gain(prob: torch.Tensor, radius: int, cell_m2: float) -> torch.Tensor
     return F.avg_pool2d(prob, k, stride=1, padding=radius, count_include_pad=True) * (k * k * cell_m2)
 
 
+def gain_field(cfg: PredictorConfig, fraction: torch.Tensor, radius_m: float, res: float) -> torch.Tensor:
+    """The gain field (m2) over coarse cells of a predictor's output ``fraction`` (B, 1, N, N: its probabilities, or
+    the targets it learns): a label box-summed, or the cast target scaled back (module docstring)."""
+    if cfg.target == "cast":
+        return fraction * CAST_M2
+    return coarse_gain(fraction, int(round(radius_m / (res * cfg.factor))), (res * cfg.factor) ** 2)
+
+
 @dataclass(eq=False)
 class PredictedGain:
-    """The gain from a predictor's estimate of the unseen-floor label over the explored area (the explorer's
-    :class:`~symnav.policy.gain.GainSource`): the map window of the candidates grown by the gain's radius, padded
-    to a square whose side is a multiple of ``factor * 8`` map cells, coarsened, predicted, box-summed, and read
-    back at every map cell of the window."""
+    """The gain from a predictor over the explored area (the explorer's :class:`~symnav.policy.gain.GainSource`):
+    the map window of the candidates grown by the gain's radius, padded to a square whose side is a multiple of
+    ``factor * 8`` map cells, coarsened, predicted, turned into the gain (a label box-summed; the ``cast`` target
+    scaled by :data:`~symnav.policy.unseen.CAST_M2`), and read back at every map cell of the window."""
 
     model: GainUNet
     privileged: ClassVar[bool] = False
@@ -137,7 +146,7 @@ class PredictedGain:
         planes = np.stack([cut(ctx.obstacle, window), cut(ctx.explored, window)]).astype(np.float32)
         with torch.no_grad():
             logits = self.model(torch.from_numpy(coarsen(planes, factor))[None])
-            field_ = coarse_gain(torch.sigmoid(logits), int(round(radius_m / (res * factor))), (res * factor) ** 2)
+            field_ = gain_field(self.model.cfg, torch.sigmoid(logits), radius_m, res)
         coarse = field_[0, 0].numpy().astype(np.float64)
         rows = (np.arange(area.i0, area.i1) - window.i0) // factor
         cols = (np.arange(area.j0, area.j1) - window.j0) // factor

@@ -5,11 +5,13 @@ The label marks, in the agent's map frame, the true-floor cells not yet seen tha
 a free cell) or ``free``; each map cell's centre is carried from the pose estimate to the true pose, as the oracle
 carries its viewpoints. The gain of a cell is the label's sum over the square around it (:func:`box_gain`), an
 upper bound that counts through walls, or its exact form, the unseen cells that rays from the cell reach before a
-true obstacle stops them (:func:`cast_gain`).
+true obstacle stops them (:func:`cast_gain`; per coarse block of the map, :func:`coarse_cast`, the learned exact
+gain's target).
 """
 
 from __future__ import annotations
 
+import math
 from typing import Literal
 
 import numpy as np
@@ -22,6 +24,7 @@ from symnav.sim.seen import NO_MASK, full_turn_view
 
 Target = Literal["visible", "free"]
 GAIN_RADIUS_M = 3.25  # half-width of the gain's square: the seen grid's vision range (SimConfig.vision_range_m)
+CAST_M2 = math.pi * GAIN_RADIUS_M**2  # the most a full turn sees within that range: the scale of the cast target
 
 
 def truth_label(truth: GroundTruth, target: Target, rows: slice = slice(None), cols: slice = slice(None)) -> np.ndarray:
@@ -86,6 +89,27 @@ def cast_gain(ctx: DecisionContext, area: Window, cells: np.ndarray, radius_m: f
                           radius_m, rays, NO_MASK)
 
 
+def coarse_cast(ctx: DecisionContext, window: Window, factor: int, res: float,
+                radius_m: float = GAIN_RADIUS_M) -> np.ndarray:
+    """The exact gain (float32 m2, :func:`cast_gain`) of each ``factor`` x ``factor`` block of the map cells of
+    ``window``, cast from the block's explored free cell nearest its centre: what a learned gain is trained to
+    give at the frontier cells of the block. NaN where the block holds no explored free cell."""
+    free = cut(ctx.explored, window) & ~cut(ctx.obstacle, window)
+    n, m = free.shape[0] // factor, free.shape[1] // factor
+    blocks = free[: n * factor, : m * factor].reshape(n, factor, m, factor).transpose(0, 2, 1, 3)
+    offsets = np.arange(factor) + 0.5 - factor / 2
+    centre = (offsets[:, None] ** 2 + offsets[None, :] ** 2).ravel()  # squared distance to the block's centre
+    flat = blocks.reshape(n, m, factor * factor)
+    pick = np.where(flat, centre, np.inf).argmin(axis=2)
+    bi, bj = np.nonzero(flat.any(axis=2))
+    out = np.full((n, m), np.nan, dtype=np.float32)
+    if len(bi):
+        k = pick[bi, bj]
+        cells = np.stack([bi * factor + k // factor, bj * factor + k % factor], axis=1)
+        out[bi, bj] = cast_gain(ctx, window, cells, radius_m, res)
+    return out
+
+
 def cut(plane: np.ndarray, window: Window) -> np.ndarray:
     """``plane[window]``, with the cells of ``window`` past the map's edge 0 (unknown)."""
     out = np.zeros((window.i1 - window.i0, window.j1 - window.j0), dtype=plane.dtype)
@@ -95,6 +119,13 @@ def cut(plane: np.ndarray, window: Window) -> np.ndarray:
         out[rows.start - window.i0 : rows.stop - window.i0, cols.start - window.j0 : cols.stop - window.j0] = \
             plane[rows, cols]
     return out
+
+
+def coarsen(planes: np.ndarray, factor: int) -> np.ndarray:
+    """The mean of each ``factor`` x ``factor`` block of (..., H, W) planes (H, W multiples of ``factor``)."""
+    *lead, h, w = planes.shape
+    blocks = planes.reshape(*lead, h // factor, factor, w // factor, factor)
+    return blocks.mean(axis=(-3, -1), dtype=np.float32)
 
 
 def padded_window(area: Window, pad: int, size: int | None = None) -> Window:

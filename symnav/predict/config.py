@@ -12,7 +12,8 @@ from symnav.task import task_field, task_value
 from symnav.world import episodes
 
 FORMAT = "symnav-gain-dataset/1"
-PLANES = ("obstacle", "explored", "visible", "free")  # the agent's map, then the label of each target
+PLANES = ("obstacle", "explored", "visible", "free")  # bit planes: the agent's map, then the label of each target
+CAST = "cast"  # the coarse plane: the exact gain of each cast_factor x cast_factor block (float16 m2, NaN: none)
 TRAIN_SPLITS = ("procedural-small/train", "mp3d/train")
 
 
@@ -21,9 +22,10 @@ class DatasetConfig:
     """What a dataset is: two builds with equal configs may share an output folder."""
 
     splits: tuple[str, ...] = TRAIN_SPLITS
-    visits: tuple[str, ...] = ("frontier", "frontier-gain-oracle")  # explorers, taken in turn over the episodes
+    visits: tuple[str, ...] = ("frontier", "frontier-gain-cast-oracle")  # explorers, in turn over the episodes
     every: int = 4  # keep every ``every``-th global decision of an episode, from the first
     crop: int = 384  # map cells of the square cut around the agent (19.2 m at 5 cm)
+    cast_factor: int = 8  # map cells per block (a side) of the cast plane: the predictor's coarse cell
     steps: int = task_field("episode_steps")
     episodes: int | None = None  # only the first EPISODES episodes of each split (None: all)
     seed: int = 0
@@ -33,13 +35,16 @@ class DatasetConfig:
     def __post_init__(self) -> None:
         if self.crop % 8 or self.crop <= 0:
             raise SymnavError(f"dataset crop = {self.crop} is not a positive multiple of 8 map cells; use e.g. 384.")
+        if self.cast_factor < 1 or self.crop % self.cast_factor:
+            raise SymnavError(f"dataset cast_factor = {self.cast_factor} does not divide the crop of {self.crop} map "
+                              "cells; use a divisor of it, e.g. 8.")
         if self.every < 1:
             raise SymnavError(f"dataset every = {self.every} is not a positive number of decisions; use 1 or more.")
 
     @property
     def state_bytes(self) -> int:
-        """Bytes of one packed state."""
-        return len(PLANES) * self.crop * self.crop // 8
+        """Bytes of one stored state: the packed bit planes and the float16 cast plane."""
+        return len(PLANES) * self.crop * self.crop // 8 + 2 * (self.crop // self.cast_factor) ** 2
 
     def jobs(self) -> list[tuple[str, int, str]]:
         """The (split, episode index, explorer) of every episode the dataset visits, in build order: the splits

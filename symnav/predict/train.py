@@ -1,11 +1,12 @@
 """Training a gain predictor on a built dataset: supervised, dense, resumable, and data-parallel under
 ``torchrun`` (docs/training.md, "Gain predictor").
 
-The loss is the binary cross-entropy between the predicted logit of every coarse cell and the fraction of it that
-the label marks. A fixed ``val_fraction`` of the dataset's episodes (drawn with ``split_seed``, the same for every
-training seed; training floors, never a test or validation split) is held out to watch the fit. Every epoch ends
-in a checkpoint (weights, Adam state and counters as safetensors and JSON, no pickle) from which a killed run
-resumes; the output folder is::
+The loss is the binary cross-entropy between the predicted logit of every coarse cell and its target: the fraction
+of it that the label marks, or (target ``cast``) its exact gain over :data:`~symnav.policy.unseen.CAST_M2`, only at
+the cells that have one (a block with an explored free cell; the others carry NaN and no loss). A fixed
+``val_fraction`` of the dataset's episodes (drawn with ``split_seed``, the same for every training seed; training
+floors, never a test or validation split) is held out to watch the fit. Every epoch ends in a checkpoint (weights,
+Adam state and counters as safetensors and JSON, no pickle) from which a killed run resumes; the output folder is::
 
     run.json            the run's identity (config and the dataset's header)
     checkpoint/         the latest epoch: model.safetensors + config.json, optimizer.safetensors, state.json
@@ -33,9 +34,8 @@ from tqdm import tqdm
 
 from symnav.errors import SymnavError
 from symnav.io import atomic_write, atomic_write_json, ensure_writable_dir
-from symnav.policy.predictor import Arch, GainUNet, PredictorConfig, coarsen, load_predictor, save_predictor
-from symnav.policy.unseen import Target
-from symnav.predict.config import PLANES
+from symnav.policy.predictor import Arch, GainUNet, Output, PredictorConfig, load_predictor, save_predictor
+from symnav.policy.unseen import coarsen
 from symnav.predict.dataset import GainDataset, load_dataset
 from symnav.rl.checkpoint import join_optimizer, split_optimizer
 from symnav.rl.distributed import Ranks, close_ranks, init_ranks
@@ -47,7 +47,7 @@ class TrainConfig:
 
     arch: Arch = "p4-unet"
     dataset: str = ""
-    target: Target = "visible"
+    target: Output = "visible"
     width: int = 8
     factor: int = 8
     seed: int = 0
@@ -63,13 +63,13 @@ class TrainConfig:
 
 
 def tensors(data: GainDataset, cfg: TrainConfig, index: np.ndarray) -> tuple[torch.Tensor, torch.Tensor]:
-    """The inputs (N, 2, n, n) and targets (N, 1, n, n) of states ``index``, coarsened by ``cfg.factor``."""
-    plane = PLANES.index(cfg.target)
+    """The inputs (N, 2, n, n) and targets (N, 1, n, n) of states ``index``, coarsened by ``cfg.factor``
+    (module docstring: NaN where a cell has no target)."""
     inputs, targets = [], []
     for chunk in np.array_split(index, max(1, len(index) // 256)):
         planes = data.planes(chunk)
         inputs.append(coarsen(planes[:, :2], cfg.factor))
-        targets.append(coarsen(planes[:, plane : plane + 1], cfg.factor))
+        targets.append(data.targets(chunk, cfg.target, cfg.factor, planes))
     return torch.from_numpy(np.concatenate(inputs)), torch.from_numpy(np.concatenate(targets))
 
 
@@ -93,7 +93,7 @@ def train_predictor(cfg: TrainConfig, out: str | Path, progress: bool = True) ->
 
 
 def _train(cfg: TrainConfig, out: Path, ranks: Ranks, progress: bool) -> dict:
-    data = load_dataset(cfg.dataset, cfg.target)
+    data = load_dataset(cfg.dataset, cfg.target, factor=cfg.factor)
     identity = {"config": asdict(cfg), "ranks": ranks.world_size,
                 "dataset": {k: v for k, v in data.header.items() if k != "shards"},
                 "dataset_states": len(data.states)}
@@ -122,7 +122,7 @@ def _train(cfg: TrainConfig, out: Path, ranks: Ranks, progress: bool) -> dict:
         for start in range(0, len(order) - cfg.batch + 1, cfg.batch):
             batch = order[start : start + cfg.batch]
             mine = batch[ranks.rank :: ranks.world_size]
-            losses.append(update(model, optimizer, x[mine], y[mine], len(batch), ranks))
+            losses.append(update(model, optimizer, x[mine], y[mine], ranks))
             state["updates"] += 1
         state["epoch"] += 1
         state["train_loss"] = float(np.mean(losses)) if losses else math.nan
@@ -143,29 +143,35 @@ def _train(cfg: TrainConfig, out: Path, ranks: Ranks, progress: bool) -> dict:
     return state
 
 
-def update(model: torch.nn.Module, optimizer: torch.optim.Optimizer, x: torch.Tensor, y: torch.Tensor, total: int,
+def masked_bce(logits: torch.Tensor, y: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """The cross-entropy summed over the cells with a target (not NaN), and their count."""
+    mask = torch.isfinite(y)
+    loss = F.binary_cross_entropy_with_logits(logits, torch.where(mask, y, 0.0), weight=mask.to(logits.dtype),
+                                              reduction="sum")
+    return loss, mask.sum().to(torch.float64)
+
+
+def update(model: torch.nn.Module, optimizer: torch.optim.Optimizer, x: torch.Tensor, y: torch.Tensor,
            ranks: Ranks) -> float:
-    """One step on this rank's share ``x, y`` of a batch of ``total`` states; the ranks average their gradients,
-    so the step is the one of the union batch's mean loss. Returns that mean per cell."""
+    """One step on this rank's share ``x, y`` of a batch; the ranks average their gradients, so the step is the
+    one of the union batch's mean loss per cell with a target. Returns that mean."""
     optimizer.zero_grad()
-    loss = F.binary_cross_entropy_with_logits(model(x.float()), y.float(), reduction="sum")
-    (loss * ranks.world_size / total).backward()
+    loss, count = masked_bce(model(x.float()), y.float())
+    cells = max(ranks.all_reduce_sum(count).item(), 1.0)
+    (loss * ranks.world_size / cells).backward()
     ranks.average_gradients(list(model.parameters()))
     optimizer.step()
-    return ranks.all_reduce_sum(loss.detach().clone()).item() / (total * y[0].numel())
+    return ranks.all_reduce_sum(loss.detach().clone()).item() / cells
 
 
 def held_out_loss(model: GainUNet, x: torch.Tensor, y: torch.Tensor, batch: int = 64) -> float:
-    """The mean per-cell cross-entropy over held-out states (nan if none)."""
-    if len(x) == 0:
-        return math.nan
-    total = 0.0
+    """The mean cross-entropy per cell with a target over held-out states (nan if none)."""
+    total, cells = 0.0, 0.0
     with torch.no_grad():
         for start in range(0, len(x), batch):
-            logits = model(x[start : start + batch].float())
-            total += F.binary_cross_entropy_with_logits(logits, y[start : start + batch].float(),
-                                                        reduction="sum").item()
-    return total / y.numel()
+            loss, count = masked_bce(model(x[start : start + batch].float()), y[start : start + batch].float())
+            total, cells = total + loss.item(), cells + count.item()
+    return total / cells if cells else math.nan
 
 
 def _writer(out: Path):

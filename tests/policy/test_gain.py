@@ -10,7 +10,7 @@ from symnav.planning import Window
 from symnav.policy import PRIVILEGED, make_policy
 from symnav.policy.base import DecisionContext, GroundTruth
 from symnav.policy.gain import GainUtility
-from symnav.policy.unseen import box_gain, cast_gain, truth_label, unseen_label
+from symnav.policy.unseen import box_gain, cast_gain, coarse_cast, truth_label, unseen_label
 
 
 def test_box_gain_is_the_sum_over_the_square_around_each_cell():
@@ -84,6 +84,23 @@ def test_the_cast_gain_counts_what_rays_reach_before_a_wall_where_the_square_cou
     assert cast_gain(ctx, area, room, 1.0, 0.05) == pytest.approx(16 * 0.0025)  # seen cells count no more
     policy = make_policy("frontier-gain-cast-oracle")
     assert policy.privileged and "frontier-gain-cast-oracle" in PRIVILEGED
+
+
+def test_the_cast_target_of_a_block_is_the_exact_gain_of_its_explored_free_cell_nearest_the_centre():
+    obstacle = np.zeros((60, 60), bool)
+    obstacle[20:25, 20:25] = True
+    obstacle[21:24, 21:24] = False
+    truth = GroundTruth(obstacle=obstacle, navigable=~obstacle, seen=np.zeros((60, 60), bool), res=0.05,
+                        pose=np.array([1.5, 1.5, 0.0]), near_m=1.0, range_m=3.25)
+    maps = np.zeros((4, 60, 60), np.float32)
+    maps[0], maps[1, 20:25, 20:25] = obstacle, 1.0  # the agent has mapped the room and its wall
+    ctx = DecisionContext(maps=maps, pose=np.array([1.5, 1.5, 0.0]), agent_cell=(22, 22), local_size=16,
+                          truth=truth)
+    target = coarse_cast(ctx, Window(16, 16, 32, 32), 8, 0.05)
+    # block (0, 0) holds the room's cells 21-23 (its centre is the corner of cell 20); the others hold no free cell
+    assert target.shape == (2, 2) and np.isnan(target[[0, 1, 1], [1, 0, 1]]).all()
+    assert target[0, 0] == pytest.approx(cast_gain(ctx, Window(0, 0, 60, 60), np.array([[21, 21]]), 3.25, 0.05)[0])
+    assert 9 * 0.0025 < target[0, 0] <= 25 * 0.0025  # the room and part of its wall, nothing beyond
 
 
 def test_with_the_gain_off_the_explorer_is_frontier_step_for_step():

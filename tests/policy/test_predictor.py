@@ -13,6 +13,7 @@ from symnav.planning import Window
 from symnav.policy import make_policy
 from symnav.policy.base import DecisionContext
 from symnav.policy.predictor import GainUNet, PredictedGain, PredictorConfig, load_predictor, save_predictor
+from symnav.policy.unseen import CAST_M2
 
 
 def test_the_p4_predictor_rotates_its_output_with_its_input_to_round_off():
@@ -76,6 +77,12 @@ def test_the_explorer_scores_every_cell_of_the_area_and_needs_its_predictor(tmp_
     area = Window(85, 75, 115, 135)
     gain = PredictedGain(model).gain(ctx, area, 3.25, 0.05)
     assert gain.shape == (30, 60) and np.isfinite(gain).all() and (gain >= 0).all() and gain.max() > 0
+    cast = GainUNet(PredictorConfig(width=2, target="cast")).eval()
+    monkeypatch.setattr(cast, "forward", lambda x: torch.zeros(len(x), 1, *x.shape[-2:]))
+    exact = PredictedGain(cast).gain(ctx, area, 3.25, 0.05)  # the cast target is the gain itself, not box-summed
+    np.testing.assert_allclose(exact, np.full((30, 60), 0.5 * CAST_M2))
+    with pytest.raises(SymnavError, match="unknown predictor target 'walls'"):
+        PredictorConfig(target="walls")
     monkeypatch.setattr("symnav.policy.predictor.SHIPPED", tmp_path / "none")
     with pytest.raises(SymnavError, match="frontier-gain needs a gain predictor"):
         make_policy("frontier-gain")

@@ -5,8 +5,10 @@ import json
 
 import numpy as np
 import pytest
+from scipy import ndimage
 
 from symnav.errors import SymnavError
+from symnav.policy.unseen import CAST_M2
 from symnav.predict import dataset as ds
 from symnav.predict.config import DatasetConfig
 from symnav.predict.dataset import build, load_dataset, merge
@@ -18,13 +20,25 @@ def test_a_build_holds_every_episodes_labelled_states(tmp_path):
     header = build(CFG, tmp_path / "d", progress=False, shard_episodes=2)
     data = load_dataset(tmp_path / "d", target="free", res=0.05)
     assert [e["counts"] for e in header["shards"]] == [[2, 2], [2]]  # decisions 0 and 3 of the 6 of 150 steps
-    assert [job[2] for e in header["shards"] for job in e["jobs"]] == ["frontier", "frontier-gain-oracle", "frontier"]
+    assert [job[2] for e in header["shards"] for job in e["jobs"]] == ["frontier", "frontier-gain-cast-oracle",
+                                                                        "frontier"]
     assert {k: v.tolist() for k, v in data.by_split().items()} == {"procedural-small/val": list(range(6))}
     planes = data.planes(np.arange(len(data.states)))
     obstacle, explored, visible, free = planes.transpose(1, 0, 2, 3)
     assert free.sum() > 0 and (free <= visible).all()  # the free label is part of the visible one
     # what the agent has mapped is mostly not unseen floor (the two differ by the pose drift and the mapper's fan)
     assert visible[explored].mean() < 0.1 and visible[~explored].mean() > 5 * visible[explored].mean()
+    # the cast plane: a gain at every block holding an explored free cell, none elsewhere, within a full turn's
+    cast = load_dataset(tmp_path / "d", target="cast", factor=8).cast.astype(np.float64)
+    blocks = (explored & ~obstacle).reshape(len(planes), 16, 8, 16, 8).any(axis=(2, 4))
+    assert cast.shape == (6, 16, 16) and (np.isfinite(cast) == blocks).all()
+    assert np.nanmin(cast) >= 0 and np.nanmax(cast) <= CAST_M2 and np.nanmean(cast) > 0.5
+    # the exact gain is highest where the label lies close by: blocks next to much unseen floor gain more
+    near = visible.reshape(len(planes), 16, 8, 16, 8).mean(axis=(2, 4))
+    rich = ndimage.uniform_filter(near, size=(1, 5, 5))[blocks] > 0.2
+    assert cast[blocks][rich].mean() > 2 * cast[blocks][~rich].mean()
+    with pytest.raises(SymnavError, match="casts blocks of 8 map cells, not the predictor's factor of 4"):
+        load_dataset(tmp_path / "d", target="cast", factor=4)
 
 
 def test_a_killed_build_resumes_to_what_an_uninterrupted_one_writes(tmp_path, monkeypatch):

@@ -1,6 +1,7 @@
 """Training a gain predictor: a resumed run equals an uninterrupted one, and two ranks take the step of one process
 on the union of their batches."""
 
+import math
 import os
 import socket
 
@@ -9,7 +10,7 @@ import torch
 import torch.multiprocessing as mp
 from safetensors.torch import load_file, save_file
 
-from symnav.policy.predictor import GainUNet, PredictorConfig
+from symnav.policy.predictor import GainUNet, PredictorConfig, load_predictor
 from symnav.predict.config import DatasetConfig
 from symnav.predict.dataset import build
 from symnav.predict.train import TrainConfig, train_predictor, update
@@ -39,13 +40,14 @@ def test_a_resumed_training_run_equals_an_uninterrupted_one(tmp_path, dataset):
 
 def rank_data(rank: int) -> tuple[torch.Tensor, torch.Tensor]:
     g = torch.Generator().manual_seed(10 + rank)
-    return torch.rand(3, 2, 16, 16, generator=g), torch.rand(3, 1, 16, 16, generator=g)
+    x, y = torch.rand(3, 2, 16, 16, generator=g), torch.rand(3, 1, 16, 16, generator=g)
+    return x, torch.where(y < 0.3, torch.nan, y)  # cells without a target, as many as the draw gives each rank
 
 
-def step(x, y, ranks: Ranks, total: int) -> dict:
+def step(x, y, ranks: Ranks) -> dict:
     torch.manual_seed(0)
     model = GainUNet(PredictorConfig("p4-unet", width=2))
-    update(model, torch.optim.SGD(model.parameters(), lr=0.1), x, y, total, ranks)
+    update(model, torch.optim.SGD(model.parameters(), lr=0.1), x, y, ranks)
     return model.state_dict()
 
 
@@ -55,7 +57,7 @@ def rank_main(rank: int, port: int, out: str) -> None:
     torch.set_num_threads(1)
     ranks = init_ranks("cpu")
     try:
-        save_file(step(*rank_data(rank), ranks, 6), f"{out}/rank-{rank}.safetensors")
+        save_file(step(*rank_data(rank), ranks), f"{out}/rank-{rank}.safetensors")
     finally:
         close_ranks(ranks)
 
@@ -68,12 +70,12 @@ def test_two_ranks_take_the_step_of_one_process_on_the_union_batch(tmp_path):
     got = [load_file(tmp_path / f"rank-{r}.safetensors") for r in range(2)]
     (x0, y0), (x1, y1) = rank_data(0), rank_data(1)
     torch.set_num_threads(1)
-    union = step(torch.cat([x0, x1]), torch.cat([y0, y1]), Ranks(), 6)
-    alone = step(x0, y0, Ranks(), 3)
+    union = step(torch.cat([x0, x1]), torch.cat([y0, y1]), Ranks())
+    alone = step(x0, y0, Ranks())
     for key, value in union.items():
         assert torch.equal(got[0][key], got[1][key]), key
         torch.testing.assert_close(got[0][key], value, rtol=0, atol=1e-6)
-    assert max((got[0][k] - alone[k]).abs().max().item() for k in alone) > 1e-4
+    assert max((got[0][k] - alone[k]).abs().max().item() for k in alone) > 1e-5  # the other rank counts
 
 
 def test_quality_figures_are_in_range_and_a_predictor_of_nothing_has_gain_error_one(dataset, monkeypatch):
@@ -88,3 +90,19 @@ def test_quality_figures_are_in_range_and_a_predictor_of_nothing_has_gain_error_
     monkeypatch.setattr(model, "forward", lambda x: torch.full((len(x), 1, *x.shape[-2:]), -50.0))
     nothing = quality(model, data)
     assert nothing["gain_error"] == pytest.approx(1.0) and nothing["iou"] == 0.0
+
+
+def test_a_cast_predictor_learns_the_exact_gain_only_where_a_block_has_one(tmp_path, dataset, monkeypatch):
+    from symnav.predict.dataset import load_dataset
+    from symnav.predict.quality import quality
+
+    cfg = TrainConfig(arch="plain-unet", dataset=str(dataset), target="cast", width=2, epochs=1, batch=4,
+                      val_fraction=0.25)
+    state = train_predictor(cfg, tmp_path / "cast", progress=False)
+    assert 0 < state["train_loss"] < 1 and 0 < state["val_loss"] < 1
+    model, _ = load_predictor(tmp_path / "cast")
+    data = load_dataset(dataset, "cast", factor=8)
+    figures = quality(model, data)
+    assert math.isnan(figures["iou"]) and figures["gain_error"] > 0 and -1 <= figures["gain_rank"] <= 1
+    monkeypatch.setattr(model, "forward", lambda x: torch.full((len(x), 1, *x.shape[-2:]), -50.0))
+    assert quality(model, data)["gain_error"] == pytest.approx(1.0)

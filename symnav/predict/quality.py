@@ -21,6 +21,7 @@ from scipy import stats
 from symnav.mapping.frontier import frontier_mask
 from symnav.policy.predictor import GainUNet, gain_field
 from symnav.policy.unseen import GAIN_RADIUS_M, coarsen
+from symnav.predict.config import CAST
 from symnav.predict.dataset import GainDataset
 from symnav.predict.train import masked_bce
 
@@ -42,7 +43,7 @@ def quality(model: GainUNet, data: GainDataset, index: np.ndarray | None = None,
             gain, true = gain_field(cfg, prob, GAIN_RADIUS_M, res), gain_field(cfg, y, GAIN_RADIUS_M, res)
         loss, count = masked_bce(logits, y)
         bce, cells = bce + loss.item(), cells + count.item()
-        if cfg.target != "cast":
+        if cfg.target != CAST:
             unknown = (x[:, 1:2] < 0.5).numpy()
             p, t = (prob.numpy() > 0.5) & unknown, (y.numpy() > 0.5) & unknown
             inter, union = inter + int((p & t).sum()), union + int((p | t).sum())
